@@ -1,0 +1,1 @@
+"""Command-line programs of vdcpin (installed as ``vdcpin.apps``)."""

@@ -1,0 +1,28 @@
+"""``vdcpin``: the command-line entry point; each sub-command lives in its own module."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from vdcpin.exceptions import VdcpinError
+
+from . import bench, demo, init_elastic
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run ``vdcpin COMMAND ...``; a user error prints one line and exits with status 2."""
+    parser = argparse.ArgumentParser(prog="vdcpin", description=__doc__)
+    commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    for module in (demo, init_elastic, bench):
+        module.register(commands)
+    args = parser.parse_args(argv)
+    try:
+        return int(args.run(args) or 0)
+    except VdcpinError as error:
+        print(f"vdcpin {args.command}: error: {error}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

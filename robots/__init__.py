@@ -1,0 +1,1 @@
+"""Robots shipped with vdcpin: URDFs and their elasticity sidecars (installed as data)."""

@@ -1,0 +1,280 @@
+"""Joint elasticity: the YAML sidecar that turns a rigid URDF into a flexible-joint robot.
+
+A sidecar ``<robot>.elastic.yaml`` gives, per URDF joint name, the parameters of Spong's model
+
+.. math::
+
+    J \\ddot\\phi + f \\dot\\phi + K (\\phi - q) = u + u_d, \\qquad \\tau = K (\\phi - q)
+
+(paper eq. 16-17). Units for a revolute joint (prismatic in brackets):
+
+=================  ==================================  =================================
+key                meaning                             unit
+=================  ==================================  =================================
+``stiffness``      spring stiffness :math:`K`          N·m/rad  [N/m]
+``motor_inertia``  rotor inertia reflected through     kg·m²    [kg]
+                   the gear, :math:`J`
+``rotor_inertia``  rotor inertia before the gear       kg·m²    [kg]
+``gear_ratio``     :math:`N`, with ``J = rotor·N²``    1
+``motor_friction`` viscous motor friction :math:`f`    N·m·s/rad [N·s/m]
+``link_damping``   viscous friction on the link side   N·m·s/rad [N·s/m]   (optional, 0)
+``torque_limit``   largest motor torque :math:`|u|`    N·m      [N]     (optional, none)
+=================  ==================================  =================================
+
+Give either ``motor_inertia`` or both ``rotor_inertia`` and ``gear_ratio``. A ``defaults``
+block applies to every joint that ``joints`` does not list. The optional top-level ``gravity``
+is the gravity vector of the robot in the world frame (m/s²).
+
+Without a sidecar, :func:`default_elasticity` gives documented defaults scaled to the robot.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from .exceptions import ConfigError
+
+#: Keys a joint entry (or ``defaults``) may hold.
+JOINT_KEYS = (
+    "stiffness",
+    "motor_inertia",
+    "rotor_inertia",
+    "gear_ratio",
+    "motor_friction",
+    "link_damping",
+    "torque_limit",
+)
+TOP_KEYS = ("robot", "gravity", "defaults", "joints")
+
+#: Natural frequency of the default spring against the link's own inertia, in Hz.
+DEFAULT_FREQUENCY_HZ = 15.0
+#: Default motor friction as a fraction of the critical damping of the motor on its spring.
+DEFAULT_FRICTION_RATIO = 0.1
+#: Floor of the default reflected motor inertia (kg·m² or kg), for very light distal links.
+DEFAULT_MIN_INERTIA = 1e-3
+
+
+@dataclass(frozen=True)
+class JointElasticity:
+    """Per-joint elastic parameters, arrays of length ``nv`` in chain order.
+
+    Attributes:
+        stiffness: Spring stiffness K, N·m/rad (N/m for prismatic joints).
+        motor_inertia: Reflected motor inertia J, kg·m² (kg).
+        motor_friction: Viscous motor friction f, N·m·s/rad (N·s/m).
+        link_damping: Viscous link-side friction, N·m·s/rad (N·s/m).
+        torque_limit: Largest motor torque, N·m (N); ``inf`` where unlimited.
+        source: The sidecar file, or ``"defaults"``.
+    """
+
+    stiffness: np.ndarray
+    motor_inertia: np.ndarray
+    motor_friction: np.ndarray
+    link_damping: np.ndarray
+    torque_limit: np.ndarray
+    source: str
+
+
+def _number(value: object, file: str, joint: str | None, key: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise ConfigError(f"must be a number, got {value!r}", file=file, joint=joint, key=key)
+    number = float(value)
+    if not math.isfinite(number):
+        raise ConfigError(f"must be finite, got {value!r}", file=file, joint=joint, key=key)
+    return number
+
+
+def _check_keys(entry: object, file: str, joint: str | None, allowed: tuple[str, ...]) -> dict:
+    if entry is None:
+        return {}
+    if not isinstance(entry, Mapping):
+        raise ConfigError(
+            f"must be a mapping of keys to values, got {entry!r}", file=file, joint=joint
+        )
+    for key in entry:
+        if key not in allowed:
+            raise ConfigError(
+                f"unknown key (allowed: {', '.join(allowed)})",
+                file=file,
+                joint=joint,
+                key=str(key),
+            )
+    return dict(entry)
+
+
+def _joint_parameters(entry: dict, file: str, joint: str) -> tuple[float, ...]:
+    """(K, J, f, link damping, torque limit) of one joint, validated."""
+    values = {key: _number(v, file, joint, key) for key, v in entry.items() if v is not None}
+
+    def need(key: str) -> float:
+        if key not in values:
+            raise ConfigError(
+                "missing value (and no default for it)", file=file, joint=joint, key=key
+            )
+        return values[key]
+
+    stiffness = need("stiffness")
+    if "motor_inertia" in values and ("rotor_inertia" in values or "gear_ratio" in values):
+        key = "rotor_inertia" if "rotor_inertia" in values else "gear_ratio"
+        raise ConfigError(
+            "give either motor_inertia or rotor_inertia with gear_ratio, not both",
+            file=file,
+            joint=joint,
+            key=key,
+        )
+    if "motor_inertia" in values or "rotor_inertia" not in values and "gear_ratio" not in values:
+        inertia_key = "motor_inertia"
+        inertia = need("motor_inertia")
+    else:
+        inertia_key = "rotor_inertia"
+        rotor, ratio = need("rotor_inertia"), need("gear_ratio")
+        if ratio == 0.0:
+            raise ConfigError("must be non-zero", file=file, joint=joint, key="gear_ratio")
+        inertia = rotor * ratio**2
+    friction = need("motor_friction")
+    damping = values.get("link_damping", 0.0)
+    limit = values.get("torque_limit", math.inf)
+    for key, value in ((inertia_key, inertia), ("stiffness", stiffness)):
+        if value <= 0.0:
+            raise ConfigError(f"must be positive, got {value:g}", file=file, joint=joint, key=key)
+    for key, value in (("motor_friction", friction), ("link_damping", damping)):
+        if value < 0.0:
+            raise ConfigError(
+                f"must not be negative, got {value:g}", file=file, joint=joint, key=key
+            )
+    if limit <= 0.0:
+        raise ConfigError(
+            f"must be positive, got {limit:g}", file=file, joint=joint, key="torque_limit"
+        )
+    return stiffness, inertia, friction, damping, limit
+
+
+def parse_elasticity(
+    data: object,
+    chain: list[str],
+    known_joints: set[str],
+    file: str = "<elastic>",
+) -> tuple[JointElasticity, np.ndarray | None]:
+    """Validate a sidecar's content and return its arrays in chain order.
+
+    Args:
+        data: The YAML document as loaded by ``yaml.safe_load`` (or an equivalent mapping).
+        chain: Names of the controlled joints, root first.
+        known_joints: Every joint name of the URDF; entries for joints of the URDF that are
+            locked (off the chain) are accepted and ignored.
+        file: Name reported in errors.
+
+    Returns:
+        The elastic parameters and the gravity vector (m/s², ``None`` if not given).
+    """
+    top = _check_keys(data, file, None, TOP_KEYS)
+    defaults = _check_keys(top.get("defaults"), file, "defaults", JOINT_KEYS)
+    joints = top.get("joints") or {}
+    if not isinstance(joints, Mapping):
+        raise ConfigError(
+            f"must map joint names to entries, got {joints!r}", file=file, key="joints"
+        )
+    for name in joints:
+        if name not in known_joints:
+            raise ConfigError(
+                "no such joint in the robot's URDF (is this the sidecar of another robot?); "
+                f"its joints: {', '.join(chain)}",
+                file=file,
+                joint=str(name),
+            )
+    entries = {name: _check_keys(entry, file, name, JOINT_KEYS) for name, entry in joints.items()}
+    rows = []
+    for name in chain:
+        entry = dict(defaults)
+        if "motor_inertia" in entries.get(name, {}):  # a joint's own inertia replaces defaults'
+            entry.pop("rotor_inertia", None)
+            entry.pop("gear_ratio", None)
+        if "rotor_inertia" in entries.get(name, {}):
+            entry.pop("motor_inertia", None)
+        entry.update(entries.get(name, {}))
+        rows.append(_joint_parameters(entry, file, name))
+    columns = np.array(rows, dtype=float).reshape(len(chain), 5).T
+    gravity = None
+    if top.get("gravity") is not None:
+        raw = top["gravity"]
+        if not isinstance(raw, list) or len(raw) != 3:
+            raise ConfigError(
+                f"must be a list of three numbers (m/s²), got {raw!r}", file=file, key="gravity"
+            )
+        gravity = np.array([_number(x, file, None, "gravity") for x in raw])
+    return JointElasticity(*(c.copy() for c in columns), source=file), gravity
+
+
+def load_elasticity(
+    path: Path, chain: list[str], known_joints: set[str]
+) -> tuple[JointElasticity, np.ndarray | None]:
+    """Read and validate a sidecar file with ``yaml.safe_load``; see :func:`parse_elasticity`."""
+    try:
+        text = Path(path).read_text()
+    except OSError as error:
+        raise ConfigError(f"cannot read sidecar: {error.strerror}", file=str(path)) from error
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as error:
+        raise ConfigError(f"not valid YAML: {error}", file=str(path)) from error
+    return parse_elasticity(data, chain, known_joints, file=str(path))
+
+
+def default_elasticity(joint_inertia: np.ndarray) -> JointElasticity:
+    """Defaults for a robot without a sidecar, scaled to its own inertia.
+
+    With :math:`M_{ii}` the diagonal of the joint-space mass matrix at the neutral posture:
+
+    .. math::
+
+        J_i = \\max(M_{ii}, J_{min}), \\quad
+        K_i = J_i (2\\pi f_n)^2, \\quad
+        f_i = 2\\zeta \\sqrt{K_i J_i}
+
+    with :math:`f_n` = ``DEFAULT_FREQUENCY_HZ`` (15 Hz), :math:`\\zeta` =
+    ``DEFAULT_FRICTION_RATIO`` (0.1) and :math:`J_{min}` = ``DEFAULT_MIN_INERTIA``
+    (10⁻³ kg·m²): a geared motor whose reflected inertia is that of its link and a spring that
+    resonates at 15 Hz against the link, no link damping, no torque limit.
+
+    Args:
+        joint_inertia: Diagonal of the joint-space mass matrix, kg·m² (kg).
+    """
+    inertia = np.maximum(np.asarray(joint_inertia, dtype=float), DEFAULT_MIN_INERTIA)
+    stiffness = inertia * (2.0 * math.pi * DEFAULT_FREQUENCY_HZ) ** 2
+    friction = 2.0 * DEFAULT_FRICTION_RATIO * np.sqrt(stiffness * inertia)
+    n = inertia.size
+    return JointElasticity(
+        stiffness, inertia, friction, np.zeros(n), np.full(n, math.inf), source="defaults"
+    )
+
+
+def sidecar_template(robot_name: str, chain: list[str], defaults: JointElasticity) -> str:
+    """A commented sidecar for ``chain``, filled with :func:`default_elasticity` values."""
+    lines = [
+        f"# Joint elasticity of {robot_name} for vdcpin (see vdcpin/elastic.py for the model).",
+        "# Units (revolute / prismatic): stiffness N·m/rad / N/m; motor_inertia kg·m² / kg,",
+        "# reflected through the gear (or give rotor_inertia and gear_ratio instead);",
+        "# motor_friction and link_damping N·m·s/rad / N·s/m; torque_limit N·m / N.",
+        "# The values below are vdcpin's defaults scaled to this robot: replace them with",
+        "# your drives' data sheet figures.",
+        f"robot: {robot_name}",
+        "# gravity: [0.0, 0.0, -9.81]  # m/s², world frame",
+        "defaults:",
+        "  link_damping: 0.0",
+        "joints:",
+    ]
+    for i, name in enumerate(chain):
+        lines += [
+            f"  {name}:",
+            f"    stiffness: {defaults.stiffness[i]:.6g}",
+            f"    motor_inertia: {defaults.motor_inertia[i]:.6g}",
+            f"    motor_friction: {defaults.motor_friction[i]:.6g}",
+            "    # torque_limit: 100.0",
+        ]
+    return "\n".join(lines) + "\n"

@@ -1,0 +1,78 @@
+"""Exceptions raised by vdcpin.
+
+Every error a user can cause names what to fix: the file, the joint and the field.
+"""
+
+from __future__ import annotations
+
+
+class VdcpinError(Exception):
+    """Base class of every error raised by vdcpin."""
+
+
+class ConfigError(VdcpinError, ValueError):
+    """A robot description, a sidecar or a setting is wrong.
+
+    Args:
+        message: What is wrong and how to fix it.
+        file: The file at fault, if any.
+        joint: The joint at fault, if any.
+        key: The field at fault, if any.
+    """
+
+    def __init__(
+        self,
+        message: str,
+        *,
+        file: str | None = None,
+        joint: str | None = None,
+        key: str | None = None,
+    ) -> None:
+        self.file = file
+        self.joint = joint
+        self.key = key
+        where = []
+        if file is not None:
+            where.append(str(file))
+        if joint is not None:
+            where.append(f"joint '{joint}'")
+        if key is not None:
+            where.append(f"key '{key}'")
+        super().__init__(f"{': '.join(where)}: {message}" if where else message)
+
+
+class RobotModelError(ConfigError):
+    """A URDF cannot be turned into a serial flexible-joint robot."""
+
+
+class SimulationDiverged(VdcpinError, FloatingPointError):
+    """A simulated state became non-finite or left its sane bounds.
+
+    Args:
+        time: Simulated time at which the divergence was detected, in s.
+        joint: Name of the first offending joint.
+        field: Name of the offending state component (``q``, ``v``, ``phi``, ...).
+        value: The offending value.
+        signals: Whatever the caller logged up to the divergence (may be empty).
+    """
+
+    def __init__(
+        self,
+        time: float,
+        joint: str,
+        field: str,
+        value: float,
+        *,
+        signals: object | None = None,
+        reason: str = "",
+    ) -> None:
+        self.time = time
+        self.joint = joint
+        self.field = field
+        self.value = value
+        self.signals = signals
+        detail = f" ({reason})" if reason else ""
+        super().__init__(
+            f"simulation diverged at t = {time:.6g} s: "
+            f"joint '{joint}', {field} = {value:.6g}{detail}"
+        )

@@ -1,0 +1,215 @@
+"""The flexible-joint robot: a Pinocchio model of a serial chain plus its joint elasticity."""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass, field
+from functools import cached_property
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+from .elastic import JointElasticity, default_elasticity, load_elasticity, parse_elasticity
+from .exceptions import ConfigError, RobotModelError
+from .robot_sources import RobotSource, bundled_robots_dir, resolve_source
+from .urdf_tree import UrdfTree, inspect_urdf
+
+
+@dataclass(frozen=True, eq=False)
+class Robot:
+    """A serial robot arm with elastic joints.
+
+    Attributes:
+        name: Short name (bundled or example-robot-data name, or the URDF's file stem).
+        model: Pinocchio model of the controlled chain (joints off the chain locked). Its
+            ``gravity`` is the robot's gravity vector.
+        elasticity: Per-joint elastic parameters, arrays of length ``nv``.
+        urdf_path: The URDF the model was built from.
+        tip: The end link of the chain, or ``None`` if the URDF is serial and none was given.
+        locked_joints: URDF joints held at their neutral value (off the base-to-tip chain).
+    """
+
+    name: str
+    model: pin.Model
+    elasticity: JointElasticity
+    urdf_path: Path
+    tip: str | None = None
+    locked_joints: tuple[str, ...] = ()
+    package_dirs: tuple[Path, ...] = field(default=(), repr=False)
+    _full_model: pin.Model | None = field(default=None, repr=False)
+
+    @property
+    def nq(self) -> int:
+        """Size of the link configuration ``q``."""
+        return self.model.nq
+
+    @property
+    def nv(self) -> int:
+        """Number of joints, size of ``v``, ``phi`` and every elastic array."""
+        return self.model.nv
+
+    @property
+    def joint_names(self) -> list[str]:
+        """Controlled joints, base first."""
+        return list(self.model.names)[1:]
+
+    @property
+    def gravity(self) -> np.ndarray:
+        """Gravity vector in the world frame, m/s²."""
+        return self.model.gravity.linear.copy()
+
+    @property
+    def stiffness(self) -> np.ndarray:
+        """Spring stiffness K, N·m/rad (N/m for prismatic joints)."""
+        return self.elasticity.stiffness
+
+    @property
+    def motor_inertia(self) -> np.ndarray:
+        """Motor inertia reflected through the gear J, kg·m² (kg)."""
+        return self.elasticity.motor_inertia
+
+    @property
+    def motor_friction(self) -> np.ndarray:
+        """Viscous motor friction f, N·m·s/rad (N·s/m)."""
+        return self.elasticity.motor_friction
+
+    @property
+    def link_damping(self) -> np.ndarray:
+        """Viscous link-side friction, N·m·s/rad (N·s/m)."""
+        return self.elasticity.link_damping
+
+    @property
+    def torque_limit(self) -> np.ndarray:
+        """Largest motor torque, N·m (N); ``inf`` where unlimited."""
+        return self.elasticity.torque_limit
+
+    @cached_property
+    def visual_model(self) -> pin.GeometryModel:
+        """Visual geometry of the chain (empty where the URDF has no meshes), loaded on demand."""
+        full = self._full_model if self._full_model is not None else self.model
+        try:
+            geometry = pin.buildGeomFromUrdf(
+                full,
+                str(self.urdf_path),
+                pin.GeometryType.VISUAL,
+                package_dirs=[str(p) for p in self.package_dirs],
+            )
+        except (RuntimeError, ValueError) as error:
+            raise ConfigError(
+                f"cannot load visual meshes: {error}", file=str(self.urdf_path)
+            ) from error
+        if self._full_model is None:
+            return geometry
+        locked = [self._full_model.getJointId(name) for name in self.locked_joints]
+        _, reduced = pin.buildReducedModel(
+            self._full_model, geometry, locked, pin.neutral(self._full_model)
+        )
+        return reduced
+
+
+def model_default_elasticity(model: pin.Model) -> JointElasticity:
+    """:func:`vdcpin.elastic.default_elasticity` for ``model``, from its mass matrix at neutral."""
+    mass = pin.crba(model, model.createData(), pin.neutral(model))
+    return default_elasticity(mass.diagonal())
+
+
+def _find_sidecar(source: RobotSource) -> Path | None:
+    """``<stem>.elastic.yaml`` beside the URDF, else ``<name>.elastic.yaml`` in ``robots/``."""
+    for candidate in (
+        source.urdf_path.with_name(f"{source.urdf_path.stem}.elastic.yaml"),
+        bundled_robots_dir() / f"{source.name}.elastic.yaml",
+    ):
+        if candidate.is_file():
+            return candidate
+    return None
+
+
+def _build_model(source: RobotSource, tree: UrdfTree, chain: list[str]) -> tuple:
+    """Pinocchio model of ``chain`` (other joints locked at neutral), and the full model."""
+    try:
+        full = pin.buildModelFromUrdf(str(source.urdf_path))
+    except (RuntimeError, ValueError) as error:
+        raise RobotModelError(
+            f"Pinocchio cannot build it: {error}", file=str(source.urdf_path)
+        ) from error
+    locked = [name for name in list(full.names)[1:] if name not in chain]
+    model = full
+    if locked:
+        ids = [full.getJointId(name) for name in locked]
+        model = pin.buildReducedModel(full, ids, pin.neutral(full))
+    if list(model.names)[1:] != chain:
+        raise RobotModelError(
+            f"Pinocchio's joints {list(model.names)[1:]} differ from the URDF chain {chain}",
+            file=str(source.urdf_path),
+        )
+    for i, name in enumerate(chain, start=1):
+        if model.joints[i].nv != 1:
+            raise RobotModelError(
+                f"joint has {model.joints[i].nv} degrees of freedom; elastic joints need one",
+                file=str(source.urdf_path),
+                joint=name,
+            )
+    return model, (full if locked else None), tuple(locked)
+
+
+def load_robot(
+    source: str | Path,
+    *,
+    elastic: str | Path | dict | None = None,
+    tip: str | None = None,
+    gravity: np.ndarray | list[float] | None = None,
+) -> Robot:
+    """Load a serial robot and its joint elasticity.
+
+    Args:
+        source: A bundled robot name (``"paper_2dof"``), an example-robot-data name (``"ur5"``,
+            ``"panda"``, ...), or a path to a ``.urdf`` file.
+        elastic: The sidecar: a path, or its content as a mapping. By default
+            ``<urdf stem>.elastic.yaml`` beside the URDF, then ``robots/<name>.elastic.yaml``;
+            without one, :func:`vdcpin.elastic.default_elasticity` with a warning.
+        tip: End link of the chain to control. Needed when the tree branches; joints off the
+            base-to-tip chain are locked at their neutral value.
+        gravity: Gravity vector in the world frame, m/s². Overrides the sidecar's ``gravity``;
+            Pinocchio's default ``[0, 0, -9.81]`` otherwise.
+
+    Returns:
+        The robot.
+    """
+    robot_source = resolve_source(source)
+    tree = inspect_urdf(robot_source.urdf_path)
+    tip = tip if tip is not None else robot_source.default_tip
+    chain = tree.chain_to(tip) if tip is not None else tree.serial_chain()
+    tree.check_chain(chain)
+    model, full, locked = _build_model(robot_source, tree, chain)
+    known = {name for name, joint in tree.joints.items() if joint.moving}
+    sidecar_gravity = None
+    if isinstance(elastic, dict):
+        elasticity, sidecar_gravity = parse_elasticity(elastic, chain, known)
+    else:
+        path = Path(elastic) if elastic is not None else _find_sidecar(robot_source)
+        if path is None:
+            elasticity = model_default_elasticity(model)
+            warnings.warn(
+                f"{robot_source.name}: no elasticity sidecar found; using vdcpin's defaults "
+                f"(write one with `vdcpin init-elastic {source}`)",
+                stacklevel=2,
+            )
+        else:
+            elasticity, sidecar_gravity = load_elasticity(path, chain, known)
+    chosen = gravity if gravity is not None else sidecar_gravity
+    if chosen is not None:
+        chosen = np.asarray(chosen, dtype=float)
+        if chosen.shape != (3,) or not np.all(np.isfinite(chosen)):
+            raise ConfigError(f"gravity must be three finite numbers (m/s²), got {chosen}")
+        model.gravity = pin.Motion(chosen, np.zeros(3))
+    return Robot(
+        name=robot_source.name,
+        model=model,
+        elasticity=elasticity,
+        urdf_path=robot_source.urdf_path,
+        tip=tip,
+        locked_joints=locked,
+        package_dirs=robot_source.package_dirs,
+        _full_model=full,
+    )
