@@ -1,0 +1,187 @@
+"""Tests of vdcpin.plant against energy conservation, Pinocchio's rigid ABA and equilibria."""
+
+from __future__ import annotations
+
+import dataclasses
+import warnings
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+import vdcpin
+from vdcpin.plant import FlexibleJointPlant
+
+
+def load(name: str, **kwargs) -> vdcpin.Robot:
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # robots without a sidecar get the defaults
+        return vdcpin.load_robot(name, **kwargs)
+
+
+def with_elasticity(robot: vdcpin.Robot, **changes) -> vdcpin.Robot:
+    """The robot with some elastic arrays replaced (scalars broadcast)."""
+    arrays = {k: np.broadcast_to(v, (robot.nv,)).astype(float) for k, v in changes.items()}
+    return dataclasses.replace(
+        robot, elasticity=dataclasses.replace(robot.elasticity, **arrays)
+    )
+
+
+def random_state(robot: vdcpin.Robot, rng: np.random.Generator, deflection: float):
+    model = robot.model
+    lower = np.where(np.isfinite(model.lowerPositionLimit), model.lowerPositionLimit, -np.pi)
+    upper = np.where(np.isfinite(model.upperPositionLimit), model.upperPositionLimit, np.pi)
+    q = pin.randomConfiguration(model, np.maximum(lower, -np.pi), np.minimum(upper, np.pi))
+    v = 0.5 * rng.standard_normal(model.nv)
+    plant = FlexibleJointPlant(robot)
+    phi = plant.joint_positions(q) + deflection * rng.standard_normal(model.nv)
+    dphi = 0.5 * rng.standard_normal(model.nv)
+    return q, v, phi, dphi
+
+
+@pytest.mark.parametrize("name", ["paper_2dof", "ur5", "double_pendulum_continuous"])
+def test_energy_is_conserved_without_friction_or_input(name):
+    robot = with_elasticity(load(name), motor_friction=0.0, link_damping=0.0)
+    if name == "paper_2dof":  # vertical plane, so that gravity does work
+        robot.model.gravity = pin.Motion(np.array([0.0, -9.81, 0.0]), np.zeros(3))
+    plant = FlexibleJointPlant(robot)
+    rng = np.random.default_rng(1)
+    plant.reset(*random_state(robot, rng, deflection=2e-3))
+    dt, steps = 1e-4, 20000  # 2 s
+    u = np.zeros(robot.nv)
+    totals, moving = [], []
+    for k in range(steps + 1):
+        if k % 20 == 0:
+            e = plant.energy()
+            totals.append(e.total)
+            moving.append(e.link_kinetic + e.spring + e.motor_kinetic)
+        if k < steps:
+            plant.step(u, dt)
+    totals = np.array(totals)
+    # Relative to the largest energy in motion over the run: independent of the arbitrary zero
+    # of the potential energy, and the strictest meaningful scale.
+    drift = np.max(np.abs(totals - totals[0])) / np.max(moving)
+    assert drift < 1e-6, drift
+    assert np.max(moving) > 1e-2  # the test exercised real motion
+
+
+def test_continuous_joints_stay_on_the_manifold_and_springs_wrap():
+    robot = load("double_pendulum_continuous")
+    plant = FlexibleJointPlant(robot)
+    q = pin.neutral(robot.model)
+    plant.reset(q=q, phi=np.array([2 * np.pi, -2 * np.pi]))  # a full motor turn: no deflection
+    np.testing.assert_allclose(plant.tau, 0.0, atol=1e-9)
+    plant.reset(q=q, v=np.array([30.0, -20.0]))  # the links spin several turns
+    for _ in range(3000):
+        plant.step(np.zeros(2), 1e-4)
+    cos_sin = plant.q.reshape(2, 2)
+    np.testing.assert_allclose(np.sum(cos_sin**2, axis=1), 1.0, atol=1e-12)
+    assert np.all(np.abs(plant.phi - plant.joint_positions(plant.q) + 0.0) < 10.0)
+    assert np.all(np.abs(plant.deflection(plant.q, plant.phi)) < 0.1)
+
+
+def rigid_rk4(model, q, v, u, friction, dt, steps):
+    """Reference: the rigid robot with the motor inertia as armature, integrated with RK4."""
+    data = model.createData()
+
+    def acc(q, v):
+        return pin.aba(model, data, q, v, u - friction * v)
+
+    for _ in range(steps):
+        a1 = acc(q, v)
+        a2 = acc(pin.integrate(model, q, 0.5 * dt * v), v + 0.5 * dt * a1)
+        v2 = v + 0.5 * dt * a1
+        a3 = acc(pin.integrate(model, q, 0.5 * dt * v2), v + 0.5 * dt * a2)
+        v3 = v + 0.5 * dt * a2
+        a4 = acc(pin.integrate(model, q, dt * v3), v + dt * a3)
+        v4 = v + dt * a3
+        q = pin.integrate(model, q, dt / 6 * (v + 2 * v2 + 2 * v3 + v4))
+        v = v + dt / 6 * (a1 + 2 * a2 + 2 * a3 + a4)
+    return q, v
+
+
+def test_stiff_springs_approach_rigid_aba_with_armature():
+    base = load("paper_2dof", gravity=[0.0, -9.81, 0.0])
+    q0 = np.array([0.3, -0.5])
+    u = np.array([40.0, 10.0])
+    dt, steps = 1e-4, 3000
+    rigid = base.model.copy()
+    rigid.armature = base.motor_inertia.copy()
+    q_ref, _ = rigid_rk4(rigid, q0, np.zeros(2), u, base.motor_friction, dt, steps)
+    errors = []
+    for k in (1e5, 1e6):
+        robot = with_elasticity(base, stiffness=k)
+        plant = FlexibleJointPlant(robot)
+        plant.reset(q=q0)
+        for _ in range(steps):
+            plant.step(u, dt)
+        errors.append(np.max(np.abs(plant.q - q_ref)))
+    assert np.max(np.abs(q_ref - q0)) > 0.1  # the arm moved well beyond the errors
+    assert errors[1] < 1e-3
+    assert errors[1] < errors[0] / 3  # converges with the stiffness
+
+
+@pytest.mark.parametrize("name", ["paper_2dof", "ur5", "z1"])
+def test_gravity_held_by_motor_torque_keeps_the_robot_still(name):
+    robot = load(name, gravity=[0.0, -9.81, 0.0] if name == "paper_2dof" else None)
+    model = robot.model
+    q0 = pin.neutral(model) + 0.3
+    g = pin.computeGeneralizedGravity(model, model.createData(), q0)
+    assert np.linalg.norm(g) > 1.0
+    plant = FlexibleJointPlant(robot)
+    plant.reset(q=q0, phi=q0 + g / robot.stiffness)
+    for _ in range(5000):
+        plant.step(g, 1e-4)
+    np.testing.assert_allclose(plant.q, q0, atol=1e-9)
+    np.testing.assert_allclose(plant.v, 0.0, atol=1e-9)
+    np.testing.assert_allclose(plant.tau, g, rtol=1e-6, atol=1e-9)
+
+
+def test_torque_limit_clips_the_motor_torque():
+    limited = with_elasticity(load("paper_2dof"), torque_limit=[3.0, 1.0])
+    free = load("paper_2dof")
+    a, b = FlexibleJointPlant(limited), FlexibleJointPlant(free)
+    for _ in range(100):
+        a.step(np.array([50.0, -50.0]), 1e-4)
+        b.step(np.array([3.0, -1.0]), 1e-4)
+    np.testing.assert_array_equal(a.phi, b.phi)
+
+
+def test_disturbance_adds_to_the_motor_torque():
+    robot = load("paper_2dof")
+    a, b = FlexibleJointPlant(robot), FlexibleJointPlant(robot)
+    for _ in range(100):
+        a.step(np.array([1.0, 2.0]), 1e-4, u_d=np.array([0.5, -1.0]))
+        b.step(np.array([1.5, 1.0]), 1e-4)
+    np.testing.assert_allclose(a.phi, b.phi, rtol=0, atol=1e-15)
+
+
+def test_divergence_raises_with_time_joint_and_value():
+    robot = with_elasticity(load("paper_2dof"), stiffness=1e8)
+    plant = FlexibleJointPlant(robot)
+    plant.reset(phi=np.array([0.0, 1e-3]))
+    with pytest.raises(vdcpin.SimulationDiverged) as info:
+        for _ in range(1000):
+            plant.step(np.zeros(2), 1e-3)  # far beyond RK4's stability limit
+    error = info.value
+    assert 0.0 < error.time <= 1.0
+    assert error.joint in robot.joint_names
+    assert error.field in ("v", "dphi", "phi - q")
+    assert f"joint '{error.joint}'" in str(error) and "t = " in str(error)
+
+
+def test_bad_inputs_name_the_field_and_joint():
+    plant = FlexibleJointPlant(load("paper_2dof"))
+    with pytest.raises(vdcpin.ConfigError, match="joint 'joint2'.*key 'u'.*not finite"):
+        plant.step(np.array([0.0, np.nan]), 1e-4)
+    with pytest.raises(vdcpin.ConfigError, match="key 'v'.*2 entries, got 3"):
+        plant.reset(v=np.zeros(3))
+    with pytest.raises(vdcpin.ConfigError, match="joint 'joint1'.*key 'phi'"):
+        plant.reset(phi=np.array([np.inf, 0.0]))
+
+
+def test_state_reads_are_copies():
+    plant = FlexibleJointPlant(load("paper_2dof"))
+    q = plant.q
+    q[:] = 5.0
+    assert np.all(plant.q == 0.0)
