@@ -22,9 +22,7 @@ def load(name: str, **kwargs) -> vdcpin.Robot:
 def with_elasticity(robot: vdcpin.Robot, **changes) -> vdcpin.Robot:
     """The robot with some elastic arrays replaced (scalars broadcast)."""
     arrays = {k: np.broadcast_to(v, (robot.nv,)).astype(float) for k, v in changes.items()}
-    return dataclasses.replace(
-        robot, elasticity=dataclasses.replace(robot.elasticity, **arrays)
-    )
+    return dataclasses.replace(robot, elasticity=dataclasses.replace(robot.elasticity, **arrays))
 
 
 def random_state(robot: vdcpin.Robot, rng: np.random.Generator, deflection: float):
