@@ -3,14 +3,22 @@
 from __future__ import annotations
 
 import argparse
+import warnings
 
-from vdcpin.benchmarks import bench_plant, format_plant_table
+from vdcpin.benchmarks import (
+    bench_plant,
+    bench_vdc,
+    chain_robot,
+    format_plant_table,
+    format_vdc_table,
+)
+from vdcpin.robot import load_robot
 
 
 def register(commands: argparse._SubParsersAction) -> None:
     """Add the ``bench`` sub-command."""
     parser = commands.add_parser("bench", help="print benchmark figures")
-    parser.add_argument("what", choices=["plant"], nargs="?", default="plant")
+    parser.add_argument("what", choices=["plant", "vdc"], nargs="?", default="plant")
     parser.add_argument(
         "--robots", default="paper_2dof,ur5,panda", help="comma-separated robot names"
     )
@@ -19,5 +27,12 @@ def register(commands: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Print the table."""
-    print(format_plant_table(bench_plant(tuple(args.robots.split(",")))))
+    names = tuple(args.robots.split(","))
+    if args.what == "plant":
+        print(format_plant_table(bench_plant(names)))
+        return 0
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # robots without a sidecar: default elasticity is fine
+        robots = [chain_robot(n) for n in (2, 4, 8, 16, 32, 64)] + [load_robot(n) for n in names]
+    print(format_vdc_table(bench_vdc(robots)))
     return 0

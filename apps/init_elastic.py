@@ -3,12 +3,11 @@
 from __future__ import annotations
 
 import argparse
-import warnings
 from pathlib import Path
 
 from vdcpin.elastic import sidecar_template
 from vdcpin.exceptions import ConfigError
-from vdcpin.robot import load_robot, model_default_elasticity
+from vdcpin.robot import load_robot_with_defaults
 
 
 def register(commands: argparse._SubParsersAction) -> None:
@@ -24,17 +23,18 @@ def register(commands: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Write the template."""
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")  # the template is the answer to "no sidecar found"
-        robot = load_robot(args.source, tip=args.tip, elastic=None)
-    text = sidecar_template(robot.name, robot.joint_names, model_default_elasticity(robot.model))
+    """Write the template (an existing sidecar of the robot is neither read nor needed)."""
+    robot = load_robot_with_defaults(args.source, tip=args.tip)
+    text = sidecar_template(robot.name, robot.joint_names, robot.elasticity)
     if args.output == "-":
         print(text, end="")
         return 0
     path = Path(args.output or f"{robot.name}.elastic.yaml")
     if path.exists() and not args.force:
         raise ConfigError("exists already; pass --force to overwrite", file=str(path))
-    path.write_text(text)
+    try:
+        path.write_text(text, encoding="utf-8")
+    except OSError as error:
+        raise ConfigError(f"cannot write: {error.strerror}", file=str(path)) from error
     print(f"wrote {path}")
     return 0

@@ -14,7 +14,10 @@ import numpy as np
 import pinocchio as pin
 
 from .plant import FlexibleJointPlant
-from .robot import load_robot
+from .robot import Robot, load_robot, model_default_elasticity
+from .state import JointState
+from .trajectories import Sinusoid
+from .vdc.controller import VDCController
 
 
 def cost(function: Callable[[], object], *, budget: float = 0.2, repeat: int = 5) -> float:
@@ -83,4 +86,91 @@ def format_plant_table(rows: list[PlantBenchRow]) -> str:
         f"{r.robot:<12}{r.nv:>4}{r.step_us:>10.2f}{r.pinocchio_us:>14.2f}{r.ratio:>8.2f}"
         for r in rows
     ]
+    return "\n".join(lines)
+
+
+def chain_robot(n: int) -> Robot:
+    """A serial chain of ``n`` revolute links (axes alternating z, y), default elasticity.
+
+    Each link is a 1 kg, 0.2 m slender body; the next joint sits at its end.
+    """
+    model = pin.Model()
+    parent = 0
+    for k in range(n):
+        joint = pin.JointModelRZ() if k % 2 == 0 else pin.JointModelRY()
+        placement = pin.SE3(np.eye(3), np.array([0.2 if k else 0.0, 0.0, 0.0]))
+        parent = model.addJoint(parent, joint, placement, f"joint{k + 1}")
+        inertia = pin.Inertia(1.0, np.array([0.1, 0.0, 0.0]), np.diag([1e-3, 4e-3, 4e-3]))
+        model.appendBodyToJoint(parent, inertia, pin.SE3.Identity())
+        model.addBodyFrame(f"link{k + 1}", parent, pin.SE3.Identity(), 0)
+    return Robot(f"chain{n}", model, model_default_elasticity(model), urdf_path=None)
+
+
+@dataclass(frozen=True)
+class VDCBenchRow:
+    """One robot's VDC tick cost, in µs, beside ``pinocchio.rnea`` on the same model."""
+
+    robot: str
+    nv: int
+    tick_us: float
+    rnea_us: float
+
+    @property
+    def ratio(self) -> float:
+        """VDC tick over one RNEA call."""
+        return self.tick_us / self.rnea_us
+
+
+def bench_vdc(robots: list[Robot], dt: float = 1e-3) -> list[VDCBenchRow]:
+    """Cost of one :meth:`VDCController.update` (full state) and of one ``pinocchio.rnea``."""
+    rows = []
+    rng = np.random.default_rng(0)
+    for robot in robots:
+        model, data = robot.model, robot.model.createData()
+        controller = VDCController(robot, dt=dt)
+        plant = FlexibleJointPlant(robot)
+        q = pin.neutral(model)
+        v = 0.1 * rng.standard_normal(model.nv)
+        plant.reset(q=q, v=v)
+        K = robot.stiffness
+        state = JointState(
+            plant.q, plant.v, plant.phi, plant.dphi, plant.tau, K * (plant.dphi - v)
+        )
+        ones = np.ones(robot.nv)
+        reference = Sinusoid(plant.phi, 0.1 * ones, ones, np.zeros(robot.nv))(0.1)
+
+        def tick(controller=controller, reference=reference, state=state):
+            controller.update(0.1, reference, state)
+
+        def rnea(model=model, data=data, q=q, v=v):
+            pin.rnea(model, data, q, v, v)
+
+        rows.append(VDCBenchRow(robot.name, model.nv, cost(tick), cost(rnea)))
+    return rows
+
+
+def growth_exponent(sizes: list[int], costs: list[float]) -> float:
+    """Least-squares slope of log(cost) against log(size): 1 is linear growth."""
+    return float(np.polyfit(np.log(sizes), np.log(costs), 1)[0])
+
+
+def format_vdc_table(rows: list[VDCBenchRow]) -> str:
+    """The rows as a text table, with the growth exponents of the chains."""
+    lines = [
+        "VDC controller tick (rigid links + adaptation + flexible joints + derivatives)",
+        f"{'robot':<12}{'nv':>4}{'tick µs':>11}{'rnea µs':>10}{'ratio':>9}",
+    ]
+    lines += [
+        f"{r.robot:<12}{r.nv:>4}{r.tick_us:>11.1f}{r.rnea_us:>10.2f}{r.ratio:>9.1f}" for r in rows
+    ]
+    chains = [r for r in rows if r.robot.startswith("chain")]
+    if len(chains) >= 2:
+        sizes, ticks = [r.nv for r in chains], [r.tick_us for r in chains]
+        lines.append(
+            f"growth exponent of the VDC tick over chains: {growth_exponent(sizes, ticks):.2f}"
+        )
+        rnea = [r.rnea_us for r in chains]
+        lines.append(
+            f"growth exponent of rnea over chains:         {growth_exponent(sizes, rnea):.2f}"
+        )
     return "\n".join(lines)

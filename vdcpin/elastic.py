@@ -21,9 +21,13 @@ key                meaning                             unit
 ``torque_limit``   largest motor torque :math:`|u|`    N·m      [N]     (optional, none)
 =================  ==================================  =================================
 
-Give either ``motor_inertia`` or both ``rotor_inertia`` and ``gear_ratio``. A ``defaults``
-block applies to every joint that ``joints`` does not list. The optional top-level ``gravity``
-is the gravity vector of the robot in the world frame (m/s²).
+Give either ``motor_inertia`` or both ``rotor_inertia`` and ``gear_ratio``. Stiffness, inertias,
+gear ratio and torque limit must be positive, frictions not negative. A ``defaults`` block gives
+every key that a joint's entry leaves out (all of them for a joint that ``joints`` does not
+list); a joint's own ``motor_inertia`` replaces the defaults' ``rotor_inertia`` and
+``gear_ratio``, and the other way round. Numbers may be written ``3e4`` or ``7.0e-5`` (YAML 1.2
+style). The optional top-level ``gravity`` is the gravity vector of the robot in the world frame
+(m/s²).
 
 Without a sidecar, :func:`default_elasticity` gives documented defaults scaled to the robot.
 """
@@ -31,13 +35,12 @@ Without a sidecar, :func:`default_elasticity` gives documented defaults scaled t
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-import yaml
 
+from .config_file import check_keys, check_names, number, read_yaml
 from .exceptions import ConfigError
 
 #: Keys a joint entry (or ``defaults``) may hold.
@@ -81,36 +84,9 @@ class JointElasticity:
     source: str
 
 
-def _number(value: object, file: str, joint: str | None, key: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, int | float):
-        raise ConfigError(f"must be a number, got {value!r}", file=file, joint=joint, key=key)
-    number = float(value)
-    if not math.isfinite(number):
-        raise ConfigError(f"must be finite, got {value!r}", file=file, joint=joint, key=key)
-    return number
-
-
-def _check_keys(entry: object, file: str, joint: str | None, allowed: tuple[str, ...]) -> dict:
-    if entry is None:
-        return {}
-    if not isinstance(entry, Mapping):
-        raise ConfigError(
-            f"must be a mapping of keys to values, got {entry!r}", file=file, joint=joint
-        )
-    for key in entry:
-        if key not in allowed:
-            raise ConfigError(
-                f"unknown key (allowed: {', '.join(allowed)})",
-                file=file,
-                joint=joint,
-                key=str(key),
-            )
-    return dict(entry)
-
-
 def _joint_parameters(entry: dict, file: str, joint: str) -> tuple[float, ...]:
     """(K, J, f, link damping, torque limit) of one joint, validated."""
-    values = {key: _number(v, file, joint, key) for key, v in entry.items() if v is not None}
+    values = {key: number(v, file, joint, key) for key, v in entry.items() if v is not None}
 
     def need(key: str) -> float:
         if key not in values:
@@ -129,18 +105,13 @@ def _joint_parameters(entry: dict, file: str, joint: str) -> tuple[float, ...]:
             key=key,
         )
     if "motor_inertia" in values or "rotor_inertia" not in values and "gear_ratio" not in values:
-        inertia_key = "motor_inertia"
-        inertia = need("motor_inertia")
+        given = {"motor_inertia": need("motor_inertia")}
     else:
-        inertia_key = "rotor_inertia"
-        rotor, ratio = need("rotor_inertia"), need("gear_ratio")
-        if ratio == 0.0:
-            raise ConfigError("must be non-zero", file=file, joint=joint, key="gear_ratio")
-        inertia = rotor * ratio**2
+        given = {"rotor_inertia": need("rotor_inertia"), "gear_ratio": need("gear_ratio")}
     friction = need("motor_friction")
     damping = values.get("link_damping", 0.0)
     limit = values.get("torque_limit", math.inf)
-    for key, value in ((inertia_key, inertia), ("stiffness", stiffness)):
+    for key, value in {"stiffness": stiffness, **given, "torque_limit": limit}.items():
         if value <= 0.0:
             raise ConfigError(f"must be positive, got {value:g}", file=file, joint=joint, key=key)
     for key, value in (("motor_friction", friction), ("link_damping", damping)):
@@ -148,10 +119,10 @@ def _joint_parameters(entry: dict, file: str, joint: str) -> tuple[float, ...]:
             raise ConfigError(
                 f"must not be negative, got {value:g}", file=file, joint=joint, key=key
             )
-    if limit <= 0.0:
-        raise ConfigError(
-            f"must be positive, got {limit:g}", file=file, joint=joint, key="torque_limit"
-        )
+    if "motor_inertia" in given:
+        inertia = given["motor_inertia"]
+    else:
+        inertia = given["rotor_inertia"] * given["gear_ratio"] ** 2
     return stiffness, inertia, friction, damping, limit
 
 
@@ -173,31 +144,23 @@ def parse_elasticity(
     Returns:
         The elastic parameters and the gravity vector (m/s², ``None`` if not given).
     """
-    top = _check_keys(data, file, None, TOP_KEYS)
-    defaults = _check_keys(top.get("defaults"), file, "defaults", JOINT_KEYS)
-    joints = top.get("joints") or {}
-    if not isinstance(joints, Mapping):
-        raise ConfigError(
-            f"must map joint names to entries, got {joints!r}", file=file, key="joints"
-        )
-    for name in joints:
-        if name not in known_joints:
-            raise ConfigError(
-                "no such joint in the robot's URDF (is this the sidecar of another robot?); "
-                f"its joints: {', '.join(chain)}",
-                file=file,
-                joint=str(name),
-            )
-    entries = {name: _check_keys(entry, file, name, JOINT_KEYS) for name, entry in joints.items()}
+    top = check_keys(data, file, None, TOP_KEYS)
+    defaults = check_keys(top.get("defaults"), file, "defaults", JOINT_KEYS)
+    known = [name for name in known_joints if name in chain] + sorted(
+        set(known_joints) - set(chain)
+    )
+    joints = check_names(top.get("joints"), file, known, "joint", "joints")
+    entries = {name: check_keys(entry, file, name, JOINT_KEYS) for name, entry in joints.items()}
     rows = []
     for name in chain:
+        own = entries.get(name, {})
         entry = dict(defaults)
-        if "motor_inertia" in entries.get(name, {}):  # a joint's own inertia replaces defaults'
+        if "motor_inertia" in own:  # a joint's own way of giving J replaces the defaults'
             entry.pop("rotor_inertia", None)
             entry.pop("gear_ratio", None)
-        if "rotor_inertia" in entries.get(name, {}):
+        if "rotor_inertia" in own or "gear_ratio" in own:
             entry.pop("motor_inertia", None)
-        entry.update(entries.get(name, {}))
+        entry.update(own)
         rows.append(_joint_parameters(entry, file, name))
     columns = np.array(rows, dtype=float).reshape(len(chain), 5).T
     gravity = None
@@ -207,22 +170,15 @@ def parse_elasticity(
             raise ConfigError(
                 f"must be a list of three numbers (m/s²), got {raw!r}", file=file, key="gravity"
             )
-        gravity = np.array([_number(x, file, None, "gravity") for x in raw])
+        gravity = np.array([number(x, file, None, "gravity") for x in raw])
     return JointElasticity(*(c.copy() for c in columns), source=file), gravity
 
 
 def load_elasticity(
     path: Path, chain: list[str], known_joints: set[str]
 ) -> tuple[JointElasticity, np.ndarray | None]:
-    """Read and validate a sidecar file with ``yaml.safe_load``; see :func:`parse_elasticity`."""
-    try:
-        text = Path(path).read_text()
-    except OSError as error:
-        raise ConfigError(f"cannot read sidecar: {error.strerror}", file=str(path)) from error
-    try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as error:
-        raise ConfigError(f"not valid YAML: {error}", file=str(path)) from error
+    """Read and validate a sidecar file (safe YAML loading); see :func:`parse_elasticity`."""
+    data = read_yaml(path, "sidecar")
     return parse_elasticity(data, chain, known_joints, file=str(path))
 
 

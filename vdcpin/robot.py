@@ -3,7 +3,8 @@
 from __future__ import annotations
 
 import warnings
-from dataclasses import dataclass, field
+from collections.abc import Mapping
+from dataclasses import dataclass, field, replace
 from functools import cached_property
 from pathlib import Path
 
@@ -13,7 +14,7 @@ import pinocchio as pin
 from .elastic import JointElasticity, default_elasticity, load_elasticity, parse_elasticity
 from .exceptions import ConfigError, RobotModelError
 from .robot_sources import RobotSource, bundled_robots_dir, resolve_source
-from .urdf_tree import UrdfTree, inspect_urdf
+from .urdf_tree import inspect_urdf
 
 
 @dataclass(frozen=True, eq=False)
@@ -115,18 +116,21 @@ def model_default_elasticity(model: pin.Model) -> JointElasticity:
 
 
 def _find_sidecar(source: RobotSource) -> Path | None:
-    """``<stem>.elastic.yaml`` beside the URDF, else ``<name>.elastic.yaml`` in ``robots/``."""
-    for candidate in (
-        source.urdf_path.with_name(f"{source.urdf_path.stem}.elastic.yaml"),
-        bundled_robots_dir() / f"{source.name}.elastic.yaml",
-    ):
-        if candidate.is_file():
-            return candidate
-    return None
+    """``<stem>.elastic.yaml`` beside the URDF, else ``robots/<name>.elastic.yaml`` if named."""
+    candidates = [source.urdf_path.with_name(f"{source.urdf_path.stem}.elastic.yaml")]
+    if source.named:
+        candidates.append(bundled_robots_dir() / f"{source.name}.elastic.yaml")
+    return next((path for path in candidates if path.is_file()), None)
 
 
-def _build_model(source: RobotSource, tree: UrdfTree, chain: list[str]) -> tuple:
-    """Pinocchio model of ``chain`` (other joints locked at neutral), and the full model."""
+def _build_model(
+    source: RobotSource, chain: list[str]
+) -> tuple[pin.Model, pin.Model | None, tuple[str, ...]]:
+    """Pinocchio model of ``chain``, other joints locked at neutral.
+
+    Returns:
+        The model, the full model (``None`` if no joint was locked) and the locked joints.
+    """
     try:
         full = pin.buildModelFromUrdf(str(source.urdf_path))
     except (RuntimeError, ValueError) as error:
@@ -153,10 +157,51 @@ def _build_model(source: RobotSource, tree: UrdfTree, chain: list[str]) -> tuple
     return model, (full if locked else None), tuple(locked)
 
 
+def _default_robot(source: RobotSource, tip: str | None) -> tuple[Robot, set[str]]:
+    """The robot of ``source`` up to ``tip``, with the default elasticity.
+
+    Returns:
+        The robot and the names of every moving joint of its URDF (locked ones included).
+    """
+    tree = inspect_urdf(source.urdf_path)
+    tip = tip if tip is not None else source.default_tip
+    chain = tree.chain_to(tip) if tip is not None else tree.serial_chain()
+    tree.check_chain(chain)
+    model, full, locked = _build_model(source, chain)
+    robot = Robot(
+        name=source.name,
+        model=model,
+        elasticity=model_default_elasticity(model),
+        urdf_path=source.urdf_path,
+        tip=tip,
+        locked_joints=locked,
+        package_dirs=source.package_dirs,
+        _full_model=full,
+    )
+    return robot, {name for name, joint in tree.joints.items() if joint.moving}
+
+
+def load_robot_with_defaults(source: str | Path, *, tip: str | None = None) -> Robot:
+    """Load a robot with :func:`model_default_elasticity`, ignoring any sidecar, without warning.
+
+    This is what ``vdcpin init-elastic`` writes out, so it works even where a sidecar exists and
+    is broken.
+
+    Args:
+        source: A robot name or a path to a ``.urdf`` file, as for :func:`load_robot`.
+        tip: End link of the chain, as for :func:`load_robot`.
+
+    Returns:
+        The robot, with Pinocchio's default gravity.
+    """
+    robot, _ = _default_robot(resolve_source(source), tip)
+    return robot
+
+
 def load_robot(
     source: str | Path,
     *,
-    elastic: str | Path | dict | None = None,
+    elastic: str | Path | Mapping | None = None,
     tip: str | None = None,
     gravity: np.ndarray | list[float] | None = None,
 ) -> Robot:
@@ -166,8 +211,9 @@ def load_robot(
         source: A bundled robot name (``"paper_2dof"``), an example-robot-data name (``"ur5"``,
             ``"panda"``, ...), or a path to a ``.urdf`` file.
         elastic: The sidecar: a path, or its content as a mapping. By default
-            ``<urdf stem>.elastic.yaml`` beside the URDF, then ``robots/<name>.elastic.yaml``;
-            without one, :func:`vdcpin.elastic.default_elasticity` with a warning.
+            ``<urdf stem>.elastic.yaml`` beside the URDF, then, for a robot given by name,
+            ``robots/<name>.elastic.yaml``; without one, :func:`model_default_elasticity` with a
+            warning.
         tip: End link of the chain to control. Needed when the tree branches; joints off the
             base-to-tip chain are locked at their neutral value.
         gravity: Gravity vector in the world frame, m/s². Overrides the sidecar's ``gravity``;
@@ -177,39 +223,35 @@ def load_robot(
         The robot.
     """
     robot_source = resolve_source(source)
-    tree = inspect_urdf(robot_source.urdf_path)
-    tip = tip if tip is not None else robot_source.default_tip
-    chain = tree.chain_to(tip) if tip is not None else tree.serial_chain()
-    tree.check_chain(chain)
-    model, full, locked = _build_model(robot_source, tree, chain)
-    known = {name for name, joint in tree.joints.items() if joint.moving}
+    robot, known = _default_robot(robot_source, tip)
     sidecar_gravity = None
-    if isinstance(elastic, dict):
-        elasticity, sidecar_gravity = parse_elasticity(elastic, chain, known)
+    if isinstance(elastic, Mapping):
+        elasticity, sidecar_gravity = parse_elasticity(elastic, robot.joint_names, known)
     else:
         path = Path(elastic) if elastic is not None else _find_sidecar(robot_source)
         if path is None:
-            elasticity = model_default_elasticity(model)
+            elasticity = robot.elasticity
+            tip_option = f" --tip {robot.tip}" if robot.tip != robot_source.default_tip else ""
             warnings.warn(
                 f"{robot_source.name}: no elasticity sidecar found; using vdcpin's defaults "
-                f"(write one with `vdcpin init-elastic {source}`)",
+                f"(write one with `vdcpin init-elastic {source}{tip_option}`)",
                 stacklevel=2,
             )
         else:
-            elasticity, sidecar_gravity = load_elasticity(path, chain, known)
+            elasticity, sidecar_gravity = load_elasticity(path, robot.joint_names, known)
     chosen = gravity if gravity is not None else sidecar_gravity
     if chosen is not None:
-        chosen = np.asarray(chosen, dtype=float)
-        if chosen.shape != (3,) or not np.all(np.isfinite(chosen)):
-            raise ConfigError(f"gravity must be three finite numbers (m/s²), got {chosen}")
-        model.gravity = pin.Motion(chosen, np.zeros(3))
-    return Robot(
-        name=robot_source.name,
-        model=model,
-        elasticity=elasticity,
-        urdf_path=robot_source.urdf_path,
-        tip=tip,
-        locked_joints=locked,
-        package_dirs=robot_source.package_dirs,
-        _full_model=full,
-    )
+        robot.model.gravity = pin.Motion(_gravity_vector(chosen), np.zeros(3))
+    return replace(robot, elasticity=elasticity)
+
+
+def _gravity_vector(value: object) -> np.ndarray:
+    """``value`` as a gravity vector in m/s², or a :class:`ConfigError` on the key ``gravity``."""
+    error = ConfigError(f"must be three finite numbers (m/s²), got {value!r}", key="gravity")
+    try:
+        vector = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise error from None
+    if vector.shape != (3,) or not np.all(np.isfinite(vector)):
+        raise error
+    return vector

@@ -19,12 +19,15 @@ class RobotSource:
         urdf_path: Path to the URDF file.
         package_dirs: Directories searched to resolve ``package://`` mesh paths.
         default_tip: Tip link used when the caller gives none (``None``: the chain must be serial).
+        named: Whether the robot was given by name (bundled or example-robot-data) rather than
+            by path; only a named robot takes its sidecar from vdcpin's ``robots/``.
     """
 
     name: str
     urdf_path: Path
     package_dirs: tuple[Path, ...]
     default_tip: str | None = None
+    named: bool = False
 
 
 # example-robot-data robots usable as serial arms: name -> (URDF path below robots/, default tip).
@@ -92,18 +95,19 @@ def resolve_source(source: str | Path) -> RobotSource:
     text = str(source)
     bundled = bundled_robots_dir() / f"{text}.urdf"
     if "/" not in text and bundled.is_file():
-        return RobotSource(text, bundled, (bundled.parent,))
+        return RobotSource(text, bundled, (bundled.parent,), named=True)
     if text in EXAMPLE_ROBOTS:
         relative, tip = EXAMPLE_ROBOTS[text]
         share = example_robot_data_share()
         path = share / "example-robot-data" / "robots" / relative
-        return RobotSource(text, path, (share,), tip)
+        return RobotSource(text, path, (share,), tip, named=True)
     path = Path(text).expanduser()
     if path.suffix.lower() == ".urdf" or path.exists():
         if not path.is_file():
             raise ConfigError("no such URDF file", file=str(path))
         path = path.resolve()
-        return RobotSource(path.stem, path, (path.parent, *path.parents[:2]))
+        # package://PKG/... resolves in any directory above the URDF that holds PKG
+        return RobotSource(path.stem, path, tuple(path.parents))
     raise ConfigError(
         f"unknown robot '{text}': give a path to a .urdf file or one of "
         + ", ".join(available_robots())

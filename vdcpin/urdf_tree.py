@@ -7,8 +7,10 @@ problem is reported with the file and the joint it concerns.
 
 from __future__ import annotations
 
+from collections import Counter
 from dataclasses import dataclass
 from pathlib import Path
+from xml.etree import ElementTree
 
 import yourdfpy
 
@@ -143,6 +145,16 @@ def inspect_urdf(path: Path) -> UrdfTree:
         The tree; a :class:`RobotModelError` naming the file if it does not parse or is not a
         tree.
     """
+    try:  # yourdfpy would silently "recover" a malformed file, dropping what it cannot read
+        root_element = ElementTree.parse(path).getroot()
+    except ElementTree.ParseError as error:
+        raise RobotModelError(f"not well-formed XML: {error}", file=str(path)) from error
+    except OSError as error:
+        raise RobotModelError(f"cannot read URDF: {error.strerror}", file=str(path)) from error
+    if root_element.tag != "robot":
+        raise RobotModelError(
+            f"the root element is <{root_element.tag}>, a URDF's is <robot>", file=str(path)
+        )
     try:
         urdf = yourdfpy.URDF.load(
             str(path),
@@ -154,6 +166,22 @@ def inspect_urdf(path: Path) -> UrdfTree:
     except Exception as error:  # yourdfpy raises lxml, ValueError, KeyError, ...
         raise RobotModelError(f"cannot parse URDF: {error}", file=str(path)) from error
     robot = urdf.robot
+    for kind, names in (
+        ("link", [x.name for x in robot.links]),
+        ("joint", [x.name for x in robot.joints]),
+    ):
+        repeated = sorted(name for name, count in Counter(names).items() if count > 1)
+        if repeated:
+            raise RobotModelError(
+                f"{kind} names must be unique; repeated: {', '.join(repeated)}", file=str(path)
+            )
+    for j in robot.joints:
+        if j.type in ("revolute", "prismatic") and j.limit is None:
+            raise RobotModelError(
+                f"a {j.type} joint needs a <limit> element (effort, velocity, lower, upper)",
+                file=str(path),
+                joint=j.name,
+            )
     joints = {
         j.name: UrdfJoint(j.name, j.type, j.parent, j.child, j.mimic.joint if j.mimic else None)
         for j in robot.joints
@@ -180,7 +208,8 @@ def inspect_urdf(path: Path) -> UrdfTree:
     roots = sorted(link_names - set(parent_joint))
     if len(roots) != 1:
         raise RobotModelError(
-            f"a URDF needs exactly one root link, found {len(roots)}: {', '.join(roots)}",
+            f"a URDF needs exactly one root link, found {len(roots)}"
+            + (f": {', '.join(roots)}" if roots else ""),
             file=str(path),
         )
     ordered = {}
@@ -190,4 +219,11 @@ def inspect_urdf(path: Path) -> UrdfTree:
         for name in reversed(child_joints.get(link, [])):
             ordered[joints[name].child] = name
             stack.append(joints[name].child)
+    detached = sorted(set(parent_joint) - set(ordered))
+    if detached:
+        raise RobotModelError(
+            f"links {', '.join(detached)} are not attached to the root link '{roots[0]}': "
+            "their joints form a loop",
+            file=str(path),
+        )
     return UrdfTree(Path(path), roots[0], joints, child_joints, ordered)

@@ -1,0 +1,112 @@
+"""Closed-loop tests of the VDC controller with full state feedback on the flexible plant."""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+import vdcpin
+from vdcpin.plant import FlexibleJointPlant
+from vdcpin.state import JointState
+from vdcpin.trajectories import Sinusoid, paper_trajectory
+from vdcpin.vdc.controller import VDCController
+
+
+def load(name):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return vdcpin.load_robot(name)
+
+
+def full_state(plant: FlexibleJointPlant) -> JointState:
+    K = plant.robot.stiffness
+    return JointState(
+        plant.q, plant.v, plant.phi, plant.dphi, plant.tau, K * (plant.dphi - plant.v)
+    )
+
+
+def run(plant, controller, trajectory, duration, plant_steps=10):
+    """Zero-order hold of u over each control period; returns the per-tick logs."""
+    dt = controller.dt
+    log = {"t": [], "e": [], "u": [], "tau_od": [], "dtau_od": [], "ddtau_od": []}
+    for k in range(int(round(duration / dt))):
+        t = k * dt
+        u = controller.update(t, trajectory(t), full_state(plant))
+        s = controller.signals
+        for key, value in (("t", t), ("e", s.e), ("u", u), ("tau_od", s.tau_od)):
+            log[key].append(value)
+        log["dtau_od"].append(s.dtau_od)
+        log["ddtau_od"].append(s.ddtau_od)
+        for _ in range(plant_steps):
+            plant.step(u, dt / plant_steps)
+    return {key: np.array(value) for key, value in log.items()}
+
+
+@pytest.mark.parametrize("scale", [1.0, 0.6, 1.8])
+def test_paper_arm_tracks_with_exact_and_wrong_initial_parameters(scale):
+    robot = load("paper_2dof")
+    nominal = VDCController(robot, dt=1e-3).links.theta_nominal
+    controller = VDCController(robot, dt=1e-3, theta_init=scale * nominal)
+    plant = FlexibleJointPlant(robot)
+    log = run(plant, controller, paper_trajectory(), duration=2.0)
+    e = log["e"]
+    rms_after = np.sqrt(np.mean(e[1000:] ** 2, axis=0))
+    assert np.abs(e[0]).max() > 0.01  # it starts off the trajectory (eq. 59)
+    assert np.all(rms_after < 3e-4), rms_after
+    assert np.abs(e[-500:]).max() < 2e-4
+    theta = controller.theta_hat
+    assert np.all(theta >= controller.links.theta_lower - 1e-12)
+    assert np.all(theta <= controller.links.theta_upper + 1e-12)
+    if scale != 1.0:
+        assert np.abs(theta - scale * nominal).max() > 1e-3  # the estimates adapted
+
+
+def test_model_based_torque_rates_match_the_closed_loop_motion():
+    robot = load("paper_2dof")
+    controller = VDCController(robot, dt=1e-4)
+    plant = FlexibleJointPlant(robot)
+    log = run(plant, controller, paper_trajectory(), duration=0.4, plant_steps=1)
+    tau, dt = log["tau_od"], 1e-4
+    window = slice(2000, 3999)  # after the initial transient
+    numeric = (tau[2001:4000] - tau[1999:3998]) / (2 * dt)
+    model = log["dtau_od"][window]
+    assert np.abs(numeric - model).max() < 1e-4 * np.abs(model).max()
+    numeric2 = (tau[2001:4000] - 2 * tau[2000:3999] + tau[1999:3998]) / dt**2
+    model2 = log["ddtau_od"][window]
+    assert np.abs(numeric2 - model2).max() < 2e-2 * np.abs(model2).max()
+
+
+@pytest.mark.parametrize("name", ["ur5", "double_pendulum_continuous"])
+def test_default_gains_track_on_other_robots(name):
+    robot = load(name)
+    plant = FlexibleJointPlant(robot)
+    neutral = pin.neutral(robot.model)
+    q0 = plant.joint_positions(neutral) + 0.3
+    start = pin.integrate(robot.model, neutral, np.full(robot.nv, 0.3))
+    g = pin.computeGeneralizedGravity(robot.model, robot.model.createData(), start)
+    plant.reset(q=start, phi=q0 + g / robot.stiffness)
+    ones = np.ones(robot.nv)
+    trajectory = Sinusoid(q0, 0.2 * ones, 0.5 * ones, np.zeros(robot.nv))
+    log = run(plant, VDCController(robot, dt=1e-3), trajectory, duration=1.5)
+    assert np.sqrt(np.mean(log["e"][1000:] ** 2, axis=0)).max() < 1e-3
+
+
+def test_reset_restores_estimates_and_integral():
+    robot = load("paper_2dof")
+    controller = VDCController(robot, dt=1e-3)
+    initial = controller.theta_hat
+    run(FlexibleJointPlant(robot), controller, paper_trajectory(), duration=0.05)
+    assert np.abs(controller.theta_hat - initial).max() > 0
+    assert np.abs(controller.joints.t_s.value).max() > 0
+    controller.reset()
+    np.testing.assert_array_equal(controller.theta_hat, initial)
+    np.testing.assert_array_equal(controller.joints.t_s.value, 0.0)
+    assert controller.signals is None
+
+
+def test_unknown_derivative_method_is_a_config_error():
+    with pytest.raises(vdcpin.ConfigError, match="derivatives"):
+        VDCController(load("paper_2dof"), dt=1e-3, derivatives="spline")

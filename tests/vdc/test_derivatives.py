@@ -1,0 +1,77 @@
+"""Derivatives for the flexible-joint law: along the model's flow, and the paper's filters."""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+import vdcpin
+from vdcpin.vdc.derivatives import FilteredDerivatives, ModelDerivatives
+
+
+def load(name):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return vdcpin.load_robot(name)
+
+
+@pytest.mark.parametrize("name", ["paper_2dof", "ur5", "kinova"])
+def test_link_jerk_is_the_derivative_of_aba_along_the_flow(name):
+    robot = load(name)
+    model, data = robot.model, robot.model.createData()
+    rng = np.random.default_rng(3)
+    q = pin.randomConfiguration(model, -np.ones(model.nq), np.ones(model.nq))
+    v, tau, dtau = (rng.standard_normal(model.nv) for _ in range(3))
+    damping = 0.1 * np.ones(model.nv)
+    ddq, dddq = ModelDerivatives(model, damping).link_motion(q, v, tau, dtau)
+    np.testing.assert_allclose(ddq, pin.aba(model, data, q, v, tau - damping * v), rtol=1e-12)
+    h = 1e-6
+
+    def acc(sign):
+        qs = pin.integrate(model, q, sign * h * v)
+        vs = v + sign * h * ddq
+        return pin.aba(model, data, qs, vs, tau + sign * h * dtau - damping * vs)
+
+    numeric = (acc(1) - acc(-1)) / (2 * h)
+    np.testing.assert_allclose(dddq, numeric, rtol=1e-5, atol=1e-6 * np.abs(numeric).max())
+
+
+def test_torque_rates_are_exact_on_a_quadratic_path():
+    derivatives = ModelDerivatives(load("paper_2dof").model, np.zeros(2))
+    a, b, c = np.array([1.0, 2.0]), np.array([-3.0, 0.5]), np.array([4.0, -1.0])
+
+    def path(h):
+        return a + b * h + c * h * h
+
+    rate, second = derivatives.torque_rates(path, path(0.0))
+    np.testing.assert_allclose(rate, b, rtol=1e-9)
+    np.testing.assert_allclose(second, 2 * c, rtol=1e-6)
+
+
+def test_filtered_differentiation_follows_a_slow_sinusoid_with_first_order_lag():
+    dt, f, fc = 1e-3, 1.0, 50.0
+    filtered = FilteredDerivatives(cutoff_hz=fc, dt=dt)
+    w = 2 * np.pi * f
+    first = None
+    errors = []
+    for k in range(3000):
+        t = k * dt
+        ddq, _ = filtered.link_motion(np.zeros(1), np.array([np.sin(w * t)]), None, None)
+        if first is None:
+            first = ddq.copy()
+        if t > 1.0:  # after the filter's transient
+            errors.append(ddq[0] - w * np.cos(w * t))
+    np.testing.assert_array_equal(first, 0.0)  # no history at the first tick
+    # a first-order filter lags by atan(f / fc) and the backward difference by dt / 2
+    lag = np.arctan(f / fc) + w * dt / 2
+    assert np.max(np.abs(errors)) < 1.2 * w * lag
+
+
+def test_bad_settings_are_config_errors():
+    with pytest.raises(vdcpin.ConfigError, match="cutoff"):
+        FilteredDerivatives(cutoff_hz=0.0, dt=1e-3)
+    with pytest.raises(vdcpin.ConfigError, match="step"):
+        ModelDerivatives(load("paper_2dof").model, np.zeros(2), step=0.0)

@@ -1,0 +1,90 @@
+"""VDC gains: the paper's Table 3 file, defaults, and errors that name file, joint and key."""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+import pinocchio as pin
+import pytest
+import yaml
+
+import vdcpin
+from vdcpin.robot_sources import bundled_robots_dir
+from vdcpin.vdc.gains import default_gains, link_names, load_gains, parse_gains
+
+
+def load(name):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return vdcpin.load_robot(name)
+
+
+def test_paper_gains_file_holds_table_3():
+    robot = load("paper_2dof")
+    gains = load_gains(bundled_robots_dir() / "paper_2dof.gains.yaml", robot)
+    j = gains.joints
+    table = {  # Table 3 of the paper, joint 1 and joint 2
+        "lam": [20, 20],
+        "k_p": [350, 200],
+        "k_I": [2000, 2000],
+        "t_s_lower": [-500, -500],
+        "t_s_upper": [500, 500],
+        "lam_q": [0.8, 0.5],
+        "lam_phi": [20, 10],
+        "lam_tau": [0.005, 0.005],
+        "k_phi": [200, 100],
+        "k_tau": [0.5, 0.5],
+    }
+    for name, expected in table.items():
+        np.testing.assert_array_equal(getattr(j, name), expected, err_msg=name)
+    np.testing.assert_array_equal(gains.k_B, [[30] * 6, [20] * 6])
+    np.testing.assert_array_equal(gains.rho, 50.0)
+    assert (gains.bounds.lower_ratio, gains.bounds.upper_ratio) == (0.6, 1.8)
+
+
+def test_defaults_follow_the_documented_rules():
+    robot = load("ur5")
+    gains = default_gains(robot)
+    model = robot.model
+    mass = pin.crba(model, model.createData(), pin.neutral(model))
+    effective = 1.0 / np.linalg.inv(np.triu(mass) + np.triu(mass, 1).T).diagonal()
+    np.testing.assert_allclose(gains.joints.k_p, 100 * effective)
+    np.testing.assert_allclose(gains.joints.t_s_upper, 0.25 * gains.joints.k_I)
+    np.testing.assert_allclose(gains.joints.lam_tau, 50 / robot.stiffness)
+    masses = [model.inertias[j].mass for j in range(1, model.njoints)]
+    np.testing.assert_allclose(gains.k_B[:, 0], 3 * np.array(masses))
+
+
+def test_link_names_are_the_urdf_links():
+    assert link_names(load("paper_2dof").model) == ["link1", "link2"]
+
+
+@pytest.mark.parametrize(
+    ("document", "message"),
+    [
+        ({"joints": {"joint9": {"k_p": 1.0}}}, "joint 'joint9'.*no such joint"),
+        ({"joints": {"joint1": {"k_q": 1.0}}}, "joint 'joint1'.*key 'k_q'"),
+        ({"joints": {"joint2": {"k_p": -1.0}}}, "joint 'joint2'.*key 'k_p'.*positive"),
+        ({"joints": {"joint1": {"t_s_lower": 5.0}}}, "joint 'joint1'.*key 't_s_lower'.*negative"),
+        ({"joints": {"joint1": {"k_p": "high"}}}, "joint 'joint1'.*key 'k_p'.*number"),
+        ({"links": {"link1": {"k_B": [1.0, 2.0]}}}, "key 'k_B'.*list of 6"),
+        ({"links": {"link3": {"k_B": 1.0}}}, "link 'link3': no such link"),
+        ({"colour": "red"}, "key 'colour'.*unknown key"),
+    ],
+)
+def test_bad_gains_name_the_file_joint_and_key(tmp_path, document, message):
+    path = tmp_path / "bad.gains.yaml"
+    path.write_text(yaml.safe_dump(document))
+    with pytest.raises(vdcpin.ConfigError, match=message) as info:
+        load_gains(path, load("paper_2dof"))
+    assert str(path) in str(info.value)
+
+
+def test_listed_gains_override_defaults_and_the_rest_stay():
+    robot = load("paper_2dof")
+    gains = parse_gains({"joints": {"joint2": {"k_p": 123.0}}}, robot)
+    base = default_gains(robot)
+    assert gains.joints.k_p[1] == 123.0
+    assert gains.joints.k_p[0] == base.joints.k_p[0]
+    np.testing.assert_array_equal(gains.k_B, base.k_B)

@@ -1,0 +1,139 @@
+r"""The time derivatives the flexible-joint law needs and the sensors do not give.
+
+Law (18) uses :math:`\ddot\phi_r`, hence :math:`\dot\tau_r` and :math:`\ddot\tau_r` (eq. 20,
+23), hence the link acceleration :math:`\ddot q`, jerk :math:`q^{(3)}` and the first two time
+derivatives of the torque the links demand, :math:`\tau_{od}`. Two ways to get them:
+
+- :class:`ModelDerivatives` (the default): along the model's own flow. The link acceleration
+  and jerk come from the dynamics driven by the measured or estimated spring torque and its
+  rate,
+
+  .. math::
+
+      \ddot q = \mathrm{ABA}(q, \dot q, \tau - D\dot q), \qquad
+      q^{(3)} = \frac{\partial \ddot q}{\partial q}\dot q
+              + \frac{\partial \ddot q}{\partial \dot q}\ddot q
+              + M^{-1}(\dot\tau - D\ddot q)
+
+  (Pinocchio's analytical ABA derivatives), and :math:`\dot\tau_{od}`, :math:`\ddot\tau_{od}`
+  are central differences of the link recursion evaluated at :math:`t \pm h` on the Taylor
+  expansion of that flow (its inputs known to their third derivative), with
+  :math:`h` = ``step`` (10⁻⁴ s by default: truncation :math:`O(h^2)`, round-off far below it).
+  The estimates :math:`\hat\theta` move at their current rate over :math:`\pm h`.
+- :class:`FilteredDerivatives` (the paper's): backward differences of :math:`\dot q` and
+  :math:`\tau_{od}` at the control rate, each through a first-order low-pass filter of cut-off
+  ``cutoff_hz``; second derivatives by differentiating the filtered first derivatives again.
+
+An independent trial of the paper's case found the filtered differentiation destabilising the
+loop at the paper's gains and the model-based derivatives keeping it stable, hence the default.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+
+import numpy as np
+import pinocchio as pin
+
+from ..exceptions import ConfigError
+
+
+class ModelDerivatives:
+    """Derivatives along the model's flow (the default).
+
+    Args:
+        model: The controller's model of the links.
+        link_damping: Viscous link-side friction :math:`D`, N·m·s/rad, size ``nv``.
+        step: Half-width :math:`h` of the central differences of :math:`\\tau_{od}`, s.
+    """
+
+    def __init__(self, model: pin.Model, link_damping: np.ndarray, step: float = 1e-4) -> None:
+        if not step > 0.0:
+            raise ConfigError(f"derivative step must be > 0 s, got {step}", key="step")
+        self.model = model
+        self.data = model.createData()
+        self.damping = np.asarray(link_damping, dtype=float)
+        self.step = float(step)
+
+    def reset(self) -> None:
+        """Nothing to forget: the derivatives depend on the current state only."""
+
+    def link_motion(
+        self, q: np.ndarray, v: np.ndarray, tau: np.ndarray, dtau: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Link acceleration and jerk from the dynamics, rad/s² and rad/s³ (see module doc)."""
+        joint_torque = tau - self.damping * v
+        ddq_dq, ddq_dv, minv = pin.computeABADerivatives(self.model, self.data, q, v, joint_torque)
+        ddq = self.data.ddq.copy()
+        dddq = ddq_dq @ v + ddq_dv @ ddq + minv @ (dtau - self.damping * ddq)
+        return ddq, dddq
+
+    def torque_rates(
+        self, tau_od_at: Callable[[float], np.ndarray], tau_od: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """:math:`\\dot\\tau_{od}`, :math:`\\ddot\\tau_{od}` by central differences along the flow.
+
+        Args:
+            tau_od_at: The link recursion evaluated at a time offset (s) along the flow.
+            tau_od: Its value at the current time, N·m.
+        """
+        h = self.step
+        plus, minus = tau_od_at(h), tau_od_at(-h)
+        return (plus - minus) / (2.0 * h), (plus - 2.0 * tau_od + minus) / h**2
+
+
+class _FilteredDifference:
+    """Backward difference through a first-order low-pass filter (bilinear-free, exact pole)."""
+
+    def __init__(self, alpha: float, dt: float) -> None:
+        self.alpha, self.dt = alpha, dt
+        self.last: np.ndarray | None = None
+        self.rate: np.ndarray | None = None
+
+    def __call__(self, x: np.ndarray) -> np.ndarray:
+        if self.last is None:
+            self.last, self.rate = x.copy(), np.zeros_like(x)
+            return self.rate.copy()
+        raw = (x - self.last) / self.dt
+        self.rate += self.alpha * (raw - self.rate)
+        self.last = x.copy()
+        return self.rate.copy()
+
+
+class FilteredDerivatives:
+    """The paper's filtered numerical differentiation (an option).
+
+    Each derivative is :math:`y_k = y_{k-1} + \\alpha(\\Delta x_k / \\Delta t - y_{k-1})` with
+    :math:`\\alpha = 1 - e^{-2\\pi f_c \\Delta t}`: a backward difference through a first-order
+    low-pass filter of cut-off :math:`f_c`. At the first tick every derivative is zero.
+
+    Args:
+        cutoff_hz: Cut-off frequency :math:`f_c` of the filters, Hz.
+        dt: Control period :math:`\\Delta t`, s.
+    """
+
+    def __init__(self, cutoff_hz: float, dt: float) -> None:
+        if not (cutoff_hz > 0.0 and dt > 0.0):
+            raise ConfigError(f"need cutoff_hz > 0 and dt > 0, got {cutoff_hz}, {dt}")
+        self.cutoff_hz, self.dt = float(cutoff_hz), float(dt)
+        self.alpha = 1.0 - math.exp(-2.0 * math.pi * self.cutoff_hz * self.dt)
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget the history."""
+        self._filters = [_FilteredDifference(self.alpha, self.dt) for _ in range(4)]
+
+    def link_motion(
+        self, q: np.ndarray, v: np.ndarray, tau: np.ndarray, dtau: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Filtered :math:`\\ddot q` from :math:`\\dot q`, and :math:`q^{(3)}` from it."""
+        ddq = self._filters[0](np.asarray(v, dtype=float))
+        return ddq, self._filters[1](ddq)
+
+    def torque_rates(
+        self, tau_od_at: Callable[[float], np.ndarray], tau_od: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Filtered :math:`\\dot\\tau_{od}`, and :math:`\\ddot\\tau_{od}` from it."""
+        dtau = self._filters[2](np.asarray(tau_od, dtype=float))
+        return dtau, self._filters[3](dtau)
