@@ -33,23 +33,23 @@ def cost(function: Callable[[], object], *, budget: float = 0.2, repeat: int = 5
 
 
 @dataclass(frozen=True)
-class PlantBenchRow:
-    """One robot's plant-step cost, in µs, beside the Pinocchio calls it makes."""
+class BenchRow:
+    """One robot's cost of a vdcpin call beside a Pinocchio yardstick, both in µs."""
 
     robot: str
     nv: int
-    step_us: float
+    cost_us: float
     pinocchio_us: float
 
     @property
     def ratio(self) -> float:
-        """Plant step over its Pinocchio calls (1 would be no overhead at all)."""
-        return self.step_us / self.pinocchio_us
+        """vdcpin's cost over the yardstick's."""
+        return self.cost_us / self.pinocchio_us
 
 
 def bench_plant(
     names: tuple[str, ...] = ("paper_2dof", "ur5", "panda"), dt: float = 1e-4
-) -> list[PlantBenchRow]:
+) -> list[BenchRow]:
     """Cost of one :meth:`FlexibleJointPlant.step` and of its 4 ABA + 4 integrate calls."""
     rows = []
     rng = np.random.default_rng(0)
@@ -72,18 +72,18 @@ def bench_plant(
 
         plant.reset(q=q)
         step_us = cost(step)
-        rows.append(PlantBenchRow(name, model.nv, step_us, cost(pinocchio_calls)))
+        rows.append(BenchRow(name, model.nv, step_us, cost(pinocchio_calls)))
     return rows
 
 
-def format_plant_table(rows: list[PlantBenchRow]) -> str:
+def format_plant_table(rows: list[BenchRow]) -> str:
     """The rows as a text table."""
     lines = [
         "plant step (RK4: 4 x aba + 4 x integrate)",
         f"{'robot':<12}{'nv':>4}{'step µs':>10}{'pinocchio µs':>14}{'ratio':>8}",
     ]
     lines += [
-        f"{r.robot:<12}{r.nv:>4}{r.step_us:>10.2f}{r.pinocchio_us:>14.2f}{r.ratio:>8.2f}"
+        f"{r.robot:<12}{r.nv:>4}{r.cost_us:>10.2f}{r.pinocchio_us:>14.2f}{r.ratio:>8.2f}"
         for r in rows
     ]
     return "\n".join(lines)
@@ -106,22 +106,7 @@ def chain_robot(n: int) -> Robot:
     return Robot(f"chain{n}", model, model_default_elasticity(model), urdf_path=None)
 
 
-@dataclass(frozen=True)
-class VDCBenchRow:
-    """One robot's VDC tick cost, in µs, beside ``pinocchio.rnea`` on the same model."""
-
-    robot: str
-    nv: int
-    tick_us: float
-    rnea_us: float
-
-    @property
-    def ratio(self) -> float:
-        """VDC tick over one RNEA call."""
-        return self.tick_us / self.rnea_us
-
-
-def bench_vdc(robots: list[Robot], dt: float = 1e-3) -> list[VDCBenchRow]:
+def bench_vdc(robots: list[Robot], dt: float = 1e-3) -> list[BenchRow]:
     """Cost of one :meth:`VDCController.update` (full state) and of one ``pinocchio.rnea``."""
     rows = []
     rng = np.random.default_rng(0)
@@ -145,7 +130,7 @@ def bench_vdc(robots: list[Robot], dt: float = 1e-3) -> list[VDCBenchRow]:
         def rnea(model=model, data=data, q=q, v=v):
             pin.rnea(model, data, q, v, v)
 
-        rows.append(VDCBenchRow(robot.name, model.nv, cost(tick), cost(rnea)))
+        rows.append(BenchRow(robot.name, model.nv, cost(tick), cost(rnea)))
     return rows
 
 
@@ -154,23 +139,31 @@ def growth_exponent(sizes: list[int], costs: list[float]) -> float:
     return float(np.polyfit(np.log(sizes), np.log(costs), 1)[0])
 
 
-def format_vdc_table(rows: list[VDCBenchRow]) -> str:
-    """The rows as a text table, with the growth exponents of the chains."""
+def format_vdc_table(rows: list[BenchRow]) -> str:
+    """The rows as a text table, with the growth of the tick over the chains.
+
+    Besides the log-log exponent (pulled below 1 by a fixed cost per tick), the affine fit
+    ``cost = a + b n`` separates the fixed cost ``a`` from the cost per link ``b``.
+    """
     lines = [
         "VDC controller tick (rigid links + adaptation + flexible joints + derivatives)",
         f"{'robot':<12}{'nv':>4}{'tick µs':>11}{'rnea µs':>10}{'ratio':>9}",
     ]
-    lines += [
-        f"{r.robot:<12}{r.nv:>4}{r.tick_us:>11.1f}{r.rnea_us:>10.2f}{r.ratio:>9.1f}" for r in rows
-    ]
+    for r in rows:
+        lines.append(
+            f"{r.robot:<12}{r.nv:>4}{r.cost_us:>11.1f}{r.pinocchio_us:>10.2f}{r.ratio:>9.1f}"
+        )
     chains = [r for r in rows if r.robot.startswith("chain")]
-    if len(chains) >= 2:
-        sizes, ticks = [r.nv for r in chains], [r.tick_us for r in chains]
-        lines.append(
-            f"growth exponent of the VDC tick over chains: {growth_exponent(sizes, ticks):.2f}"
-        )
-        rnea = [r.rnea_us for r in chains]
-        lines.append(
-            f"growth exponent of rnea over chains:         {growth_exponent(sizes, rnea):.2f}"
-        )
+    if len(chains) >= 3:
+        n = np.array([r.nv for r in chains], dtype=float)
+        tick = np.array([r.cost_us for r in chains])
+        per_link, fixed = np.polyfit(n, tick, 1)
+        worst = np.max(np.abs(fixed + per_link * n - tick) / tick)
+        big = n >= 16
+        lines += [
+            f"chains: tick = {fixed:.1f} µs + {per_link:.2f} µs x links "
+            f"(largest deviation from the line {100 * worst:.1f} %)",
+            f"growth exponent, 16-64 links: VDC tick {growth_exponent(n[big], tick[big]):.2f}, "
+            f"rnea {growth_exponent(n[big], [r.pinocchio_us for r in chains if r.nv >= 16]):.2f}",
+        ]
     return "\n".join(lines)
