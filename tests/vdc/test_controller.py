@@ -110,3 +110,14 @@ def test_reset_restores_estimates_and_integral():
 def test_unknown_derivative_method_is_a_config_error():
     with pytest.raises(vdcpin.ConfigError, match="derivatives"):
         VDCController(load("paper_2dof"), dt=1e-3, derivatives="spline")
+
+
+def test_paper_filtered_differentiation_option_tracks_with_a_wide_filter():
+    """The paper's option, with a cut-off high enough to be nearly a backward difference.
+
+    (With cut-offs of 200 Hz and below it diverges at the paper's gains: see the README.)
+    """
+    robot = load("paper_2dof")
+    controller = VDCController(robot, dt=1e-3, derivatives="filtered", cutoff_hz=1000.0)
+    log = run(FlexibleJointPlant(robot), controller, paper_trajectory(), duration=1.5)
+    assert np.sqrt(np.mean(log["e"][1000:] ** 2, axis=0)).max() < 3e-4
