@@ -6,9 +6,11 @@ import argparse
 import warnings
 
 from vdcpin.benchmarks import (
+    bench_observers,
     bench_plant,
     bench_vdc,
     chain_robot,
+    format_observer_table,
     format_plant_table,
     format_vdc_table,
 )
@@ -18,7 +20,7 @@ from vdcpin.robot import load_robot
 def register(commands: argparse._SubParsersAction) -> None:
     """Add the ``bench`` sub-command."""
     parser = commands.add_parser("bench", help="print benchmark figures")
-    parser.add_argument("what", choices=["plant", "vdc"], nargs="?", default="plant")
+    parser.add_argument("what", choices=["plant", "vdc", "ekf"], nargs="?", default="plant")
     parser.add_argument(
         "--robots", default="paper_2dof,ur5,panda", help="comma-separated robot names"
     )
@@ -30,6 +32,9 @@ def run(args: argparse.Namespace) -> int:
     names = tuple(args.robots.split(","))
     if args.what == "plant":
         print(format_plant_table(bench_plant(names)))
+        return 0
+    if args.what == "ekf":
+        print(format_observer_table(bench_observers(names)))
         return 0
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # robots without a sidecar: default elasticity is fine

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
+from .observers import DirectEKF, IndirectEKF
 from .plant import FlexibleJointPlant
 from .robot import Robot, load_robot, model_default_elasticity
 from .state import JointState
@@ -166,4 +167,52 @@ def format_vdc_table(rows: list[BenchRow]) -> str:
             f"growth exponent, 16-64 links: VDC tick {growth_exponent(n[big], tick[big]):.2f}, "
             f"rnea {growth_exponent(n[big], [r.pinocchio_us for r in chains if r.nv >= 16]):.2f}",
         ]
+    return "\n".join(lines)
+
+
+def bench_observers(
+    names: tuple[str, ...] = ("paper_2dof", "ur5", "panda"), dt: float = 1e-3
+) -> list[tuple[str, BenchRow]]:
+    """Cost of one EKF update (predict + correct) beside the Pinocchio calls it makes.
+
+    One update with one RK4 substep calls ``computeABADerivatives`` four times (the stages)
+    and ``aba`` once (the acceleration of the estimate).
+    """
+    rows = []
+    for name in names:
+        robot = load_robot(name)
+        model, data = robot.model, robot.model.createData()
+        plant = FlexibleJointPlant(robot)
+        y = np.concatenate([plant.phi, plant.dphi])
+        u = plant.tau
+        q, v = pin.neutral(model), np.zeros(model.nv)
+
+        def pinocchio_calls(model=model, data=data, q=q, v=v, u=u):
+            for _ in range(4):
+                pin.computeABADerivatives(model, data, q, v, u)
+            pin.aba(model, data, q, v, u)
+
+        yardstick = cost(pinocchio_calls)
+        for kind in (IndirectEKF, DirectEKF):
+            observer = kind(robot, dt=dt)
+            observer.update(None, y)
+
+            def update(observer=observer, u=u, y=y):
+                observer.update(u, y)
+
+            rows.append((kind.__name__, BenchRow(name, model.nv, cost(update), yardstick)))
+    return rows
+
+
+def format_observer_table(rows: list[tuple[str, BenchRow]]) -> str:
+    """The rows as a text table."""
+    lines = [
+        "EKF update (predict + correct; 4 x computeABADerivatives + 1 x aba)",
+        f"{'observer':<13}{'robot':<12}{'nv':>4}{'update µs':>11}{'pinocchio µs':>14}{'ratio':>8}",
+    ]
+    for kind, r in rows:
+        lines.append(
+            f"{kind:<13}{r.robot:<12}{r.nv:>4}{r.cost_us:>11.1f}{r.pinocchio_us:>14.2f}"
+            f"{r.ratio:>8.2f}"
+        )
     return "\n".join(lines)

@@ -1,0 +1,184 @@
+"""EKF observers: convergence from a wrong estimate, consistency (NEES), closed loop with VDC."""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+import vdcpin
+from vdcpin.observers import DirectEKF, IndirectEKF, nees, nees_band
+from vdcpin.plant import FlexibleJointPlant
+from vdcpin.sensors import Measurement, Sensors
+from vdcpin.simulation import simulate
+from vdcpin.trajectories import paper_trajectory
+from vdcpin.vdc.controller import VDCController
+
+OBSERVERS = [IndirectEKF, DirectEKF]
+
+
+def load(name):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return vdcpin.load_robot(name)
+
+
+def at_rest(robot, offset=0.2):
+    plant = FlexibleJointPlant(robot)
+    q0 = pin.neutral(robot.model) + offset
+    g = pin.computeGeneralizedGravity(robot.model, robot.model.createData(), q0)
+    plant.reset(q=q0, phi=q0 + g / robot.stiffness)
+    return plant, g
+
+
+def prior(cls, robot, sigma_q, sigma_v, sigma_phi, sigma_dphi):
+    """P0 of each observer's own coordinates for the given link and motor uncertainties."""
+    nv, K = robot.nv, robot.stiffness
+    motor = [np.full(nv, sigma_phi**2), np.full(nv, sigma_dphi**2)]
+    if cls is IndirectEKF:  # tau = K (phi - q): the link uncertainty seen through the spring
+        return np.concatenate([(K * sigma_q) ** 2, (K * sigma_v) ** 2, *motor])
+    return np.concatenate([np.full(nv, sigma_q**2), np.full(nv, sigma_v**2), *motor])
+
+
+@pytest.mark.parametrize("cls", OBSERVERS)
+@pytest.mark.parametrize("name", ["paper_2dof", "ur5"])
+def test_wrong_initial_estimate_converges_a_hundredfold_within_0_2_s(cls, name):
+    robot = load(name)
+    plant, g = at_rest(robot)
+    dq, dv = 0.05, 0.3
+    observer = cls(
+        robot, dt=1e-3, Q=1e-6, R=1e-8, noise="discrete", P0=prior(cls, robot, dq, dv, 1e-2, 1e-2)
+    )
+    observer.reset(q=plant.q + dq, v=np.full(robot.nv, dv), phi=plant.phi + 0.01, dphi=plant.dphi)
+    errors, u = [], None
+    for k in range(201):
+        estimate = observer.update(u, Sensors().measure(plant).y)
+        errors.append(np.abs(pin.difference(robot.model, plant.q, estimate.q)).max())
+        u = g + 2.0 * np.sin(2 * np.pi * 2 * k * 1e-3)  # known torque, open loop
+        for _ in range(10):
+            plant.step(u, 1e-4)
+    assert errors[0] > 0.03
+    assert errors[200] < errors[0] / 100, (errors[0], errors[200])
+
+
+@pytest.mark.parametrize("cls", OBSERVERS)
+@pytest.mark.parametrize("name", ["paper_2dof", "ur5"])
+def test_nees_stays_in_its_95_percent_band_with_noise(cls, name):
+    """Monte Carlo: the filter's covariance describes its actual errors."""
+    robot = load(name)
+    nv = robot.nv
+    s_phi, s_dphi, s_u = 1e-4, 1e-3, 0.1
+    runs, ticks = 10, 300
+    average = np.zeros(ticks)
+    for run in range(runs):
+        rng = np.random.default_rng(100 + run)
+        plant, g = at_rest(robot)
+        sensors = Sensors(phi_noise=s_phi, dphi_noise=s_dphi, seed=run)
+        observer = cls(
+            robot,
+            dt=1e-3,
+            Q=0.0,
+            R=np.concatenate([np.full(nv, s_phi**2), np.full(nv, s_dphi**2)]),
+            noise="discrete",
+            torque_noise_std=s_u,
+            P0=prior(cls, robot, 1e-4, 1e-3, s_phi, s_dphi),
+        )
+        model = observer.model
+
+        def truth(plant=plant, model=model):
+            theta = plant.joint_positions(plant.q)
+            return model.state(theta, plant.v, plant.phi, plant.dphi)
+
+        start = truth() + np.sqrt(np.diag(observer.P0)) * rng.standard_normal(4 * nv)
+        theta, v, _, _ = model.link_state(start)
+        observer.reset(
+            q=model.configuration(theta), v=v, phi=start[2 * nv : 3 * nv], dphi=start[3 * nv :]
+        )
+        u = None
+        for k in range(ticks):
+            estimate = observer.update(u, sensors.measure(plant).y)
+            average[k] += nees(truth() - estimate.x, estimate.P) / runs
+            u = g + 2.0 * np.sin(2 * np.pi * 2 * k * 1e-3)
+            u_d = s_u * rng.standard_normal(nv)  # the torque noise the filter is told of
+            for _ in range(10):
+                plant.step(u, 1e-4, u_d)
+    low, high = nees_band(4 * nv, runs)
+    inside = np.mean((average >= low) & (average <= high))
+    assert inside >= 0.9, (inside, average.mean(), low, high)
+    assert low <= average.mean() <= high
+
+
+@pytest.mark.parametrize("cls", OBSERVERS)
+def test_covariance_stays_symmetric_positive_definite(cls):
+    robot = load("panda")
+    plant, g = at_rest(robot, offset=0.1)
+    observer = cls(robot, dt=1e-3)  # the paper's Q = 4 I, R = 0.1 I, P0 = I
+    u = None
+    for _ in range(300):
+        estimate = observer.update(u, Sensors().measure(plant).y)
+        u = g
+        for _ in range(10):
+            plant.step(u, 1e-4)
+    P = estimate.P
+    np.testing.assert_array_equal(P, P.T)
+    assert np.linalg.eigvalsh(P).min() > 0.0
+
+
+def test_paper_noise_is_discretised_consistently():
+    robot = load("paper_2dof")
+    observer = IndirectEKF(robot, dt=2e-3)
+    np.testing.assert_allclose(observer.Q_d, 4.0 * 2e-3 * np.eye(8))
+    np.testing.assert_allclose(observer.R_d, 0.1 / 2e-3 * np.eye(4))
+    np.testing.assert_allclose(observer.P, np.eye(8))
+
+
+def test_bad_measurements_and_settings_are_config_errors():
+    robot = load("paper_2dof")
+    observer = IndirectEKF(robot, dt=1e-3)
+    with pytest.raises(vdcpin.ConfigError, match="key 'y'"):
+        observer.update(None, np.array([0.0, np.nan, 0.0, 0.0]))
+    with pytest.raises(vdcpin.ConfigError, match="key 'R'"):
+        IndirectEKF(robot, dt=1e-3, R=-1.0)
+    with pytest.raises(vdcpin.ConfigError, match="key 'noise'"):
+        DirectEKF(robot, dt=1e-3, noise="pink")
+
+
+class NaNLinkSensors(Sensors):
+    """Motor encoders only; every link-side channel reads NaN."""
+
+    def measure(self, plant):
+        m = super().measure(plant)
+        nan = np.full_like(m.v, np.nan)
+        return Measurement(m.phi, m.dphi, np.full_like(m.q, np.nan), nan, nan, nan)
+
+
+@pytest.mark.parametrize("cls", OBSERVERS)
+def test_vdc_with_ekf_tracks_the_paper_trajectory_from_motor_sensors_only(cls):
+    robot = load("paper_2dof")
+    result = simulate(
+        robot,
+        VDCController(robot, dt=1e-3),
+        paper_trajectory(),
+        duration=2.0,
+        observer=cls(robot, dt=1e-3),
+        noise=NaNLinkSensors(),
+    )
+    e = result["e"]
+    assert np.all(np.isfinite(result["u"]))
+    assert np.sqrt(np.mean(e[1000:] ** 2, axis=0)).max() < 3e-4
+    assert np.abs(result["e_hat"][100:]).max() < 1e-5  # the estimate follows the truth
+
+
+def test_without_observer_nan_link_sensors_reach_the_controller():
+    """The converse: the full-state loop does read the link channels, so NaN shows up."""
+    robot = load("paper_2dof")
+    with pytest.raises(vdcpin.ConfigError):
+        simulate(
+            robot,
+            VDCController(robot, dt=1e-3),
+            paper_trajectory(),
+            duration=0.01,
+            noise=NaNLinkSensors(link_sensors=True),
+        )

@@ -1,0 +1,80 @@
+"""Observer models: Jacobians of the discrete models against central finite differences."""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+import pytest
+
+import vdcpin
+from vdcpin.observers import DirectModel, IndirectModel
+from vdcpin.observers.discretization import rk4_map
+
+
+def load(name):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return vdcpin.load_robot(name)
+
+
+def random_state(model, rng):
+    nv = model.nv
+    theta = 0.3 * rng.standard_normal(nv)
+    v = rng.standard_normal(nv)
+    phi = theta + 1e-3 * rng.standard_normal(nv)
+    dphi = v + 1e-2 * rng.standard_normal(nv)
+    return model.state(theta, v, phi, dphi)
+
+
+@pytest.mark.parametrize("kind", [DirectModel, IndirectModel])
+@pytest.mark.parametrize("name", ["paper_2dof", "ur5", "panda", "kinova"])
+@pytest.mark.parametrize("substeps", [1, 3])
+def test_discrete_jacobians_match_central_differences(kind, name, substeps):
+    robot = load(name)
+    model = kind(robot)
+    rng = np.random.default_rng(7)
+    x = random_state(model, rng)
+    u = rng.standard_normal(robot.nv)
+    dt = 1e-3
+    _, F, G = rk4_map(model, x, u, dt, substeps)
+    F_num = np.zeros_like(F)
+    for i in range(x.size):
+        h = 1e-6 * max(1.0, abs(x[i]))
+        e = np.zeros(x.size)
+        e[i] = h
+        plus = rk4_map(model, x + e, u, dt, substeps)[0]
+        minus = rk4_map(model, x - e, u, dt, substeps)[0]
+        F_num[:, i] = (plus - minus) / (2 * h)
+    G_num = np.zeros_like(G)
+    for i in range(u.size):
+        e = np.zeros(u.size)
+        e[i] = 1e-6
+        plus = rk4_map(model, x, u + e, dt, substeps)[0]
+        minus = rk4_map(model, x, u - e, dt, substeps)[0]
+        G_num[:, i] = (plus - minus) / 2e-6
+    assert np.abs(F - F_num).max() <= 1e-6 * np.abs(F).max()
+    assert np.abs(G - G_num).max() <= 1e-6 * np.abs(G).max()
+
+
+@pytest.mark.parametrize("kind", [DirectModel, IndirectModel])
+def test_models_describe_the_same_motion(kind):
+    """Both state choices give the plant's accelerations (eq. 24-25)."""
+    robot = load("ur5")
+    model = kind(robot)
+    rng = np.random.default_rng(2)
+    x = random_state(model, rng)
+    u = rng.standard_normal(robot.nv)
+    theta, v, tau, dtau = model.link_state(x)
+    xdot, _ = model.derivative(x, u)
+    plant = vdcpin.FlexibleJointPlant(robot)
+    n = robot.nv
+    phi, dphi = x[2 * n : 3 * n], x[3 * n :]
+    a, ddphi = plant.dynamics(theta, v, phi, dphi, u)
+    np.testing.assert_allclose(xdot[3 * n :], ddphi, rtol=1e-12)
+    np.testing.assert_allclose(xdot[2 * n : 3 * n], dphi, rtol=1e-12)
+    if kind is IndirectModel:  # tau'' = K (phi'' - q'')
+        np.testing.assert_allclose(xdot[n : 2 * n], robot.stiffness * (ddphi - a), rtol=1e-9)
+        np.testing.assert_allclose(dtau, robot.stiffness * (dphi - v), rtol=1e-12)
+    else:
+        np.testing.assert_allclose(xdot[n : 2 * n], a, rtol=1e-12)

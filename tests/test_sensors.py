@@ -1,0 +1,60 @@
+"""Sensors: ideal by default, Gaussian noise and encoder quantisation when asked."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import vdcpin
+from vdcpin.plant import FlexibleJointPlant
+from vdcpin.sensors import Sensors
+
+
+@pytest.fixture
+def plant():
+    plant = FlexibleJointPlant(vdcpin.load_robot("paper_2dof"))
+    plant.reset(q=np.array([0.3, -0.2]), v=np.array([0.5, 1.0]), phi=np.array([0.31, -0.19]))
+    return plant
+
+
+def test_ideal_motor_encoders_and_no_link_sensors_by_default(plant):
+    m = Sensors().measure(plant)
+    np.testing.assert_array_equal(m.phi, plant.phi)
+    np.testing.assert_array_equal(m.dphi, plant.dphi)
+    np.testing.assert_array_equal(m.y, np.concatenate([plant.phi, plant.dphi]))
+    for channel in (m.q, m.v, m.tau, m.dtau):
+        assert np.all(np.isnan(channel))
+
+
+def test_link_sensors_report_the_true_link_state(plant):
+    m = Sensors(link_sensors=True).measure(plant)
+    np.testing.assert_array_equal(m.q, plant.q)
+    np.testing.assert_allclose(m.tau, 1e4 * (plant.phi - plant.q))
+    np.testing.assert_allclose(m.dtau, 1e4 * (plant.dphi - plant.v))
+
+
+def test_noise_has_the_requested_standard_deviation(plant):
+    sensors = Sensors(phi_noise=1e-3, dphi_noise=[1e-2, 2e-2], seed=3)
+    samples = np.array([sensors.measure(plant).y for _ in range(20000)])
+    std = samples.std(axis=0)
+    np.testing.assert_allclose(std, [1e-3, 1e-3, 1e-2, 2e-2], rtol=0.03)
+    np.testing.assert_allclose(samples.mean(axis=0), [*plant.phi, *plant.dphi], atol=3e-4)
+
+
+def test_quantisation_rounds_to_the_encoder_step(plant):
+    step = 2 * np.pi / 4096
+    phi = Sensors(phi_resolution=step).measure(plant).phi
+    np.testing.assert_allclose(phi / step, np.round(phi / step), atol=1e-9)
+    assert np.all(np.abs(phi - plant.phi) <= step / 2 + 1e-15)
+
+
+def test_reset_replays_the_noise(plant):
+    sensors = Sensors(phi_noise=1e-3, seed=5)
+    first = sensors.measure(plant).phi
+    sensors.reset()
+    np.testing.assert_array_equal(sensors.measure(plant).phi, first)
+
+
+def test_negative_noise_is_a_config_error():
+    with pytest.raises(vdcpin.ConfigError, match="phi_noise"):
+        Sensors(phi_noise=-1.0)

@@ -1,0 +1,98 @@
+"""Sensors in the plant's measurement path: motor encoders and, for comparison, link sensors.
+
+The paper's point is that the motor side alone (:math:`\\phi`, :math:`\\dot\\phi`) suffices; the
+link-side channels exist so that a full-state baseline can be run, and so that a test can fill
+them with NaN and show that the observer-based loop never reads them.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .exceptions import ConfigError
+from .plant import FlexibleJointPlant
+
+
+@dataclass(frozen=True)
+class Measurement:
+    """What the sensors report at one instant.
+
+    Attributes:
+        phi: Motor position after the gear, rad (m).
+        dphi: Motor velocity after the gear, rad/s (m/s).
+        q: Link configuration (link encoders), size ``nq``; NaN where there are none.
+        v: Link velocity, rad/s; NaN where not measured.
+        tau: Spring torque (joint torque sensors), N·m; NaN where not measured.
+        dtau: Its rate, N·m/s; NaN where not measured.
+    """
+
+    phi: np.ndarray
+    dphi: np.ndarray
+    q: np.ndarray
+    v: np.ndarray
+    tau: np.ndarray
+    dtau: np.ndarray
+
+    @property
+    def y(self) -> np.ndarray:
+        """The motor-side measurement vector :math:`y = [\\phi; \\dot\\phi]` (paper eq. 29)."""
+        return np.concatenate([self.phi, self.dphi])
+
+
+class Sensors:
+    """Motor encoders with optional Gaussian noise and quantisation; optional link sensors.
+
+    Noise and quantisation are off by default (ideal sensors).
+
+    Args:
+        phi_noise: Standard deviation of the noise on :math:`\\phi`, rad (scalar or per joint).
+        dphi_noise: Standard deviation of the noise on :math:`\\dot\\phi`, rad/s.
+        phi_resolution: Encoder quantisation step of :math:`\\phi`, rad; 0 for none.
+        link_sensors: Whether the link-side channels report the true state (otherwise NaN).
+        seed: Seed of the noise generator.
+    """
+
+    def __init__(
+        self,
+        *,
+        phi_noise: float | np.ndarray = 0.0,
+        dphi_noise: float | np.ndarray = 0.0,
+        phi_resolution: float = 0.0,
+        link_sensors: bool = False,
+        seed: int | None = 0,
+    ) -> None:
+        for name, value in (("phi_noise", phi_noise), ("dphi_noise", dphi_noise)):
+            if np.any(np.asarray(value) < 0.0) or not np.all(np.isfinite(value)):
+                raise ConfigError(f"must be finite and >= 0, got {value}", key=name)
+        if not phi_resolution >= 0.0:
+            raise ConfigError(f"must be >= 0, got {phi_resolution}", key="phi_resolution")
+        self.phi_noise = np.asarray(phi_noise, dtype=float)
+        self.dphi_noise = np.asarray(dphi_noise, dtype=float)
+        self.phi_resolution = float(phi_resolution)
+        self.link_sensors = bool(link_sensors)
+        self.seed = seed
+        self.rng = np.random.default_rng(seed)
+
+    def reset(self) -> None:
+        """Restart the noise sequence from the seed."""
+        self.rng = np.random.default_rng(self.seed)
+
+    def measure(self, plant: FlexibleJointPlant) -> Measurement:
+        """Read the plant's sensors."""
+        phi, dphi = plant.phi, plant.dphi
+        if self.phi_noise.any():
+            phi = phi + self.phi_noise * self.rng.standard_normal(phi.size)
+        if self.dphi_noise.any():
+            dphi = dphi + self.dphi_noise * self.rng.standard_normal(dphi.size)
+        if self.phi_resolution > 0.0:
+            phi = np.round(phi / self.phi_resolution) * self.phi_resolution
+        if self.link_sensors:
+            K = plant.robot.stiffness
+            q, v, tau = plant.q, plant.v, plant.tau
+            dtau = K * (plant.dphi - v)
+        else:
+            q = np.full(plant.model.nq, np.nan)
+            v, tau, dtau = (np.full(plant.model.nv, np.nan) for _ in range(3))
+        return Measurement(phi, dphi, q, v, tau, dtau)
