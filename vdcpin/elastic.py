@@ -146,9 +146,7 @@ def parse_elasticity(
     """
     top = check_keys(data, file, None, TOP_KEYS)
     defaults = check_keys(top.get("defaults"), file, "defaults", JOINT_KEYS)
-    known = [name for name in known_joints if name in chain] + sorted(
-        set(known_joints) - set(chain)
-    )
+    known = list(chain) + sorted(set(known_joints) - set(chain))
     joints = check_names(top.get("joints"), file, known, "joint", "joints")
     entries = {name: check_keys(entry, file, name, JOINT_KEYS) for name, entry in joints.items()}
     rows = []
