@@ -1,5 +1,5 @@
 # Two commands set everything up on a machine that has only python3:
-#   make demo   runs the main job
+#   make demo   runs the main job (the paper's case: vdcpin reproduce)
 #   make test   runs the linters and the test suite
 VENV ?= .venv
 BIN := $(VENV)/bin
@@ -14,7 +14,7 @@ $(STAMP): pyproject.toml
 	touch $(STAMP)
 
 demo: $(STAMP)
-	$(BIN)/vdcpin demo
+	$(BIN)/vdcpin reproduce --out out/reproduce
 
 lint: $(STAMP)
 	$(BIN)/ruff check .

@@ -2,11 +2,22 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
+import warnings
 
 import numpy as np
+import pytest
 
-from vdcpin.trajectories import Sinusoid, paper_trajectory
+from vdcpin import ConfigError, load_robot
+from vdcpin.trajectories import (
+    NonicMove,
+    QuinticMove,
+    Sinusoid,
+    default_excitation,
+    joint_limits,
+    paper_trajectory,
+)
 
 
 def test_paper_trajectory_is_eq_59():
@@ -26,3 +37,138 @@ def test_sinusoid_derivatives_match_finite_differences():
     for value, rate in (("q", "dq"), ("dq", "ddq"), ("ddq", "dddq"), ("dddq", "ddddq")):
         numeric = (getattr(plus, value) - getattr(minus, value)) / (2 * h)
         np.testing.assert_allclose(numeric, getattr(mid, rate), rtol=1e-7)
+
+
+RATES = (("q", "dq"), ("dq", "ddq"), ("ddq", "dddq"), ("dddq", "ddddq"))
+
+
+def _assert_derivatives(trajectory, times, *, orders=4, h=1e-5, atol=1e-6):
+    """Each derivative up to ``orders`` matches a central difference of the one below.
+
+    At a join, where the next derivative jumps, the central difference is only first-order in
+    ``h``: there call with a small ``h`` and a wider ``atol``.
+    """
+    for t in times:
+        plus, minus, mid = trajectory(t + h), trajectory(t - h), trajectory(t)
+        for value, rate in RATES[:orders]:
+            numeric = (getattr(plus, value) - getattr(minus, value)) / (2 * h)
+            scale = max(1.0, np.max(np.abs(getattr(mid, rate))))
+            np.testing.assert_allclose(
+                numeric, getattr(mid, rate), rtol=1e-6, atol=atol * scale, err_msg=f"{rate} {t}"
+            )
+
+
+JOIN = {"h": 1e-7, "atol": 1e-4}
+
+
+Q0, Q1 = np.array([0.2, -1.0, 0.0]), np.array([1.0, 0.5, -0.3])
+
+
+@pytest.mark.parametrize("move", [QuinticMove, NonicMove])
+def test_moves_hit_their_ends_at_rest(move):
+    trajectory = move(Q0, Q1, t_start=0.5, duration=2.0)
+    ends = {0.0: Q0, 0.5: Q0, 2.5: Q1, 4.0: Q1}
+    zero = 4 if move is NonicMove else 2  # derivatives that vanish at the ends
+    for t, q in ends.items():
+        reference = trajectory(t)
+        np.testing.assert_allclose(reference.q, q, rtol=0, atol=1e-15)
+        for name in ("dq", "ddq", "dddq", "ddddq")[:zero]:
+            np.testing.assert_allclose(getattr(reference, name), 0.0, atol=1e-12)
+    middle = trajectory(1.5)
+    np.testing.assert_allclose(middle.q, (Q0 + Q1) / 2, atol=1e-15)
+    peak = (30 / 16 if move is QuinticMove else 630 / 256) * (Q1 - Q0) / 2.0
+    np.testing.assert_allclose(middle.dq, peak, rtol=1e-12)
+
+
+def test_moves_derivatives_match_finite_differences():
+    inside, joins = (0.0, 0.51, 0.9, 1.5, 2.3, 2.49, 3.0), (0.5, 2.5)
+    for move in (NonicMove(Q0, Q1, 0.5, 2.0), QuinticMove(Q0, Q1, 0.5, 2.0)):
+        _assert_derivatives(move, inside)
+    _assert_derivatives(NonicMove(Q0, Q1, 0.5, 2.0), joins, **JOIN)
+    _assert_derivatives(QuinticMove(Q0, Q1, 0.5, 2.0), joins, orders=2, **JOIN)  # C² only
+
+
+def test_quintic_jerk_jumps_at_the_ends():
+    trajectory = QuinticMove(Q0, Q1, 0.5, 2.0)
+    np.testing.assert_allclose(trajectory(0.5 - 1e-9).dddq, 0.0)
+    np.testing.assert_allclose(trajectory(0.5 + 1e-9).dddq, 60 * (Q1 - Q0) / 8, rtol=1e-6)
+
+
+def test_move_errors_name_the_field():
+    with pytest.raises(ConfigError, match="'duration'"):
+        NonicMove(Q0, Q1, 0.0, 0.0)
+    with pytest.raises(ConfigError, match="'q_goal'"):
+        QuinticMove(Q0, Q1[:2], 0.0, 1.0)
+
+
+def _load(name):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # robots without a sidecar get default elasticity
+        return load_robot(name)
+
+
+@pytest.fixture(scope="module", params=["ur5", "panda", "z1", "kinova"])
+def excited(request):
+    robot = _load(request.param)
+    excitation = default_excitation(robot)
+    times = np.linspace(-1.0, excitation.duration + 1.0, 6001)
+    references = [excitation(t) for t in times]
+    return robot, excitation, times, references
+
+
+def test_default_excitation_stays_inside_limits_with_margin(excited):
+    robot, _, _, references = excited
+    lower, upper = joint_limits(robot.model)
+    limited = np.isfinite(upper - lower)
+    lower, upper = lower[limited], upper[limited]
+    margin = 0.05 * (upper - lower)
+    q = np.array([reference.q for reference in references])[:, limited]
+    assert np.all(q >= lower + margin) and np.all(q <= upper - margin)
+    speed = np.abs([reference.dq for reference in references]).max(axis=0)
+    assert np.all(speed <= 0.9 * robot.model.velocityLimit)
+
+
+def test_default_excitation_starts_and_ends_at_rest_and_moves_every_joint(excited):
+    robot, excitation, times, references = excited
+    start = excitation(0.0)
+    np.testing.assert_array_equal(start.q, excitation.start)
+    for name in ("dq", "ddq", "dddq", "ddddq"):
+        np.testing.assert_allclose(getattr(start, name), 0.0, atol=1e-12)
+        np.testing.assert_allclose(getattr(excitation(excitation.duration), name), 0.0, atol=1e-12)
+    q = np.array([reference.q for reference in references])
+    np.testing.assert_array_equal(
+        q[times <= 0.0], np.broadcast_to(excitation.start, q[times <= 0.0].shape)
+    )
+    assert np.all(np.ptp(q, axis=0) > 0.1)
+    assert excitation.start.shape == (robot.nv,)
+
+
+def test_default_excitation_start_posture():
+    panda = default_excitation(_load("panda"))
+    lower, upper = joint_limits(_load("panda").model)
+    np.testing.assert_allclose(panda.start[3], upper[3] - (upper[3] - lower[3]) / 4)  # 0 outside
+    np.testing.assert_array_equal(panda.start[[0, 1, 2, 4, 6]], 0.0)  # 0 in the middle half
+    kinova = _load("kinova")
+    _, upper = joint_limits(kinova.model)
+    assert np.all(np.isinf(upper[[0, 3, 5]]))  # continuous joints (nq = 2, nv = 1)
+    np.testing.assert_array_equal(default_excitation(kinova).start[[0, 3, 5]], 0.0)
+
+
+def test_default_excitation_derivatives_match_finite_differences():
+    excitation = default_excitation(_load("ur5"), duration=6.0, ramp=1.5)
+    _assert_derivatives(excitation, (-0.5, 0.3, 1.0, 2.2, 3.0, 4.6, 5.5, 6.5))
+    _assert_derivatives(excitation, (0.0, 1.5, 4.5, 6.0), **JOIN)  # the window's joins
+
+
+def test_default_excitation_errors_name_the_field():
+    robot = _load("paper_2dof")
+    with pytest.raises(ConfigError, match="'ramp'"):
+        default_excitation(robot, duration=2.0, ramp=1.5)
+    with pytest.raises(ConfigError, match="'amplitude_fraction'"):
+        default_excitation(robot, amplitude_fraction=1.5)
+    with pytest.raises(ConfigError, match="'margin'"):
+        default_excitation(robot, margin=0.3)
+    model = robot.model.copy()
+    model.upperPositionLimit[1] = model.lowerPositionLimit[1]
+    with pytest.raises(ConfigError, match="joint 'joint2'"):
+        default_excitation(dataclasses.replace(robot, model=model))

@@ -1,0 +1,50 @@
+"""``vdcpin reproduce``: the paper's case, Table 4 beside the paper's, Fig. 3-6, JSON."""
+
+from __future__ import annotations
+
+import argparse
+from dataclasses import fields
+from pathlib import Path
+
+from vdcpin.reproduction import ReproductionSettings, reproduce, write_outputs
+
+
+def register(commands: argparse._SubParsersAction) -> None:
+    """Add the ``reproduce`` sub-command, one option per open choice of the paper."""
+    parser = commands.add_parser("reproduce", help="reproduce the paper's Table 4 and Fig. 3-6")
+    parser.add_argument("--out", default="out/reproduce", help="directory of figures and runs")
+    parser.add_argument("--json", help="write the figures as JSON here (default OUT/table4.json)")
+    defaults = ReproductionSettings()
+    for item in fields(ReproductionSettings):
+        if item.name in ("controllers", "choices_fixed_elsewhere"):
+            continue
+        value = getattr(defaults, item.name)
+        parser.add_argument(
+            f"--{item.name.replace('_', '-')}", type=type(value), default=value, help=f"{value}"
+        )
+    parser.add_argument(
+        "--controllers", default=",".join(defaults.controllers), help="comma-separated names"
+    )
+    parser.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run, print the table, write the files."""
+    options = {
+        item.name: getattr(args, item.name)
+        for item in fields(ReproductionSettings)
+        if item.name not in ("controllers", "choices_fixed_elsewhere")
+    }
+    settings = ReproductionSettings(**options, controllers=tuple(args.controllers.split(",")))
+    reproduction = reproduce(settings)
+    print(reproduction.table())
+    for name, entry in reproduction.report["explanation"].items():
+        print(
+            f"{name}: the closed loop linearised at rest has an eigenvalue with real part "
+            f"{entry['largest_real_part']:+.3g} 1/s"
+            + (" (unstable: this is why it diverges)" if entry["largest_real_part"] > 0 else "")
+        )
+    json_path = Path(args.json) if args.json else None
+    for path in write_outputs(reproduction, Path(args.out), json_path):
+        print(f"wrote {path}")
+    return 0

@@ -1,0 +1,78 @@
+"""Controllers by name: what ``vdcpin reproduce`` and ``vdcpin compare`` run.
+
+========================  =====================================================================
+name                      controller (observer)
+========================  =====================================================================
+``vdc-ekf``               VDC (:class:`~vdcpin.vdc.controller.VDCController`) on the indirect EKF
+``vdc-direct-ekf``        VDC on the direct EKF
+``vdc``                   VDC with full state feedback
+``ct-pd``                 the paper's CT+PD, eq. (60), literally (:mod:`vdcpin.baselines`)
+``ct-pd-stable``          our stabilised CT+PD
+``ct``                    rigid computed torque with the motor inertia as armature
+``pd-gravity``            motor PD with on-line gravity compensation
+========================  =====================================================================
+
+Baselines read the full state; ``+ekf`` after a baseline's name (``ct-pd-stable+ekf``) feeds
+it the indirect EKF's estimate instead.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from .baselines import (
+    ComputedTorquePD,
+    PDGravity,
+    RigidComputedTorque,
+    StabilisedComputedTorquePD,
+)
+from .exceptions import ConfigError
+from .observers import DirectEKF, IndirectEKF
+from .robot import Robot
+from .vdc.controller import VDCController
+
+BASELINE_CLASSES = {
+    "ct-pd": ComputedTorquePD,
+    "ct-pd-stable": StabilisedComputedTorquePD,
+    "ct": RigidComputedTorque,
+    "pd-gravity": PDGravity,
+}
+CONTROLLER_NAMES = ("vdc-ekf", "vdc-direct-ekf", "vdc", *BASELINE_CLASSES)
+
+
+@dataclass
+class ControlSetup:
+    """A controller block and the observer that feeds it (``None``: full state)."""
+
+    name: str
+    controller: object
+    observer: object | None
+
+
+def make_controller(name: str, robot: Robot, *, dt: float, **vdc_options) -> ControlSetup:
+    """Build the controller called ``name`` (see the module docstring).
+
+    Args:
+        name: A name of :data:`CONTROLLER_NAMES`, or a baseline's with ``+ekf``.
+        robot: The robot the controller and observer know.
+        dt: Control period, s.
+        **vdc_options: Passed to :class:`VDCController` (``derivatives``, ``cutoff_hz``, ...).
+    """
+    base, _, suffix = name.partition("+")
+    if suffix not in ("", "ekf") or (suffix and base not in BASELINE_CLASSES):
+        raise ConfigError(
+            f"unknown controller {name!r}; choose from {', '.join(CONTROLLER_NAMES)}"
+        )
+    if base in BASELINE_CLASSES:
+        observer = IndirectEKF(robot, dt=dt) if suffix else None
+        return ControlSetup(name, BASELINE_CLASSES[base](robot, dt=dt), observer)
+    if base not in CONTROLLER_NAMES:
+        raise ConfigError(
+            f"unknown controller {name!r}; choose from {', '.join(CONTROLLER_NAMES)}"
+        )
+    observer = {"vdc-ekf": IndirectEKF, "vdc-direct-ekf": DirectEKF}.get(base)
+    return ControlSetup(
+        name,
+        VDCController(robot, dt=dt, **vdc_options),
+        observer(robot, dt=dt) if observer is not None else None,
+    )

@@ -1,0 +1,224 @@
+"""The paper's case (section 6) in one call: runs, Table 4 beside the paper's, Fig. 3-6, JSON.
+
+Every choice the paper leaves open is a field of :class:`ReproductionSettings` with the default
+documented there; ``README.md`` discusses the evidence behind each.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .analysis import closed_loop_eigenvalues
+from .baselines import ComputedTorquePD
+from .controllers import make_controller
+from .exceptions import SimulationDiverged
+from .metrics import compute_metrics
+from .plots import plot_joint_signal
+from .result import Result
+from .robot import load_robot
+from .simulation import simulate
+from .trajectories import paper_trajectory
+
+#: Table 4 as printed; RMS read as 10⁻³ rad (the print gives no unit), times in s, N·m.
+PAPER_TABLE_4 = {
+    "vdc-ekf": {
+        "rms": [0.649e-3, 0.619e-3],
+        "rms_norm": 0.900e-3,
+        "settling_time": [0.36, 0.37],
+        "max_torque": [46.33, 14.39],
+    },
+    "ct-pd": {
+        "rms": [2.20e-3, 1.60e-3],
+        "rms_norm": 2.72e-3,
+        "settling_time": [1.30, 1.34],
+        "max_torque": [66.20, 19.64],
+    },
+}
+
+PLANES = {"horizontal": [0.0, 0.0, -9.81], "vertical": [0.0, -9.81, 0.0]}
+
+
+@dataclass(frozen=True)
+class ReproductionSettings:
+    """The paper's case and the choices it leaves open.
+
+    Attributes:
+        duration: Simulated time :math:`T` of eq. (61)-(62), s (not stated by the paper).
+        control_dt: Control and observer period, s (the paper simulates in continuous time).
+        plant_dt: Plant integration step, s.
+        plane: ``"horizontal"`` (gravity along the joint axes, the evidence's reading) or
+            ``"vertical"``.
+        band: Settling band, rad (paper: 1.15e-3).
+        after: Start of the window of the after-transient peak torques, s.
+        derivatives: How VDC gets the derivatives it cannot measure: ``"model"`` or
+            ``"filtered"`` (the paper's).
+        cutoff_hz: Cut-off of the paper's filters when ``derivatives="filtered"``, Hz.
+        ct_pd_reading: Accelerations of eq. (60): ``"actual"`` or ``"desired"``.
+        controllers: The runs.
+        choices_fixed_elsewhere: Open choices settled in the robot's files, for the record.
+    """
+
+    duration: float = 3.0
+    control_dt: float = 1e-3
+    plant_dt: float = 1e-4
+    plane: str = "horizontal"
+    band: float = 1.15e-3
+    after: float = 1.0
+    derivatives: str = "model"
+    cutoff_hz: float = 50.0
+    ct_pd_reading: str = "actual"
+    controllers: tuple[str, ...] = ("vdc-ekf", "ct-pd", "ct-pd-stable")
+    choices_fixed_elsewhere: dict = field(
+        default_factory=lambda: {
+            "I_o": "about the centre of mass (robots/paper_2dof.urdf)",
+            "zero_posture": "both links along x at q = 0, start at rest there",
+            "t_s_upper": "+500 N·m (robots/paper_2dof.gains.yaml)",
+            "k_tau": "0.5, the stray cell of Table 3 (robots/paper_2dof.gains.yaml)",
+            "observer": "indirect EKF, Q = 4 I, R = 0.1 I, P(0) = I, discretised Q dt, R / dt",
+        }
+    )
+
+
+@dataclass
+class Reproduction:
+    """Runs and metrics of the paper's case."""
+
+    settings: ReproductionSettings
+    results: dict[str, Result]
+    report: dict  # the JSON document
+
+    def table(self) -> str:
+        """Table 4, the paper's figures beside ours."""
+        return format_table(self.report)
+
+
+def reproduce(settings: ReproductionSettings | None = None) -> Reproduction:
+    """Run the paper's case; a diverging controller is reported as such, the others go on."""
+    settings = settings or ReproductionSettings()
+    robot = load_robot("paper_2dof", gravity=PLANES[settings.plane])
+    results, entries = {}, {}
+    for name in settings.controllers:
+        options = {"derivatives": settings.derivatives, "cutoff_hz": settings.cutoff_hz}
+        setup = make_controller(name, robot, dt=settings.control_dt, **options)
+        if name == "ct-pd":
+            setup.controller.reading = settings.ct_pd_reading
+        try:
+            result = simulate(
+                robot,
+                setup.controller,
+                paper_trajectory(),
+                duration=settings.duration,
+                plant_dt=settings.plant_dt,
+                observer=setup.observer,
+            )
+        except SimulationDiverged as error:
+            result = error.signals
+        results[name] = result
+        entries[name] = controller_entry(result, settings.band, settings.after)
+    explanation = {}
+    if "ct-pd" in settings.controllers:
+        literal = ComputedTorquePD(robot, dt=settings.control_dt, reading=settings.ct_pd_reading)
+        eigenvalues = closed_loop_eigenvalues(robot, literal, np.zeros(robot.nv))
+        explanation["ct-pd"] = {
+            "linearisation_at_rest": "eigenvalues of the continuous closed loop at q = 0, 1/s",
+            "largest_real_part": float(eigenvalues[0].real),
+            "eigenvalues": [[float(z.real), float(z.imag)] for z in eigenvalues],
+        }
+    report = {
+        "controllers": entries,
+        "paper": PAPER_TABLE_4,
+        "explanation": explanation,
+        "settings": asdict(settings),
+    }
+    return Reproduction(settings, results, report)
+
+
+def controller_entry(result: Result, band: float, after: float) -> dict:
+    """One controller's entry of the JSON report (RMS in rad, times in s, torques in N·m).
+
+    A diverged run has ``"diverged": true`` with the time; its metrics are ``null``.
+    """
+    if result.diverged:
+        return {
+            "rms": None,
+            "rms_norm": None,
+            "settling_time": None,
+            "max_torque": None,
+            "max_torque_after": None,
+            "diverged": True,
+            "diverged_at": result.info["diverged_at"],
+            "divergence": result.info["divergence"],
+        }
+    metrics = compute_metrics(result, band=band, after=after).to_dict()
+    return {
+        "rms": metrics["rms"],
+        "rms_norm": metrics["rms_norm"],
+        "settling_time": metrics["settling_time"],
+        "max_torque": metrics["max_torque"],
+        "max_torque_after": metrics["max_torque_after"],
+        "rms_after": metrics["rms_after"],
+        "control_energy": metrics["control_energy"],
+        "max_motor_speed": metrics["max_motor_speed"],
+        "diverged": False,
+    }
+
+
+def _cell(entry: dict, key: str, joint: int | None, scale: float = 1.0) -> str:
+    if entry.get("diverged"):
+        return f"diverged {entry['diverged_at']:.3g} s"
+    value = entry[key] if joint is None else entry[key][joint]
+    return "never" if value is None else f"{value * scale:.3f}"
+
+
+def format_table(report: dict) -> str:
+    """Table 4 as text: the paper's columns beside ours (RMS in 10⁻³ rad)."""
+    ours = report["controllers"]
+    paper = report["paper"]
+    columns = [(f"{n} paper", paper[n]) for n in ("vdc-ekf", "ct-pd") if n in paper]
+    columns += [(f"{n} ours", entry) for n, entry in ours.items()]
+    rows = [
+        ("RMS e1 [1e-3 rad]", "rms", 0, 1e3),
+        ("RMS e2 [1e-3 rad]", "rms", 1, 1e3),
+        ("RMS |e| [1e-3 rad]", "rms_norm", None, 1e3),
+        ("settling 1 [s]", "settling_time", 0, 1.0),
+        ("settling 2 [s]", "settling_time", 1, 1.0),
+        ("max torque 1 [N·m]", "max_torque", 0, 1.0),
+        ("max torque 2 [N·m]", "max_torque", 1, 1.0),
+        ("max torque 1, t >= after", "max_torque_after", 0, 1.0),
+        ("max torque 2, t >= after", "max_torque_after", 1, 1.0),
+    ]
+    width = max(18, *(len(c) + 2 for c, _ in columns))
+    lines = [f"{'Table 4':<26}" + "".join(f"{c:>{width}}" for c, _ in columns)]
+    for label, key, joint, scale in rows:
+        cells = [
+            _cell(entry, key, joint, scale) if key in entry or entry.get("diverged") else "-"
+            for _, entry in columns
+        ]
+        lines.append(f"{label:<26}" + "".join(f"{c:>{width}}" for c in cells))
+    return "\n".join(lines)
+
+
+def write_outputs(reproduction: Reproduction, out: Path, json_path: Path | None) -> list[Path]:
+    """Fig. 3-6 as PNG, each run's ``Result``, and the JSON report; returns the files."""
+    out.mkdir(parents=True, exist_ok=True)
+    results = reproduction.results
+    figures = [  # the torques start with a short, very large peak: clip it to show the rest
+        ("fig3_error_link1", "e", 0, 0.0),
+        ("fig4_error_link2", "e", 1, 0.0),
+        ("fig5_torque_joint1", "u", 0, 0.1),
+        ("fig6_torque_joint2", "u", 1, 0.1),
+    ]
+    written = []
+    for stem, signal, joint, start in figures:
+        written += plot_joint_signal(results, signal, joint, out / stem, range_from=start)
+    for name, result in results.items():
+        written.append(result.save(out / f"run_{name}.npz"))
+    json_path = json_path or out / "table4.json"
+    json_path.parent.mkdir(parents=True, exist_ok=True)
+    json_path.write_text(json.dumps(reproduction.report, indent=2))
+    written.append(json_path)
+    return written
