@@ -1,0 +1,87 @@
+"""simulate(): the blocks wired with a zero-order hold, and what it logs."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import vdcpin
+from vdcpin.plant import FlexibleJointPlant
+from vdcpin.simulation import simulate
+from vdcpin.trajectories import paper_trajectory
+
+
+class ConstantTorque:
+    """A controller block that records what it was given."""
+
+    def __init__(self, u, dt):
+        self.u, self.dt, self.seen = np.asarray(u, float), dt, []
+
+    def reset(self):
+        self.seen = []
+
+    def update(self, t, reference, state):
+        self.seen.append((t, state))
+        return self.u
+
+
+def test_zero_order_hold_matches_stepping_the_plant_by_hand():
+    robot = vdcpin.load_robot("paper_2dof")
+    controller = ConstantTorque([3.0, -1.0], dt=2e-3)
+    result = simulate(robot, controller, paper_trajectory(), duration=0.1, plant_dt=5e-4)
+    plant = FlexibleJointPlant(robot)
+    for _ in range(50 * 4):
+        plant.step(np.array([3.0, -1.0]), 5e-4)
+    assert len(result["t"]) == 50
+    np.testing.assert_allclose(result["t"], np.arange(50) * 2e-3, atol=1e-12)
+    last = FlexibleJointPlant(robot)
+    for _ in range(49 * 4):
+        last.step(np.array([3.0, -1.0]), 5e-4)
+    np.testing.assert_allclose(result["q"][-1], last.q, rtol=0, atol=1e-14)
+    np.testing.assert_array_equal(result["u"], np.tile([3.0, -1.0], (50, 1)))
+    # full state by default: the controller saw the link sensors
+    assert np.all(np.isfinite(controller.seen[0][1].q))
+
+
+def test_torque_limit_clips_what_is_applied_and_logged():
+    robot = vdcpin.load_robot("paper_2dof")
+    result = simulate(
+        robot,
+        ConstantTorque([50.0, -50.0], 1e-3),
+        paper_trajectory(),
+        duration=0.01,
+        torque_limit=[5.0, 2.0],
+    )
+    np.testing.assert_array_equal(result["u"], np.tile([5.0, -2.0], (10, 1)))
+
+
+def test_disturbance_reaches_the_plant():
+    robot = vdcpin.load_robot("paper_2dof")
+    calm = simulate(robot, ConstantTorque([0, 0], 1e-3), paper_trajectory(), duration=0.05)
+    pushed = simulate(
+        robot,
+        ConstantTorque([0, 0], 1e-3),
+        paper_trajectory(),
+        duration=0.05,
+        disturbance=lambda t: np.array([10.0, 0.0]),
+    )
+    assert np.abs(calm["phi"][-1]).max() < 1e-12
+    assert pushed["phi"][-1][0] > 1e-3
+
+
+def test_plant_step_must_divide_the_control_period():
+    robot = vdcpin.load_robot("paper_2dof")
+    with pytest.raises(vdcpin.ConfigError, match="plant_dt"):
+        simulate(
+            robot, ConstantTorque([0, 0], 1e-3), paper_trajectory(), duration=0.01, plant_dt=3e-4
+        )
+
+
+def test_a_diverging_run_raises_with_the_signals_so_far():
+    robot = vdcpin.load_robot("paper_2dof")
+    with pytest.raises(vdcpin.SimulationDiverged) as info:
+        simulate(robot, ConstantTorque([5e5, 0.0], 1e-3), paper_trajectory(), duration=1.0)
+    partial = info.value.signals
+    assert partial.diverged and partial.info["diverged_at"] == info.value.time
+    assert 0 < len(partial["t"]) < 1000
+    assert np.all(np.isfinite(partial["q"]))
