@@ -9,9 +9,9 @@ import numpy as np
 import pinocchio as pin
 import pytest
 import yaml
-from vdcpin.apps.cli import main
 
 import vdcpin
+from vdcpin.apps.cli import main
 
 
 def load_quietly(source, **kwargs) -> vdcpin.Robot:

@@ -7,8 +7,8 @@ import math
 
 import numpy as np
 import pytest
-from vdcpin.apps.cli import main
 
+from vdcpin.apps.cli import main
 from vdcpin.reproduction import PAPER_TABLE_4, ReproductionSettings, reproduce
 
 

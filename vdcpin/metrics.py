@@ -134,3 +134,33 @@ def _finite_or_none(value: float | np.ndarray) -> float | list[float | None] | N
         return [_finite_or_none(item) for item in value]
     value = float(value)
     return value if math.isfinite(value) else None
+
+
+def report_entry(result: Result, *, band: float = 1.15e-3, after: float = 1.0) -> dict:
+    """A run's entry in the JSON reports (RMS in rad, times in s, torques in N·m).
+
+    A diverged run has ``"diverged": true`` with the time; its metrics are ``null``.
+    """
+    if result.diverged:
+        return {
+            "rms": None,
+            "rms_norm": None,
+            "settling_time": None,
+            "max_torque": None,
+            "max_torque_after": None,
+            "diverged": True,
+            "diverged_at": result.info["diverged_at"],
+            "divergence": result.info["divergence"],
+        }
+    metrics = compute_metrics(result, band=band, after=after).to_dict()
+    return {
+        "rms": metrics["rms"],
+        "rms_norm": metrics["rms_norm"],
+        "settling_time": metrics["settling_time"],
+        "max_torque": metrics["max_torque"],
+        "max_torque_after": metrics["max_torque_after"],
+        "rms_after": metrics["rms_after"],
+        "control_energy": metrics["control_energy"],
+        "max_motor_speed": metrics["max_motor_speed"],
+        "diverged": False,
+    }

@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 
 import matplotlib
@@ -13,105 +14,62 @@ import numpy as np  # noqa: E402
 
 from .result import Result  # noqa: E402
 
-#: Per-joint signals: name -> (axis label, title).
-JOINT_TOPICS = {
-    "e": ("link error $q_d - q$ [rad]", "Link tracking error"),
-    "u": ("motor torque $u$ [N·m]", "Motor torque"),
-    "e_hat": ("estimation error $\\hat q - q$ [rad]", "Link position estimation error"),
+
+@dataclass(frozen=True)
+class Topic:
+    """A logged signal shown as one figure, one panel per column.
+
+    Attributes:
+        signal: Name of the logged signal.
+        title: Figure title.
+        ylabel: Axis label with its unit.
+        index: Index into each tick's value before the panels are taken (``theta_hat`` is
+            ``(n, 10)``: ``(slice(None), 0)`` gives the masses), or ``None``.
+    """
+
+    signal: str
+    title: str
+    ylabel: str
+    index: tuple | None = None
+
+    def series(self, result: Result) -> np.ndarray:
+        """The panels' data of a run, shape ``(ticks, panels)``."""
+        values = result[self.signal]
+        if self.index is not None:
+            values = values[(slice(None), *self.index)]
+        return values.reshape(len(result["t"]), -1)
+
+
+TOPICS = {
+    "e": Topic("e", "Link tracking error", "$q_d - q$ [rad]"),
+    "u": Topic("u", "Motor torque", "$u$ [N·m]"),
+    "e_hat": Topic("e_hat", "Link position estimation error", "$\\hat q - q$ [rad]"),
+    "theta_hat": Topic("theta_hat", "Estimated link mass", "$\\hat m$ [kg]", (slice(None), 0)),
+    "p_link": Topic("p_link", "Net virtual power flow of each link", "$p$ [W]"),
 }
 
 
-def plot_joint_signal(
-    results: Mapping[str, Result],
-    signal: str,
-    joint: int,
-    path: str | Path,
-    *,
-    joint_name: str | None = None,
-    ylabel: str | None = None,
-    title: str | None = None,
-    range_from: float = 0.0,
-    formats: tuple[str, ...] = ("png",),
-) -> list[Path]:
-    """Plot one joint's ``signal`` against time for every run that logged it.
-
-    The vertical range leaves out diverged runs, and the samples before ``range_from`` (the
-    title then says they may be off the scale).
-
-    Args:
-        results: Controller name to its run.
-        signal: Logged signal with one column per joint (``e``, ``u``, ``e_hat``, ...).
-        joint: Column index.
-        path: Output file without extension.
-        joint_name: Name shown in the title.
-        ylabel: Axis label with its unit; from :data:`JOINT_TOPICS` by default.
-        title: Figure title; from :data:`JOINT_TOPICS` by default.
-        range_from: Time from which the samples set the vertical range, s.
-        formats: File formats (``png``, ``svg``, ...).
-
-    Returns:
-        The files written.
-    """
-    default_label, default_title = JOINT_TOPICS.get(signal, (signal, signal))
-    figure, axes = plt.subplots(figsize=(7.0, 3.6), layout="constrained")
+def _draw(axes, results: Mapping[str, Result], topic: Topic, column: int, range_from: float):
+    kept = []
     for name, result in results.items():
-        if signal in result.signals:
-            label = f"{name} (diverged)" if result.diverged else name
-            axes.plot(result["t"], result[signal][:, joint], label=label, linewidth=1.0)
-    kept = [
-        r[signal][r["t"] >= range_from, joint]
-        for r in results.values()
-        if signal in r.signals and not r.diverged
-    ]
-    if kept and (range_from > 0.0 or len(kept) < len(results)):  # a diverged run flattens all
+        if topic.signal not in result.signals:
+            continue
+        values = topic.series(result)[:, column]
+        label = f"{name} (diverged)" if result.diverged else name
+        axes.plot(result["t"], values, label=label, linewidth=1.0)
+        if not result.diverged:
+            kept.append(values[result["t"] >= range_from])
+    drawn = sum(topic.signal in r.signals for r in results.values())
+    if kept and (range_from > 0.0 or len(kept) < drawn):  # a diverged run flattens all others
         values = np.concatenate(kept)
         low, high = values.min(), values.max()
         margin = 0.1 * (high - low) or 1.0
         axes.set_ylim(low - margin, high + margin)
-    axes.set_xlabel("time [s]")
-    axes.set_ylabel(ylabel or default_label)
-    clipped = f" (t < {range_from:g} s may be off scale)" if range_from > 0.0 else ""
-    axes.set_title(f"{title or default_title}, {joint_name or f'joint {joint + 1}'}{clipped}")
+    axes.set_ylabel(topic.ylabel)
     axes.grid(True, alpha=0.3)
-    axes.legend()
-    return _save(figure, path, formats)
 
 
-def plot_run_signal(
-    results: Mapping[str, Result],
-    signal: str,
-    path: str | Path,
-    *,
-    ylabel: str,
-    title: str,
-    reduce=np.sum,
-    formats: tuple[str, ...] = ("png",),
-) -> list[Path]:
-    """Plot a per-run quantity (a reduction over a signal's columns) against time.
-
-    Args:
-        results: Controller name to its run.
-        signal: Logged signal (``p_link``, ``theta_hat``, ...).
-        path: Output file without extension.
-        ylabel: Axis label with its unit.
-        title: Figure title.
-        reduce: Map from a tick's values to the plotted numbers (all columns flattened).
-        formats: File formats.
-    """
-    figure, axes = plt.subplots(figsize=(7.0, 3.6), layout="constrained")
-    for name, result in results.items():
-        if signal in result.signals:
-            values = result[signal].reshape(len(result["t"]), -1)
-            axes.plot(result["t"], reduce(values, axis=1), label=name, linewidth=1.0)
-    axes.set_xlabel("time [s]")
-    axes.set_ylabel(ylabel)
-    axes.set_title(title)
-    axes.grid(True, alpha=0.3)
-    axes.legend()
-    return _save(figure, path, formats)
-
-
-def _save(figure, path: str | Path, formats: tuple[str, ...]) -> list[Path]:
+def _save(figure, path: str | Path, formats: Sequence[str]) -> list[Path]:
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     written = []
@@ -121,3 +79,79 @@ def _save(figure, path: str | Path, formats: tuple[str, ...]) -> list[Path]:
         written.append(target)
     plt.close(figure)
     return written
+
+
+def _off_scale(range_from: float) -> str:
+    return f" (t < {range_from:g} s may be off scale)" if range_from > 0.0 else ""
+
+
+def plot_joint_signal(
+    results: Mapping[str, Result],
+    signal: str,
+    joint: int,
+    path: str | Path,
+    *,
+    range_from: float = 0.0,
+    formats: Sequence[str] = ("png",),
+) -> list[Path]:
+    """One joint's ``signal`` of :data:`TOPICS` against time, one curve per run.
+
+    The vertical range leaves out diverged runs and the samples before ``range_from`` (the
+    title then says they may be off the scale).
+
+    Args:
+        results: Controller name to its run.
+        signal: A key of :data:`TOPICS`.
+        joint: Column index.
+        path: Output file without extension.
+        range_from: Time from which the samples set the vertical range, s.
+        formats: File formats (``png``, ``svg``, ...).
+
+    Returns:
+        The files written.
+    """
+    topic = TOPICS[signal]
+    figure, axes = plt.subplots(figsize=(7.0, 3.6), layout="constrained")
+    _draw(axes, results, topic, joint, range_from)
+    axes.set_xlabel("time [s]")
+    axes.set_title(f"{topic.title}, joint {joint + 1}{_off_scale(range_from)}")
+    axes.legend()
+    return _save(figure, path, formats)
+
+
+def plot_topic(
+    results: Mapping[str, Result],
+    signal: str,
+    path: str | Path,
+    *,
+    panel_names: Sequence[str],
+    range_from: float = 0.0,
+    formats: Sequence[str] = ("png", "svg"),
+) -> list[Path]:
+    """A topic of :data:`TOPICS` as one figure: a panel per joint (or link), a curve per run.
+
+    Args:
+        results: Controller name to its run (runs without the signal are left out).
+        signal: A key of :data:`TOPICS`.
+        path: Output file without extension.
+        panel_names: Title of each panel (joint or link names).
+        range_from: Time from which the samples set the vertical range, s.
+        formats: File formats.
+
+    Returns:
+        The files written, none if no run logged the signal.
+    """
+    topic = TOPICS[signal]
+    if not any(signal in r.signals for r in results.values()):
+        return []
+    rows = len(panel_names)
+    figure, panels = plt.subplots(
+        rows, 1, figsize=(7.0, 1.2 + 1.8 * rows), sharex=True, layout="constrained"
+    )
+    for column, (axes, name) in enumerate(zip(np.atleast_1d(panels), panel_names, strict=True)):
+        _draw(axes, results, topic, column, range_from)
+        axes.set_title(name, fontsize="medium")
+    np.atleast_1d(panels)[-1].set_xlabel("time [s]")
+    np.atleast_1d(panels)[0].legend(fontsize="small")
+    figure.suptitle(topic.title + _off_scale(range_from))
+    return _save(figure, path, formats)

@@ -16,7 +16,7 @@ from .analysis import closed_loop_eigenvalues
 from .baselines import ComputedTorquePD
 from .controllers import make_controller
 from .exceptions import SimulationDiverged
-from .metrics import compute_metrics
+from .metrics import report_entry
 from .plots import plot_joint_signal
 from .result import Result
 from .robot import load_robot
@@ -118,7 +118,7 @@ def reproduce(settings: ReproductionSettings | None = None) -> Reproduction:
         except SimulationDiverged as error:
             result = error.signals
         results[name] = result
-        entries[name] = controller_entry(result, settings.band, settings.after)
+        entries[name] = report_entry(result, band=settings.band, after=settings.after)
     explanation = {}
     if "ct-pd" in settings.controllers:
         literal = ComputedTorquePD(robot, dt=settings.control_dt, reading=settings.ct_pd_reading)
@@ -135,36 +135,6 @@ def reproduce(settings: ReproductionSettings | None = None) -> Reproduction:
         "settings": asdict(settings),
     }
     return Reproduction(settings, results, report)
-
-
-def controller_entry(result: Result, band: float, after: float) -> dict:
-    """One controller's entry of the JSON report (RMS in rad, times in s, torques in N·m).
-
-    A diverged run has ``"diverged": true`` with the time; its metrics are ``null``.
-    """
-    if result.diverged:
-        return {
-            "rms": None,
-            "rms_norm": None,
-            "settling_time": None,
-            "max_torque": None,
-            "max_torque_after": None,
-            "diverged": True,
-            "diverged_at": result.info["diverged_at"],
-            "divergence": result.info["divergence"],
-        }
-    metrics = compute_metrics(result, band=band, after=after).to_dict()
-    return {
-        "rms": metrics["rms"],
-        "rms_norm": metrics["rms_norm"],
-        "settling_time": metrics["settling_time"],
-        "max_torque": metrics["max_torque"],
-        "max_torque_after": metrics["max_torque_after"],
-        "rms_after": metrics["rms_after"],
-        "control_energy": metrics["control_energy"],
-        "max_motor_speed": metrics["max_motor_speed"],
-        "diverged": False,
-    }
 
 
 def _cell(entry: dict, key: str, joint: int | None, scale: float = 1.0) -> str:

@@ -1,0 +1,78 @@
+"""vdcpin compare end to end at reduced length, and its errors."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import pytest
+
+from vdcpin.apps.cli import main
+
+
+def numbers(value):
+    """Every number in a JSON value."""
+    if isinstance(value, dict):
+        return [x for v in value.values() for x in numbers(v)]
+    if isinstance(value, list):
+        return [x for v in value for x in numbers(v)]
+    return [value] if isinstance(value, int | float) and not isinstance(value, bool) else []
+
+
+@pytest.mark.parametrize(
+    ("robot", "controllers"),
+    [("paper_2dof", "vdc-ekf,vdc,ct-pd,ct-pd-stable,ct,pd-gravity"), ("ur5", "vdc-ekf,vdc,ct")],
+)
+def test_compare_writes_table_json_plots_and_runs(tmp_path, capsys, robot, controllers):
+    out = tmp_path / "out"
+    code = main(
+        [
+            "compare",
+            "--robot",
+            robot,
+            "--controllers",
+            controllers,
+            "--duration",
+            "1.2",
+            "--out",
+            str(out),
+        ]
+    )
+    assert code == 0
+    printed = capsys.readouterr().out
+    names = controllers.split(",")
+    for name in names:
+        assert name in printed
+        assert (out / f"run_{name}.npz").is_file()
+    assert "*" in printed  # the best figure of each column is marked
+    report = json.loads((out / "metrics.json").read_text())
+    assert set(report["controllers"]) == set(names)
+    assert all(math.isfinite(x) for x in numbers(report))
+    for entry in report["controllers"].values():
+        assert isinstance(entry["diverged"], bool)
+        if not entry["diverged"]:
+            assert len(entry["rms"]) == (2 if robot == "paper_2dof" else 6)
+    for topic in ("e", "u", "e_hat", "theta_hat", "p_link"):
+        for extension in ("png", "svg"):
+            assert (out / f"{topic}.{extension}").stat().st_size > 5_000
+    assert (out / "table.txt").read_text().splitlines()[0].startswith("controller")
+
+
+@pytest.mark.parametrize(
+    ("arguments", "message"),
+    [
+        (["--robot", "paper_2dof", "--controllers", "vdc,lqr"], "unknown controller 'lqr'"),
+        (["--robot", "/nonexistent/arm.urdf"], "no such URDF file"),
+        (["--robot", "panda", "--elastic", "ROBOTS/ur5.elastic.yaml"], "another robot"),
+    ],
+)
+def test_bad_input_exits_nonzero_with_one_line(tmp_path, capsys, arguments, message):
+    from vdcpin.robot_sources import bundled_robots_dir
+
+    arguments = [a.replace("ROBOTS", str(bundled_robots_dir())) for a in arguments]
+    code = main(["compare", *arguments, "--duration", "0.01", "--out", str(tmp_path)])
+    err = capsys.readouterr().err
+    assert code == 2
+    assert message in err
+    assert len(err.strip().splitlines()) == 1
+    assert "Traceback" not in err

@@ -1,0 +1,193 @@
+"""Compare controllers on any robot: same trajectory, same plant, same sensors.
+
+:func:`compare` runs each controller of :data:`vdcpin.controllers.CONTROLLER_NAMES` asked for,
+keeps going when one diverges, and reports the metrics with the same JSON shape as
+``vdcpin reproduce``; :func:`write_comparison` writes the table, the JSON, the figures (one per
+topic, one curve per controller, PNG and SVG) and each run's :class:`~vdcpin.result.Result`.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import pinocchio as pin
+
+from .controllers import CONTROLLER_NAMES, make_controller
+from .exceptions import ConfigError, SimulationDiverged
+from .metrics import report_entry
+from .plots import plot_topic
+from .result import Result
+from .robot import Robot
+from .sensors import Sensors
+from .simulation import simulate
+from .trajectories import default_excitation, paper_trajectory
+from .vdc.gains import link_names
+
+TRAJECTORIES = ("auto", "paper", "excitation")
+
+
+@dataclass(frozen=True)
+class ComparisonSettings:
+    """What every controller of a comparison shares.
+
+    Attributes:
+        controllers: Names (see :mod:`vdcpin.controllers`).
+        trajectory: ``"paper"`` (eq. 59 on every joint, from rest at the neutral posture),
+            ``"excitation"`` (:func:`vdcpin.trajectories.default_excitation`, inside the
+            joint limits, from rest), or ``"auto"``: the paper's on ``paper_2dof``, the
+            excitation elsewhere.
+        duration: Simulated time, s.
+        control_dt: Control and observer period, s.
+        plant_dt: Plant step, s.
+        band: Settling band, rad.
+        after: Start of the after-transient window, s.
+        phi_noise: Motor encoder noise, rad (standard deviation).
+        dphi_noise: Motor velocity noise, rad/s.
+    """
+
+    controllers: tuple[str, ...] = ("vdc-ekf", "vdc", "ct-pd", "ct", "pd-gravity")
+    trajectory: str = "auto"
+    duration: float = 5.0
+    control_dt: float = 1e-3
+    plant_dt: float = 1e-4
+    band: float = 1.15e-3
+    after: float = 1.0
+    phi_noise: float = 0.0
+    dphi_noise: float = 0.0
+
+
+@dataclass
+class Comparison:
+    """Runs and report of a comparison."""
+
+    robot: Robot
+    settings: ComparisonSettings
+    results: dict[str, Result]
+    report: dict
+
+
+def compare(robot: Robot, settings: ComparisonSettings | None = None) -> Comparison:
+    """Run every controller of ``settings`` on ``robot``; diverged runs are reported as such."""
+    settings = settings or ComparisonSettings()
+    for name in settings.controllers:
+        make_controller(name, robot, dt=settings.control_dt)  # every name checked before runs
+    if settings.trajectory not in TRAJECTORIES:
+        raise ConfigError(
+            f"unknown trajectory {settings.trajectory!r}; choose from {', '.join(TRAJECTORIES)}",
+            key="trajectory",
+        )
+    kind = settings.trajectory
+    if kind == "auto":
+        kind = "paper" if robot.name == "paper_2dof" else "excitation"
+    neutral = pin.neutral(robot.model)
+    if kind == "paper":
+        trajectory, start = paper_trajectory(robot.nv), neutral
+    else:
+        ramp = min(2.0, settings.duration / 4)  # the ramp-in must fit short runs
+        trajectory = default_excitation(robot, duration=settings.duration, ramp=ramp)
+        start = pin.integrate(robot.model, neutral, trajectory.start)
+    results, entries = {}, {}
+    for name in settings.controllers:
+        setup = make_controller(name, robot, dt=settings.control_dt)
+        sensors = Sensors(phi_noise=settings.phi_noise, dphi_noise=settings.dphi_noise)
+        try:
+            result = simulate(
+                robot,
+                setup.controller,
+                trajectory,
+                duration=settings.duration,
+                plant_dt=settings.plant_dt,
+                observer=setup.observer,
+                noise=sensors,
+                initial_q=start,
+            )
+        except SimulationDiverged as error:
+            result = error.signals
+        result.info["controller"] = name
+        results[name] = result
+        entries[name] = report_entry(result, band=settings.band, after=settings.after)
+    report = {
+        "controllers": entries,
+        "settings": {**asdict(settings), "robot": robot.name, "trajectory_used": kind},
+    }
+    return Comparison(robot, settings, results, report)
+
+
+#: Table columns: header, how to get the figure from an entry, lower is better.
+COLUMNS = (
+    ("RMS |e| [rad]", lambda e: e["rms_norm"]),
+    ("RMS |e| after [rad]", lambda e: math.sqrt(sum(x * x for x in e["rms_after"]))),
+    ("settling [s]", lambda e: _worst(e["settling_time"])),
+    ("max |u| [N·m]", lambda e: max(e["max_torque"])),
+    ("max |u| after [N·m]", lambda e: max(e["max_torque_after"])),
+    ("energy [N²m²s]", lambda e: e["control_energy"]),
+    ("max motor speed [rad/s]", lambda e: max(e["max_motor_speed"])),
+)
+
+
+def _worst(values: list[float | None]) -> float:
+    return math.inf if any(v is None for v in values) else max(values)
+
+
+def format_comparison_table(report: dict) -> str:
+    """One row per controller, one column per metric; ``*`` marks the best of each column."""
+    entries = report["controllers"]
+    figures = {
+        name: None if entry["diverged"] else [get(entry) for _, get in COLUMNS]
+        for name, entry in entries.items()
+    }
+    finite = [f for f in figures.values() if f is not None]
+    best = [min(column) for column in zip(*finite, strict=True)] if finite else []
+    widths = [len(header) + 2 for header, _ in COLUMNS]
+    lines = [
+        f"{'controller':<18}"
+        + "".join(f"{h:>{w}}" for (h, _), w in zip(COLUMNS, widths, strict=True))
+    ]
+    for name, values in figures.items():
+        if values is None:
+            lines.append(f"{name:<18}  diverged at {entries[name]['diverged_at']:.3g} s")
+            continue
+        cells = [
+            ("never" if math.isinf(v) else f"{v:.4g}") + ("*" if v == b else " ")
+            for v, b in zip(values, best, strict=True)
+        ]
+        lines.append(
+            f"{name:<18}" + "".join(f"{c:>{w}}" for c, w in zip(cells, widths, strict=True))
+        )
+    lines.append("* best of the column; 'after' is from the after-transient time on")
+    return "\n".join(lines)
+
+
+def write_comparison(comparison: Comparison, out: Path) -> list[Path]:
+    """The table (text), the JSON, the figures and every run, in ``out``; returns the files."""
+    out.mkdir(parents=True, exist_ok=True)
+    robot, results = comparison.robot, comparison.results
+    written = []
+    table = out / "table.txt"
+    table.write_text(format_comparison_table(comparison.report) + "\n")
+    report = out / "metrics.json"
+    report.write_text(json.dumps(comparison.report, indent=2))
+    written += [table, report]
+    joints, links = robot.joint_names, link_names(robot.model)
+    after = comparison.settings.after
+    for signal, panels, start in (
+        ("e", joints, 0.0),
+        ("u", joints, min(0.1, after)),
+        ("e_hat", joints, 0.0),
+        ("theta_hat", links, 0.0),
+        ("p_link", links, min(0.1, after)),
+    ):
+        written += plot_topic(
+            results, signal, out / f"{signal}", panel_names=panels, range_from=start
+        )
+    for name, result in results.items():
+        written.append(result.save(out / f"run_{name}.npz"))
+    return written
+
+
+def controller_names() -> str:
+    """The accepted names, for help texts."""
+    return ", ".join(CONTROLLER_NAMES) + " (a baseline with +ekf reads the indirect EKF)"
