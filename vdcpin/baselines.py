@@ -96,6 +96,9 @@ def default_baseline_gains(robot: Robot) -> BaselineGains:
 def load_baseline_gains(robot: Robot, name: str, path: str | Path | None = None) -> BaselineGains:
     """Gains of baseline ``name`` from ``robots/<robot>.baselines.yaml``, else the defaults.
 
+    The file's block ``name`` is used, else its ``ct-pd`` block (the paper gives gains for that
+    law only), else :func:`default_baseline_gains`; keys missing from a block take the defaults.
+
     Args:
         robot: The robot.
         name: One of :data:`BASELINES`.
@@ -110,7 +113,7 @@ def load_baseline_gains(robot: Robot, name: str, path: str | Path | None = None)
     if not path.is_file():
         return base
     top = check_keys(read_yaml(path, "baselines file"), str(path), None, ("robot", *BASELINES))
-    entry = check_keys(top.get(name), str(path), None, ("K_p", "K_v", "K_d"))
+    entry = check_keys(top.get(name, top.get("ct-pd")), str(path), None, ("K_p", "K_v", "K_d"))
     values = {}
     for key in ("K_p", "K_v", "K_d"):
         raw = entry.get(key)
@@ -127,9 +130,15 @@ def load_baseline_gains(robot: Robot, name: str, path: str | Path | None = None)
 
 
 class _Baseline:
-    """Shared parts: the robot's model and parameters, gains, period."""
+    """Shared parts: the robot's model and parameters, gains, period.
 
-    name = ""
+    Args:
+        robot: The robot.
+        gains: The gains; by default :func:`load_baseline_gains` for the class's ``name``.
+        dt: Control period, s.
+    """
+
+    name = "ct-pd"
 
     def __init__(self, robot: Robot, gains: BaselineGains | None = None, *, dt: float) -> None:
         self.robot = robot
@@ -165,8 +174,6 @@ class ComputedTorquePD(_Baseline):
         dt: Control period, s.
         reading: ``"actual"`` or ``"desired"`` accelerations in the law.
     """
-
-    name = "ct-pd"
 
     def __init__(
         self,
@@ -226,11 +233,6 @@ class StabilisedComputedTorquePD(_Baseline):
 
     name = "ct-pd-stable"
 
-    def __init__(self, robot: Robot, gains: BaselineGains | None = None, *, dt: float) -> None:
-        if gains is None:
-            gains = load_baseline_gains(robot, "ct-pd")
-        super().__init__(robot, gains, dt=dt)
-
     def update(self, t: float, reference: Reference, state: JointState) -> np.ndarray:
         """Motor torques, N·m."""
         g = self.gains
@@ -261,8 +263,6 @@ class RigidComputedTorque(_Baseline):
     name = "ct"
 
     def __init__(self, robot: Robot, gains: BaselineGains | None = None, *, dt: float) -> None:
-        if gains is None:
-            gains = load_baseline_gains(robot, "ct-pd")
         super().__init__(robot, gains, dt=dt)
         self.rigid = robot.model.copy()
         self.rigid.armature = robot.motor_inertia.copy()
@@ -291,11 +291,6 @@ class PDGravity(_Baseline):
     """
 
     name = "pd-gravity"
-
-    def __init__(self, robot: Robot, gains: BaselineGains | None = None, *, dt: float) -> None:
-        if gains is None:
-            gains = load_baseline_gains(robot, "ct-pd")
-        super().__init__(robot, gains, dt=dt)
 
     def update(self, t: float, reference: Reference, state: JointState) -> np.ndarray:
         """Motor torques, N·m."""

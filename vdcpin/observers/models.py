@@ -52,9 +52,6 @@ class FlexibleJointModel:
         robot: The robot as the observer knows it.
     """
 
-    #: Names of the four blocks of the state, each of size ``nv``.
-    blocks: tuple[str, str, str, str] = ("", "", "phi", "dphi")
-
     def __init__(self, robot: Robot) -> None:
         self.robot = robot
         self.model = robot.model
@@ -102,8 +99,6 @@ class FlexibleJointModel:
 class DirectModel(FlexibleJointModel):
     """The direct model, :math:`x = [\\theta; \\dot q; \\phi; \\dot\\phi]` (paper eq. 26-28)."""
 
-    blocks = ("q", "v", "phi", "dphi")
-
     def link_state(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """``(theta, v, tau, dtau)`` of a state."""
         n = self.nv
@@ -143,8 +138,6 @@ class DirectModel(FlexibleJointModel):
 
 class IndirectModel(FlexibleJointModel):
     """The indirect model, :math:`x = [\\tau; \\dot\\tau; \\phi; \\dot\\phi]` (paper eq. 34-36)."""
-
-    blocks = ("tau", "dtau", "phi", "dphi")
 
     def link_state(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """``(theta, v, tau, dtau)`` of a state, by eq. (17)."""
