@@ -10,6 +10,7 @@ from vdcpin.benchmarks import (
     bench_plant,
     bench_vdc,
     chain_robot,
+    first_call_seconds,
     format_observer_table,
     format_plant_table,
     format_vdc_table,
@@ -31,6 +32,7 @@ def run(args: argparse.Namespace) -> int:
     """Print the table."""
     names = tuple(args.robots.split(","))
     if args.what == "plant":
+        print(f"first plant step (numba kernels loaded or compiled): {first_call_seconds():.2f} s")
         print(format_plant_table(bench_plant(names)))
         return 0
     if args.what == "ekf":

@@ -51,7 +51,7 @@ class BenchRow:
 def bench_plant(
     names: tuple[str, ...] = ("paper_2dof", "ur5", "panda"), dt: float = 1e-4
 ) -> list[BenchRow]:
-    """Cost of one :meth:`FlexibleJointPlant.step` and of its 4 ABA + 4 integrate calls."""
+    """Cost of one :meth:`FlexibleJointPlant.step` and of the 4 ABA calls it makes."""
     rows = []
     rng = np.random.default_rng(0)
     for name in names:
@@ -69,18 +69,24 @@ def bench_plant(
         def pinocchio_calls(model=model, data=data, q=q, v=v, tau=tau):
             for _ in range(4):
                 pin.aba(model, data, q, v, tau)
-                pin.integrate(model, q, v)
 
         plant.reset(q=q)
-        step_us = cost(step)
-        rows.append(BenchRow(name, model.nv, step_us, cost(pinocchio_calls)))
+        rows.append(BenchRow(name, model.nv, cost(step), cost(pinocchio_calls)))
     return rows
+
+
+def first_call_seconds() -> float:
+    """Time to load (or, the first time on a machine, compile and cache) the numba kernels."""
+    started = timeit.default_timer()
+    plant = FlexibleJointPlant(load_robot("paper_2dof"))
+    plant.step(np.zeros(2), 1e-4)
+    return timeit.default_timer() - started
 
 
 def format_plant_table(rows: list[BenchRow]) -> str:
     """The rows as a text table."""
     lines = [
-        "plant step (RK4: 4 x aba + 4 x integrate)",
+        "plant step (RK4: 4 x aba + the compiled kernels)",
         f"{'robot':<12}{'nv':>4}{'step µs':>10}{'pinocchio µs':>14}{'ratio':>8}",
     ]
     lines += [

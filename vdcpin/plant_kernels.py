@@ -1,0 +1,146 @@
+r"""Per-joint arithmetic of the flexible-joint plant, compiled with numba.
+
+Pinocchio computes the link accelerations (ABA); these kernels do everything else of one RK4
+stage in one call over arrays allocated once: the spring torque, the motor acceleration, the
+stage slopes, the next stage's state on the configuration manifold, and the final combination
+with its divergence check. They are compiled once and cached on disk.
+
+Arrays (``nv`` joints, ``nq`` configuration entries):
+
+- ``params`` (5, nv): stiffness :math:`K`, link damping :math:`D`, motor friction :math:`f`,
+  inverse motor inertia :math:`J^{-1}`, torque limit.
+- ``layout`` (2, nv), integers: where joint :math:`j`'s coordinate sits in :math:`q`, and
+  whether the joint is continuous (it then stores :math:`(\cos\theta, \sin\theta)` there).
+- ``y`` (3, nv): :math:`\dot q`, :math:`\phi`, :math:`\dot\phi`.
+- ``torque`` (3, nv): the spring torque :math:`K\delta`, the joint torque :math:`K\delta - D\dot q`
+  given to ABA, and the applied motor torque :math:`u + u_d`.
+- ``slopes`` (4, 4, nv): per stage, the rates of :math:`q` (tangent), :math:`\dot q`,
+  :math:`\phi`, :math:`\dot\phi`.
+
+Integration on the manifold is what ``pinocchio.integrate`` does for these joints: addition, or
+a rotation of :math:`(\cos, \sin)` by the increment (the exponential map of SO(2)).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba as nb
+import numpy as np
+
+K_, D_, F_, J_INV, LIMIT = 0, 1, 2, 3, 4  # rows of params
+V, PHI, DPHI = 0, 1, 2  # rows of y
+SPRING, JOINT, U = 0, 1, 2  # rows of torque
+RK4_WEIGHTS = np.array([1.0, 2.0, 2.0, 1.0]) / 6.0
+RK4_NODES = np.array([0.5, 0.5, 1.0])
+
+
+@nb.njit(cache=True)
+def deflections(q, phi, layout, out) -> None:
+    """:math:`\\delta = \\phi - \\theta(q)`, wrapped to :math:`[-\\pi, \\pi)` for continuous
+    joints, rad (m)."""
+    for j in range(phi.size):
+        i = layout[0, j]
+        if layout[1, j]:
+            delta = phi[j] - math.atan2(q[i + 1], q[i])
+            out[j] = (delta + math.pi) % (2.0 * math.pi) - math.pi
+        else:
+            out[j] = phi[j] - q[i]
+
+
+@nb.njit(cache=True)
+def torques(q, y, layout, params, torque) -> None:
+    """Spring torque :math:`K\\delta` (eq. 17) and joint torque :math:`K\\delta - D\\dot q`."""
+    deflections(q, y[PHI], layout, torque[SPRING])
+    for j in range(y.shape[1]):
+        torque[SPRING, j] *= params[K_, j]
+        torque[JOINT, j] = torque[SPRING, j] - params[D_, j] * y[V, j]
+
+
+@nb.njit(cache=True)
+def integrate(q0, step, layout, out) -> None:
+    """``out = integrate(q0, step)`` for revolute, prismatic and continuous joints."""
+    for j in range(step.size):
+        i = layout[0, j]
+        if layout[1, j]:
+            c, s = math.cos(step[j]), math.sin(step[j])
+            out[i], out[i + 1] = q0[i] * c - q0[i + 1] * s, q0[i + 1] * c + q0[i] * s
+        else:
+            out[i] = q0[i] + step[j]
+
+
+@nb.njit(cache=True)
+def motor_torque(u, u_d, params, torque) -> int:
+    """Applied torque :math:`\\mathrm{clip}(u, \\pm u_{max}) + u_d`; the first non-finite ``u``
+    entry's index, or -1."""
+    for j in range(u.size):
+        if not math.isfinite(u[j]):
+            return j
+        torque[U, j] = min(max(u[j], -params[LIMIT, j]), params[LIMIT, j]) + u_d[j]
+    return -1
+
+
+@nb.njit(cache=True)
+def stage_slopes(k, ys, a, params, torque, slopes) -> None:
+    """Rates of :math:`q, \\dot q, \\phi, \\dot\\phi` at stage ``k``, with eq. (16):
+    :math:`\\ddot\\phi = J^{-1}(u + u_d - f\\dot\\phi - K\\delta)`."""
+    for j in range(a.size):
+        slopes[k, 0, j] = ys[V, j]
+        slopes[k, 1, j] = a[j]
+        slopes[k, 2, j] = ys[DPHI, j]
+        slopes[k, 3, j] = (
+            torque[U, j] - params[F_, j] * ys[DPHI, j] - torque[SPRING, j]
+        ) * params[J_INV, j]  # (16)
+
+
+@nb.njit(cache=True)
+def stage(k, h, q0, y0, ys, a, layout, params, torque, slopes, q_next, y_next, scratch) -> None:
+    """Slopes of RK4 stage ``k`` from its link acceleration ``a``; then, for ``k < 3``, the
+    state of stage ``k + 1`` and its torques (``scratch``: ``nv`` numbers of work space).
+
+    :math:`y_{k+1} = y_0 + c h\\,\\kappa_k`, :math:`q_{k+1} = q_0 \\oplus c h\\,\\dot q_k`.
+    """
+    n = a.size
+    stage_slopes(k, ys, a, params, torque, slopes)
+    if k == 3:
+        return
+    ch = RK4_NODES[k] * h
+    for j in range(n):
+        for row in range(3):  # y rows v, phi, dphi have the slopes 1, 2, 3
+            y_next[row, j] = y0[row, j] + ch * slopes[k, row + 1, j]
+        scratch[j] = ch * slopes[k, 0, j]
+    integrate(q0, scratch, layout, q_next)
+    torques(q_next, y_next, layout, params, torque)
+
+
+@nb.njit(cache=True)
+def finish(h, q, y, layout, params, torque, slopes, q_scratch, scratch, bounds) -> int:
+    """Combine the four stages into the new state, in place; then check it (``q_scratch``,
+    ``scratch``: work space of sizes ``nq``, ``nv``).
+
+    Returns:
+        -1 if every value is finite and within ``bounds`` (speed, deflection), else the flat
+        index ``row * nv + j`` of the first offending value (rows: v, dphi, deflection).
+    """
+    n = y.shape[1]
+    scratch[:] = 0.0
+    for s in range(4):
+        w = RK4_WEIGHTS[s] * h
+        for j in range(n):
+            scratch[j] += w * slopes[s, 0, j]
+            y[V, j] += w * slopes[s, 1, j]
+            y[PHI, j] += w * slopes[s, 2, j]
+            y[DPHI, j] += w * slopes[s, 3, j]
+    q_scratch[:] = q
+    integrate(q_scratch, scratch, layout, q)
+    torques(q, y, layout, params, torque)
+    for j in range(n):
+        if not abs(y[V, j]) <= bounds[0]:
+            return j
+    for j in range(n):
+        if not abs(y[DPHI, j]) <= bounds[0]:
+            return n + j
+    for j in range(n):
+        if not abs(torque[SPRING, j] / params[K_, j]) <= bounds[1]:
+            return 2 * n + j
+    return -1
