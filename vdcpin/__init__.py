@@ -1,17 +1,24 @@
 """vdcpin: Virtual Decomposition Control of flexible-joint robot arms, on top of Pinocchio."""
 
 from .elastic import JointElasticity
-from .exceptions import ConfigError, RobotModelError, SimulationDiverged, VdcpinError
+from .exceptions import ConfigError, RobotModelError, SimulationDiverged, VdcpinError, ViewerError
 from .plant import FlexibleJointPlant
+from .result import Result
 from .robot import Robot, load_robot
+from .simulation import simulate
+from .vdc.controller import VDCController
 
 __all__ = [
     "ConfigError",
     "FlexibleJointPlant",
     "JointElasticity",
+    "Result",
     "Robot",
     "RobotModelError",
     "SimulationDiverged",
+    "VDCController",
     "VdcpinError",
+    "ViewerError",
     "load_robot",
+    "simulate",
 ]

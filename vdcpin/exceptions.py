@@ -76,3 +76,7 @@ class SimulationDiverged(VdcpinError, FloatingPointError):
             f"simulation diverged at t = {time:.6g} s: "
             f"joint '{joint}', {field} = {value:.6g}{detail}"
         )
+
+
+class ViewerError(VdcpinError, RuntimeError):
+    """The meshcat viewer's server could not be started."""

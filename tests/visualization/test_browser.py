@@ -1,0 +1,119 @@
+"""A real browser (headless Chromium) opens the exported HTML and shows the robot.
+
+Skipped, saying so, where Chromium is not installed (``apt-get install chromium``; ``.ci/run``
+installs it).
+"""
+
+from __future__ import annotations
+
+import shutil
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from vdcpin.apps.cli import main
+
+WINDOW = (1024, 768)
+"""Browser window, px."""
+
+CONTROLS_BAR_ROWS = 30
+"""Rows at the top of the page that meshcat's "Open Controls" bar may cover, px."""
+
+
+@pytest.fixture
+def chromium() -> str:
+    """Path of the chromium executable; the test is skipped without it."""
+    path = shutil.which("chromium")
+    if path is None:
+        pytest.skip("chromium is not installed (apt-get install chromium): no browser test")
+    return path
+
+
+def screenshot(chromium: str, html: Path, tmp_path: Path) -> np.ndarray:
+    """What headless Chromium shows of ``html`` after 15 s of virtual time, RGB (rows, cols, 3)."""
+    png = tmp_path / f"{html.stem}.png"
+    profile = tmp_path / "profile"
+    profile.mkdir(exist_ok=True)
+    command = [
+        chromium,
+        "--headless",
+        "--no-sandbox",
+        "--use-angle=swiftshader",
+        "--enable-unsafe-swiftshader",
+        "--disable-background-networking",
+        "--disable-component-update",
+        "--disable-sync",
+        "--no-first-run",
+        f"--user-data-dir={profile}",
+        "--virtual-time-budget=15000",
+        f"--screenshot={png}",
+        f"--window-size={WINDOW[0]},{WINDOW[1]}",
+        html.resolve().as_uri(),
+    ]
+    subprocess.run(command, check=True, capture_output=True, timeout=120)
+    return np.asarray(Image.open(png).convert("RGB")).astype(int)
+
+
+def solid(mask: np.ndarray, depth: int = 2) -> np.ndarray:
+    """``mask`` eroded ``depth`` times (4-neighbourhood): lines and thin text vanish."""
+    for _ in range(depth):
+        inner = mask[1:-1, 1:-1] & mask[:-2, 1:-1] & mask[2:, 1:-1]
+        inner &= mask[1:-1, :-2] & mask[1:-1, 2:]
+        mask = np.zeros_like(mask)
+        mask[1:-1, 1:-1] = inner
+    return mask
+
+
+def background_fraction(image: np.ndarray) -> float:
+    """Share of pixels within 30 (summed over RGB) of their row's median.
+
+    meshcat's background is a vertical gradient, so the row median is the background colour;
+    a canvas that did not draw (blank page) has no such gradient to tell apart from.
+    """
+    median = np.median(image, axis=1, keepdims=True)
+    return float((np.abs(image - median).sum(axis=2) < 30).mean())
+
+
+def assert_meshcat_drew_its_scene(image: np.ndarray) -> None:
+    """The page shows meshcat's sky-blue to navy background, not a blank canvas."""
+    assert image.shape == (WINDOW[1], WINDOW[0], 3)
+    top, bottom = image[CONTROLS_BAR_ROWS:60].mean(axis=(0, 1)), image[-30:].mean(axis=(0, 1))
+    assert top[2] > 200 and bottom[2] < 150 and np.all(top > bottom)  # the gradient
+    assert 0.5 < background_fraction(image) < 0.99  # background, and something on it
+
+
+def test_browser_shows_the_capsule_robots(chromium, paper_html, tmp_path):
+    image = screenshot(chromium, paper_html, tmp_path)
+    assert_meshcat_drew_its_scene(image)
+    hsv = np.asarray(Image.fromarray(image.astype(np.uint8)).convert("HSV")).astype(int)
+    hue, saturation, value = 360.0 * hsv[..., 0] / 256.0, hsv[..., 1], hsv[..., 2]
+    orange = (10.0 < hue) & (hue < 45.0) & (saturation > 90) & (value > 80)  # shaded or lit
+    # The capsules' (0.95, 0.5, 0.1) in every pose of the loop: about 2000 px; the orange
+    # traces alone, one pixel wide, do not survive the erosion (under 100 px).
+    assert solid(orange).sum() > 1000
+
+
+def test_browser_shows_the_ur5_meshes_of_vdcpin_view(chromium, tmp_path, capsys):
+    html = tmp_path / "ur5.html"
+    assert main(["view", "ur5", "--duration", "3", "--html", str(html)]) == 0
+    image = screenshot(chromium, html, tmp_path)
+    assert_meshcat_drew_its_scene(image)
+    below_controls = image[CONTROLS_BAR_ROWS:]
+    neutral = below_controls.max(axis=2) - below_controls.min(axis=2) < 40  # grey or black
+    # UR5's grey and black links: about 2000 px; the blue background, the green marker and the
+    # orange traces are not neutral, and its label adds under 300 px.
+    assert solid(neutral).sum() > 1000
+
+
+def test_the_checks_reject_a_blank_canvas_and_a_bare_background():
+    blank = np.full((WINDOW[1], WINDOW[0], 3), 255)
+    with pytest.raises(AssertionError):
+        assert_meshcat_drew_its_scene(blank)
+    rows = np.linspace(0.0, 1.0, WINDOW[1])[:, None, None]
+    sky = (1.0 - rows) * np.array([135, 206, 250]) + rows * np.array([25, 25, 112])
+    empty = np.broadcast_to(sky, blank.shape).round().astype(int)  # meshcat's background only
+    with pytest.raises(AssertionError):
+        assert_meshcat_drew_its_scene(empty)
