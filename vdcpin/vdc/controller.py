@@ -12,6 +12,13 @@ the sensors or an observer give:
    torque :math:`u`.
 4. The estimates :math:`\hat\theta` (10) and the bounded integral :math:`t_s` (21) advance over
    the control period with the P function.
+
+After Pinocchio's forward dynamics (:meth:`~vdcpin.vdc.derivatives.ModelDerivatives.link_motion`)
+the whole tick is one compiled kernel (:func:`vdcpin.vdc.kernels.tick`): steps 1-4 over arrays
+allocated at construction, with the exact rates of :math:`\tau_{od}` from the forward-mode
+derivatives of the link recursion. With ``derivatives="filtered"`` the tick is cut after
+:math:`\tau_{od}` for the filters (:func:`~vdcpin.vdc.kernels.tick_links`,
+:func:`~vdcpin.vdc.kernels.tick_joints`).
 """
 
 from __future__ import annotations
@@ -27,12 +34,12 @@ from ..robot import Robot
 from ..robot_sources import bundled_robots_dir
 from ..state import JointState
 from ..trajectories import Reference
+from . import kernels
 from .derivatives import FilteredDerivatives, ModelDerivatives
 from .gains import VDCGains, default_gains, load_gains
 from .joints import FlexibleJoints, JointSignals
 from .links import RigidLinkChain, VirtualPowerFlows
-from .parameters import parameter_bounds
-from .projection import projected_rate
+from .parameters import nominal_parameters, parameter_bounds
 
 
 @dataclass(frozen=True)
@@ -103,9 +110,8 @@ class VDCController:
         model = robot.model
         self._neutral = pin.neutral(model)
         self._wraps = model.nq != model.nv
-        links = RigidLinkChain(model, gain=gains.k_B)
         lower, upper = parameter_bounds(
-            links.theta_nominal,
+            nominal_parameters(model),
             lower_ratio=gains.bounds.lower_ratio,
             upper_ratio=gains.bounds.upper_ratio,
             zero_band=gains.bounds.zero_band,
@@ -118,7 +124,6 @@ class VDCController:
             theta_lower=lower,
             theta_upper=upper,
         )
-        self._shifted = links  # evaluates the recursion at t ± h for the derivatives
         self.joints = FlexibleJoints(
             robot.stiffness, robot.motor_inertia, robot.motor_friction, gains.joints
         )
@@ -131,25 +136,42 @@ class VDCController:
                 f"derivatives must be 'model' or 'filtered', got {derivatives!r}",
                 key="derivatives",
             )
-        self.signals: VDCSignals | None = None
+        self._exact_rates = derivatives == "model"
+        self._rates = np.zeros((kernels.RATE_ROWS, model.nv))
+        self._joint_out = np.zeros((kernels.OUT_ROWS, model.nv))
+        self._last: tuple[float, np.ndarray, np.ndarray] | None = None
 
     @property
     def theta_hat(self) -> np.ndarray:
         """Current parameter estimates, shape ``(n, 10)`` (Pinocchio's dynamic parameters)."""
         return self.links.theta_hat.copy()
 
+    @property
+    def signals(self) -> VDCSignals | None:
+        """Internal signals of the last tick (copies), ``None`` before the first one."""
+        if self._last is None:
+            return None
+        t, ddq, dddq = self._last
+        rates, links = self._rates, self.links
+        return VDCSignals(
+            t,
+            rates[kernels.RATE_E].copy(),
+            rates[kernels.RATE_VR].copy(),
+            rates[kernels.RATE_AR].copy(),
+            ddq.copy(),
+            dddq.copy(),
+            links.tau_od.copy(),
+            links.dtau_od.copy(),
+            links.ddtau_od.copy(),
+            JointSignals(*self._joint_out.copy()),
+        )
+
     def reset(self) -> None:
         """Restore the initial estimates, zero the integral term, forget derivative history."""
         self.links.reset()
         self.joints.reset()
         self.derivatives.reset()
-        self.signals = None
-
-    def _position_error(self, q: np.ndarray, q_d: np.ndarray) -> np.ndarray:
-        if self._wraps:
-            target = pin.integrate(self.robot.model, self._neutral, q_d)
-            return pin.difference(self.robot.model, q, target)
-        return q_d - q
+        self._last = None
 
     def update(self, t: float, reference: Reference, state: JointState) -> np.ndarray:
         """Motor torques for the coming control period.
@@ -160,55 +182,80 @@ class VDCController:
             state: Measured or estimated state at ``t``.
 
         Returns:
-            The motor torques :math:`u`, N·m (N), size ``nv``.
+            The motor torques :math:`u`, N·m (N), size ``nv``: a view of an internal array,
+            overwritten by the next call.
         """
-        lam = self.gains.joints.lam
         q, v = state.q, state.v
-        e = self._position_error(q, reference.q)
-        v_r = reference.dq + lam * e  # (19)
         ddq, dddq = self.derivatives.link_motion(q, v, state.tau, state.dtau)
-        a_r = reference.ddq + lam * (reference.dq - v)
-        j_r = reference.dddq + lam * (reference.ddq - ddq)
-        snap_r = reference.ddddq + lam * (reference.dddq - dddq)
-        tau_od = self.links.update(q, v, v_r, a_r).copy()  # (9), (15)
-        links = self.links
-        theta_rate = projected_rate(
-            links.theta_hat, links.s, links.adaptation_rate, links.theta_lower, links.theta_upper
-        )
-        model, shifted = self.robot.model, self._shifted
-
-        def tau_od_at(h: float) -> np.ndarray:
-            shifted.theta_hat[...] = links.theta_hat + h * theta_rate
-            q_h = pin.integrate(model, q, h * v + h * h / 2 * ddq + h**3 / 6 * dddq)
-            return shifted.update(
-                q_h,
-                v + h * ddq + h * h / 2 * dddq,
-                v_r + h * a_r + h * h / 2 * j_r,
-                a_r + h * j_r + h * h / 2 * snap_r,
-            ).copy()
-
-        dtau_od, ddtau_od = self.derivatives.torque_rates(tau_od_at, tau_od)
-        s = v_r - v
-        joint_signals = self.joints.control(
-            s=s,
-            ds=a_r - ddq,
-            dds=j_r - dddq,
-            tau_od=tau_od,
-            dtau_od=dtau_od,
-            ddtau_od=ddtau_od,
-            dq=v,
-            ddq=ddq,
-            phi=state.phi,
-            dphi=state.dphi,
-            tau=state.tau,
-            dtau=state.dtau,
-        )
-        self.signals = VDCSignals(
-            t, e, v_r, a_r, ddq, dddq, tau_od, dtau_od, ddtau_od, joint_signals
-        )
-        self.links.adapt(self.dt)  # (10)
-        self.joints.advance(s, self.dt)  # (21)
-        return joint_signals.u
+        if self._wraps:
+            model = self.robot.model
+            target = pin.integrate(model, self._neutral, reference.q)
+            self._rates[kernels.RATE_E] = pin.difference(model, q, target)
+        table, kin, links = self.links.buffers
+        law, ts, out, rates = self.joints.law, self.joints.t_s.value, self._joint_out, self._rates
+        if self._exact_rates:
+            kernels.tick(
+                table,
+                kin,
+                links,
+                law,
+                ts,
+                out,
+                rates,
+                q,
+                reference.q,
+                reference.dq,
+                reference.ddq,
+                reference.dddq,
+                reference.ddddq,
+                v,
+                ddq,
+                dddq,
+                state.phi,
+                state.dphi,
+                state.tau,
+                state.dtau,
+                self._wraps,
+                self.dt,
+            )
+        else:
+            kernels.tick_links(
+                table,
+                kin,
+                links,
+                law,
+                rates,
+                q,
+                reference.q,
+                reference.dq,
+                reference.ddq,
+                reference.dddq,
+                reference.ddddq,
+                v,
+                ddq,
+                dddq,
+                self._wraps,
+                0,
+            )
+            dtau_od, ddtau_od = self.derivatives.torque_rates(self.links.tau_od)
+            self.links.dtau_od = dtau_od
+            self.links.ddtau_od = ddtau_od
+            kernels.tick_joints(
+                links,
+                law,
+                ts,
+                out,
+                rates,
+                v,
+                ddq,
+                state.phi,
+                state.dphi,
+                state.tau,
+                state.dtau,
+                self.dt,
+            )
+        self._last = (t, ddq, dddq)
+        return out[kernels.OUT_U]
 
     def virtual_power_flows(self, F: np.ndarray) -> VirtualPowerFlows:
         """Virtual power flows (eq. 1) of the last tick, given the actual joint wrenches ``F``.

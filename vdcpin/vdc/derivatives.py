@@ -5,21 +5,27 @@ Law (18) uses :math:`\ddot\phi_r`, hence :math:`\dot\tau_r` and :math:`\ddot\tau
 derivatives of the torque the links demand, :math:`\tau_{od}`. Two ways to get them:
 
 - :class:`ModelDerivatives` (the default): along the model's own flow. The link acceleration
-  and jerk come from the dynamics driven by the measured or estimated spring torque and its
-  rate,
+  and jerk come from the dynamics :math:`M(q)\ddot q + h(q, \dot q) = \tau - D\dot q` driven by
+  the measured or estimated spring torque and its rate,
 
   .. math::
 
       \ddot q = \mathrm{ABA}(q, \dot q, \tau - D\dot q), \qquad
-      q^{(3)} = \frac{\partial \ddot q}{\partial q}\dot q
-              + \frac{\partial \ddot q}{\partial \dot q}\ddot q
-              + M^{-1}(\dot\tau - D\ddot q)
+      M(q)\, q^{(3)} = \dot\tau - D\ddot q
+          - \frac{d}{dt}\Big[M(q)\ddot q + h(q, \dot q)\Big]_{\ddot q\ \mathrm{held}},
 
-  (Pinocchio's analytical ABA derivatives), and :math:`\dot\tau_{od}`, :math:`\ddot\tau_{od}`
-  are central differences of the link recursion evaluated at :math:`t \pm h` on the Taylor
-  expansion of that flow (its inputs known to their third derivative), with
-  :math:`h` = ``step`` (10⁻⁴ s by default: truncation :math:`O(h^2)`, round-off far below it).
-  The estimates :math:`\hat\theta` move at their current rate over :math:`\pm h`.
+  the time derivative of the dynamics. The bracket is the first rate of the recursive
+  Newton-Euler algorithm along :math:`\dot q \to \ddot q` (vdcpin's link recursion with the
+  exact parameters, :func:`vdcpin.vdc.kernels.rnea_jerk_torque`, O(n)), and
+  :math:`M^{-1}` is applied by Pinocchio's ABA on the gravity-free model at zero velocity: two
+  ``aba`` calls and one kernel, exact, against ``computeABADerivatives`` (O(n²), its three
+  n×n matrices) and three matrix products. (A constant armature adds to :math:`M` but not to
+  the bracket.) The controller then gets :math:`\dot\tau_{od}` and :math:`\ddot\tau_{od}`
+  exactly from the link recursion (:meth:`vdcpin.vdc.RigidLinkChain.update` with the rates):
+  forward-mode derivatives along the same flow, the estimates moving at their current rate.
+  :meth:`ModelDerivatives.torque_rates` gives the central-difference approximation along the
+  flow instead (:math:`h` = ``step``, 10⁻⁴ s by default: truncation :math:`O(h^2)`), which the
+  tests check the exact rates against.
 - :class:`FilteredDerivatives` (the paper's): backward differences of :math:`\dot q` and
   :math:`\tau_{od}` at the control rate, each through a first-order low-pass filter of cut-off
   ``cutoff_hz``; second derivatives by differentiating the filtered first derivatives again.
@@ -37,6 +43,8 @@ import numpy as np
 import pinocchio as pin
 
 from ..exceptions import ConfigError
+from . import kernels
+from .links import RigidLinkChain
 
 
 class ModelDerivatives:
@@ -45,7 +53,7 @@ class ModelDerivatives:
     Args:
         model: The controller's model of the links.
         link_damping: Viscous link-side friction :math:`D`, N·m·s/rad, size ``nv``.
-        step: Half-width :math:`h` of the central differences of :math:`\\tau_{od}`, s.
+        step: Half-width :math:`h` of :meth:`torque_rates`' central differences, s.
     """
 
     def __init__(self, model: pin.Model, link_damping: np.ndarray, step: float = 1e-4) -> None:
@@ -55,6 +63,13 @@ class ModelDerivatives:
         self.data = model.createData()
         self.damping = np.asarray(link_damping, dtype=float)
         self.step = float(step)
+        self._free_model = pin.Model(model)  # M⁻¹ by ABA: no gravity, zero velocity
+        self._free_model.gravity = pin.Motion.Zero()
+        self._free_data = self._free_model.createData()
+        self._rnea = RigidLinkChain(model)  # exact parameters, K_B = 0, ρ = 0
+        self._zero = np.zeros(model.nv)
+        self._torque = np.zeros(model.nv)
+        self._jerk_torque = np.zeros(model.nv)
 
     def reset(self) -> None:
         """Nothing to forget: the derivatives depend on the current state only."""
@@ -62,21 +77,37 @@ class ModelDerivatives:
     def link_motion(
         self, q: np.ndarray, v: np.ndarray, tau: np.ndarray, dtau: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray]:
-        """Link acceleration and jerk from the dynamics, rad/s² and rad/s³ (see module doc)."""
-        joint_torque = tau - self.damping * v
-        ddq_dq, ddq_dv, minv = pin.computeABADerivatives(self.model, self.data, q, v, joint_torque)
-        ddq = self.data.ddq.copy()
-        dddq = ddq_dq @ v + ddq_dv @ ddq + minv @ (dtau - self.damping * ddq)
+        """Link acceleration and jerk from the dynamics, rad/s² and rad/s³ (see module doc).
+
+        Returns new arrays (Pinocchio's); the cost is two ``pinocchio.aba`` and one O(n)
+        kernel.
+        """
+        torque = self._torque
+        np.multiply(self.damping, v, out=torque)
+        np.subtract(tau, torque, out=torque)
+        ddq = pin.aba(self.model, self.data, q, v, torque, pin.Convention.WORLD)
+        kernels.rnea_jerk_torque(
+            *self._rnea.buffers, q, v, ddq, dtau, self.damping, self._zero, self._jerk_torque
+        )
+        dddq = pin.aba(
+            self._free_model,
+            self._free_data,
+            q,
+            self._zero,
+            self._jerk_torque,
+            pin.Convention.WORLD,
+        )
         return ddq, dddq
 
     def torque_rates(
         self, tau_od_at: Callable[[float], np.ndarray], tau_od: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray]:
-        """:math:`\\dot\\tau_{od}`, :math:`\\ddot\\tau_{od}` by central differences along the flow.
+        """First and second time derivatives of a function along the flow, by central
+        differences (the check of the exact rates).
 
         Args:
-            tau_od_at: The link recursion evaluated at a time offset (s) along the flow.
-            tau_od: Its value at the current time, N·m.
+            tau_od_at: The function at a time offset (s) along the flow.
+            tau_od: Its value at the current time.
         """
         h = self.step
         plus, minus = tau_od_at(h), tau_od_at(-h)
@@ -131,9 +162,7 @@ class FilteredDerivatives:
         ddq = self._filters[0](np.asarray(v, dtype=float))
         return ddq, self._filters[1](ddq)
 
-    def torque_rates(
-        self, tau_od_at: Callable[[float], np.ndarray], tau_od: np.ndarray
-    ) -> tuple[np.ndarray, np.ndarray]:
+    def torque_rates(self, tau_od: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Filtered :math:`\\dot\\tau_{od}`, and :math:`\\ddot\\tau_{od}` from it."""
         dtau = self._filters[2](np.asarray(tau_od, dtype=float))
         return dtau, self._filters[3](dtau)

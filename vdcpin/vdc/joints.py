@@ -21,14 +21,18 @@ caller supplies them (:mod:`vdcpin.vdc.derivatives` says how they are obtained).
 
 By (17) and (22), :math:`\phi_d - \phi = (\tau_r - \tau)/k` (42): the law is written with the
 torque error, which also holds for continuous joints whose angles wrap.
+
+The law runs in :func:`vdcpin.vdc.kernels.flexible_law`, over the gains and joint constants
+copied into one array at construction (:attr:`FlexibleJoints.law`).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 
 import numpy as np
 
+from . import kernels
 from .projection import ProjectedIntegrator
 
 
@@ -85,6 +89,16 @@ class FlexibleJoints:
         motor_inertia: Reflected motor inertia :math:`I`, kg·m².
         motor_friction: Viscous motor friction :math:`f`, N·m·s/rad.
         gains: The law's gains.
+
+    Attributes:
+        k: Spring stiffness, N·m/rad.
+        inertia: Reflected motor inertia, kg·m².
+        friction: Viscous motor friction, N·m·s/rad.
+        gains: The law's gains.
+        t_s: The bounded integral term (21).
+        law: Per joint, the gains in the order of :class:`JointGains` then ``k``, ``inertia``
+            and ``friction``, shape ``(nv, 13)``: what the kernel reads (columns ``LAW_*`` of
+            :mod:`vdcpin.vdc.kernels`), filled at construction.
     """
 
     def __init__(
@@ -99,6 +113,9 @@ class FlexibleJoints:
         self.friction = np.asarray(motor_friction, dtype=float)
         self.gains = gains
         self.t_s = ProjectedIntegrator(gains.t_s_lower, gains.t_s_upper, gains.k_I)
+        columns = [getattr(gains, field.name) for field in fields(gains)]
+        columns += [self.k, self.inertia, self.friction]
+        self.law = np.column_stack(np.broadcast_arrays(*columns)).astype(float)
 
     def reset(self) -> None:
         """Zero the bounded integral term."""
@@ -139,31 +156,12 @@ class FlexibleJoints:
         Returns:
             The law's signals; ``u`` is the motor torque, N·m.
         """
-        g = self.gains
-        ts = self.t_s.value
-        dts = self.t_s.rate_of_change(s)
-        ddts = np.where(dts != 0.0, g.k_I * ds, 0.0)  # the P gate holds over the tick
-        tau_r = tau_od + g.k_p * s + ts  # (20)
-        dtau_r = dtau_od + g.k_p * ds + dts
-        ddtau_r = ddtau_od + g.k_p * dds + ddts
-        torque_error = tau_r - tau
-        phi_d = phi + torque_error / self.k  # (22), written with (42)
-        dphi_d = dq + dtau_r / self.k
-        ddphi_d = ddq + ddtau_r / self.k
-        dphi_r = (
-            dphi_d + g.lam_q * s + g.lam_phi * (phi_d - phi) + g.lam_tau * torque_error
-        )  # (23)
-        ddphi_r = (  # d/dt (23)
-            ddphi_d + g.lam_q * ds + g.lam_phi * (dphi_d - dphi) + g.lam_tau * (dtau_r - dtau)
+        out = np.empty((kernels.OUT_ROWS, self.law.shape[0]))
+        inputs = (s, ds, dds, tau_od, dtau_od, ddtau_od, dq, ddq, phi, dphi, tau, dtau)
+        kernels.flexible_law(
+            self.law, self.t_s.value, out, *(np.asarray(x, dtype=float) for x in inputs)
         )
-        u = (  # (18)
-            self.inertia * ddphi_r
-            + self.friction * dphi_r
-            + g.k_phi * (dphi_r - dphi)
-            + tau_r
-            + g.k_tau * torque_error
-        )
-        return JointSignals(tau_r, dtau_r, ddtau_r, ts.copy(), phi_d, dphi_r, ddphi_r, u)
+        return JointSignals(*out)
 
     def advance(self, s: np.ndarray, dt: float) -> None:
         """Integrate the bounded integral term (21) over one control period ``dt`` (s)."""

@@ -15,10 +15,12 @@ i.e. ``data.liMi[k + 1].toActionMatrixInverse()``. Twists map as :math:`V_k = {}
 (the paper's :math:`{}^{T}U_{B}^T`, eq. 2) and wrenches back as :math:`F_p = {}^kX_p^T F_k`
 (its :math:`U`, eq. 3), i.e. ``data.liMi[k + 1].act(force)``.
 
-The joint transform :math:`M_J` is computed here for all links at once, with Pinocchio's own
-formulas: a rotation :math:`c\,1 + s [a]_\times + (1 - c)\, a a^T` with
-:math:`(c, s) = (\cos q, \sin q)`, or ``(q[0], q[1])`` unnormalised as Pinocchio does for
-continuous joints; a translation :math:`q\, a` for prismatic joints.
+The joint transform :math:`M_J` is computed by :func:`vdcpin.vdc.kernels.joint_transforms`
+(the same code the link recursion runs per link), with Pinocchio's own formulas: a rotation
+:math:`c\,1 + s [a]_\times + (1 - c)\, a a^T` with :math:`(c, s) = (\cos q, \sin q)`, or
+``(q[0], q[1])`` unnormalised as Pinocchio does for continuous joints; a translation
+:math:`q\, a` for prismatic joints. No Pinocchio call is made per tick: the fixed placements
+``model.jointPlacements`` are copied once.
 """
 
 from __future__ import annotations
@@ -27,7 +29,7 @@ import numpy as np
 import pinocchio as pin
 
 from ..exceptions import RobotModelError
-from .spatial import skew
+from . import kernels
 
 #: Pinocchio joint types accepted, by ``JointModel.shortname()``.
 REVOLUTE_JOINTS = ("JointModelRX", "JointModelRY", "JointModelRZ", "JointModelRevoluteUnaligned")
@@ -67,6 +69,10 @@ class ChainKinematics:
         translation: Translation of ``liMi``, m; shape ``(n, 3)``.
         X: Motion transforms parent to link, ``liMi.toActionMatrixInverse()``;
             shape ``(n, 6, 6)``.
+        table: Per link: parent row for the kernels (``n`` for the base), ``idx_q``, joint
+            kind; shape ``(n, 3)`` (see :mod:`vdcpin.vdc.kernels`).
+        buffer: Per link: ``S``, the fixed placement and the per-tick placement and ``X``
+            (of which the attributes above are views); shape ``(n, KIN_WIDTH)``.
     """
 
     def __init__(self, model: pin.Model) -> None:
@@ -88,9 +94,14 @@ class ChainKinematics:
         self.continuous = np.zeros(n, dtype=bool)
         self.prismatic = np.zeros(n, dtype=bool)
         self.axis = np.zeros((n, 3))
-        self.S = np.zeros((n, 6))
-        self.placement_rotation = np.zeros((n, 3, 3))
-        self.placement_translation = np.zeros((n, 3))
+        self.buffer = np.zeros((n, kernels.KIN_WIDTH))
+        self.table = np.zeros((n, 3), dtype=np.int64)
+        self.S = self.buffer[:, kernels.KIN_S : kernels.KIN_S + 6]
+        self.placement_rotation = self._block(kernels.KIN_R0, (3, 3))
+        self.placement_translation = self.buffer[:, kernels.KIN_P0 : kernels.KIN_P0 + 3]
+        self.rotation = self._block(kernels.KIN_R, (3, 3))
+        self.translation = self.buffer[:, kernels.KIN_P : kernels.KIN_P + 3]
+        self.X = self._block(kernels.KIN_X, (6, 6))
         q0 = pin.neutral(model)
         for k in range(n):
             joint = model.joints[k + 1]
@@ -119,13 +130,17 @@ class ChainKinematics:
             placement = model.jointPlacements[k + 1]
             self.placement_rotation[k] = placement.rotation
             self.placement_translation[k] = placement.translation
-        self._axis_skew = skew(self.axis)
-        self._axis_outer = np.einsum("ki,kj->kij", self.axis, self.axis)
-        self._revolute = ~self.prismatic & ~self.continuous
-        self._eye = np.eye(3)
-        self.rotation = np.zeros((n, 3, 3))
-        self.translation = np.zeros((n, 3))
-        self.X = np.zeros((n, 6, 6))
+            code = kernels.REVOLUTE
+            if self.prismatic[k]:
+                code = kernels.PRISMATIC
+            elif self.continuous[k]:
+                code = kernels.CONTINUOUS
+            self.table[k] = (self.parents[k] if self.parents[k] >= 0 else n, self.idx_q[k], code)
+
+    def _block(self, column: int, shape: tuple[int, int]) -> np.ndarray:
+        """View of ``buffer[:, column:]`` as one matrix per link (row-major)."""
+        size = shape[0] * shape[1]
+        return self.buffer[:, column : column + size].reshape((self.n, *shape))
 
     def update(self, q: np.ndarray) -> np.ndarray:
         """Compute the link-to-parent placements and the motion transforms at ``q``.
@@ -136,27 +151,5 @@ class ChainKinematics:
         Returns:
             :attr:`X`, filled in place.
         """
-        c = np.ones(self.n)
-        s = np.zeros(self.n)
-        x = np.zeros(self.n)
-        qa = q[self.idx_q]
-        c[self._revolute] = np.cos(qa[self._revolute])
-        s[self._revolute] = np.sin(qa[self._revolute])
-        c[self.continuous] = qa[self.continuous]
-        s[self.continuous] = q[self.idx_q[self.continuous] + 1]
-        x[self.prismatic] = qa[self.prismatic]
-        joint_rotation = (
-            c[:, None, None] * self._eye
-            + s[:, None, None] * self._axis_skew
-            + (1.0 - c)[:, None, None] * self._axis_outer
-        )
-        np.matmul(self.placement_rotation, joint_rotation, out=self.rotation)
-        self.translation[...] = self.placement_translation + np.einsum(
-            "kij,kj->ki", self.placement_rotation, x[:, None] * self.axis
-        )
-        Rt = np.swapaxes(self.rotation, 1, 2)
-        self.X[:, :3, :3] = Rt
-        self.X[:, 3:, 3:] = Rt
-        self.X[:, :3, 3:] = -Rt @ skew(self.translation)
-        self.X[:, 3:, :3] = 0.0
+        kernels.joint_transforms(self.table, self.buffer, np.asarray(q, dtype=float))
         return self.X

@@ -34,6 +34,13 @@ parameters; Pinocchio's skew-symmetric :math:`C_B`). Per control tick, from the 
 4. Adaptation (eq. 10) on demand: :math:`\hat\theta` follows the P function driven by
    :math:`s_k = Y_k^T (V_{r,k} - V_k)` (:mod:`vdcpin.vdc.projection`).
 
+Given the rates of the inputs (:math:`\ddot q`, :math:`q_r^{(3)}`, then :math:`q^{(3)}`,
+:math:`q_r^{(4)}`), :meth:`RigidLinkChain.update` also gives the first two time derivatives of
+:math:`\tau_{od}`, exactly, by carrying the derivatives of every quantity through the same
+recursion (forward-mode differentiation, :mod:`vdcpin.vdc.kernels`), with the estimates moving
+at their rate :math:`\rho\kappa s` (eq. 10). The recursion runs in one compiled kernel over
+arrays allocated at construction (one row per link); the attributes are views of them.
+
 With exact parameters, :math:`K_B = 0` and :math:`\dot q_r = \dot q`, :math:`\ddot q_r = \ddot q`
 this is the recursive Newton-Euler algorithm (:func:`inverse_dynamics` equals
 ``pinocchio.rnea``); with :math:`\dot q_r \ne \dot q` it is
@@ -64,10 +71,11 @@ import pinocchio as pin
 from numpy.typing import ArrayLike
 
 from ..exceptions import ConfigError
+from . import kernels
 from .kinematics import ChainKinematics
 from .parameters import nominal_parameters, parameter_bounds
-from .projection import check_bounds, projected_step
-from .spatial import NUM_PARAMETERS, link_regressor, motion_cross_vector, spatial_inertia
+from .projection import check_bounds
+from .spatial import NUM_PARAMETERS, link_regressor, spatial_inertia
 
 
 def _per_link(value: ArrayLike, n: int, width: int, name: str) -> np.ndarray:
@@ -136,6 +144,26 @@ class VirtualPowerFlows:
         return float(self.link_net.sum() + self.joint_net.sum())
 
 
+class _BufferView:
+    """An attribute holding a view of the kernels' arrays; assigning to it copies in place.
+
+    The first assignment (in ``__init__``) binds the view; later ones write through it, so the
+    kernels always see the value.
+    """
+
+    def __set_name__(self, owner: type, name: str) -> None:
+        self.key = f"_view_{name}"
+
+    def __get__(self, obj: object, objtype: type | None = None):
+        return self if obj is None else obj.__dict__[self.key]
+
+    def __set__(self, obj: object, value: ArrayLike) -> None:
+        if self.key in obj.__dict__:
+            obj.__dict__[self.key][...] = value
+        else:
+            obj.__dict__[self.key] = value
+
+
 class RigidLinkChain:
     r"""The rigid-link subsystems of a robot and their adaptive VDC law (eq. 7-15).
 
@@ -165,18 +193,42 @@ class RigidLinkChain:
         theta_upper: Upper bounds of the estimates, shape ``(n, 10)``.
         theta_init: Estimates restored by :meth:`reset`, shape ``(n, 10)``.
         theta_hat: Current estimates :math:`\hat\theta`, shape ``(n, 10)``.
+        theta_rate: Their rate :math:`\rho\kappa s` (eq. 10) at the last :meth:`update`,
+            per second, shape ``(n, 10)``.
         gain: Diagonals of :math:`K_B`, shape ``(n, 6)``.
         adaptation_rate: :math:`\rho`, shape ``(n, 10)``.
         gravity: Gravity acceleration ``[g; 0]`` in each link frame, m/s², shape ``(n, 6)``.
         V: Actual twists, shape ``(n, 6)``.
         V_r: Required twists, shape ``(n, 6)``.
         dV_r: Time derivatives of the required twists (body-frame components), ``(n, 6)``.
-        Y: Regressors :math:`Y_B`, shape ``(n, 6, 10)``.
         F_star_r: Required net wrenches :math:`F^*_r` (eq. 9), N and N·m, shape ``(n, 6)``.
         F_r: Required wrenches through the joints :math:`F_r` (eq. 15), shape ``(n, 6)``.
         s: Adaptation signals :math:`Y^T (V_r - V)`, shape ``(n, 10)``.
         tau_od: Joint torques required by the links, shape ``(nv,)``.
+        dtau_od: Time derivative of :attr:`tau_od`, N·m/s (N/s), shape ``(nv,)``; NaN unless
+            :meth:`update` was given the first rates.
+        ddtau_od: Second time derivative, N·m/s² (N/s²); NaN unless :meth:`update` was given
+            the second rates.
+
+    The arrays are views of :attr:`buffers`: assigning to an attribute copies into it.
     """
+
+    theta_lower = _BufferView()
+    theta_upper = _BufferView()
+    theta_hat = _BufferView()
+    theta_rate = _BufferView()
+    gain = _BufferView()
+    adaptation_rate = _BufferView()
+    gravity = _BufferView()
+    V = _BufferView()
+    V_r = _BufferView()
+    dV_r = _BufferView()
+    F_star_r = _BufferView()
+    F_r = _BufferView()
+    s = _BufferView()
+    tau_od = _BufferView()
+    dtau_od = _BufferView()
+    ddtau_od = _BufferView()
 
     def __init__(
         self,
@@ -197,6 +249,24 @@ class RigidLinkChain:
         self.X = self.kinematics.X
         self.theta_nominal = nominal_parameters(model)
         self.inertias = spatial_inertia(self.theta_nominal)
+        self._links = np.zeros((n + 1, kernels.LINK_WIDTH))  # row n: the fixed base
+        self._links[n, kernels.LINK_G : kernels.LINK_G + 6] = model.gravity.vector
+        self.gain = self._view(kernels.LINK_KB, 6)
+        self.adaptation_rate = self._view(kernels.LINK_RHO, NUM_PARAMETERS)
+        self.theta_lower = self._view(kernels.LINK_LO, NUM_PARAMETERS)
+        self.theta_upper = self._view(kernels.LINK_HI, NUM_PARAMETERS)
+        self.theta_hat = self._view(kernels.LINK_THETA, NUM_PARAMETERS)
+        self.theta_rate = self._view(kernels.LINK_THETA_RATE, NUM_PARAMETERS)
+        self.s = self._view(kernels.LINK_S, NUM_PARAMETERS)
+        self.V = self._view(kernels.LINK_V, 6)
+        self.V_r = self._view(kernels.LINK_VR, 6)
+        self.dV_r = self._view(kernels.LINK_DVR, 6)
+        self.gravity = self._view(kernels.LINK_G, 6)
+        self.F_star_r = self._view(kernels.LINK_FS, 6)
+        self.F_r = self._view(kernels.LINK_FR, 6)
+        self.tau_od = self._links[:n, kernels.LINK_TAU]
+        self.dtau_od = self._links[:n, kernels.LINK_TAU + 1]
+        self.ddtau_od = self._links[:n, kernels.LINK_TAU + 2]
         self.gain = _per_link(gain, n, 6, "gain")
         self.adaptation_rate = _per_link(adaptation_rate, n, NUM_PARAMETERS, "adaptation_rate")
         default_lower, default_upper = parameter_bounds(self.theta_nominal)
@@ -204,17 +274,11 @@ class RigidLinkChain:
         self.theta_upper = self._parameter_array(theta_upper, default_upper, "theta_upper")
         self.theta_init = self._parameter_array(theta_init, self.theta_nominal, "theta_init")
         check_bounds(self.theta_lower, self.theta_upper, self.theta_init, name="theta_init")
-        self.theta_hat = self.theta_init.copy()
-        self._gravity_base = np.asarray(model.gravity.vector, dtype=float).copy()
-        self.gravity = np.zeros((n, 6))
-        self.V = np.zeros((n, 6))
-        self.V_r = np.zeros((n, 6))
-        self.dV_r = np.zeros((n, 6))
-        self.Y = np.zeros((n, 6, NUM_PARAMETERS))
-        self.F_star_r = np.zeros((n, 6))
-        self.F_r = np.zeros((n, 6))
-        self.s = np.zeros((n, NUM_PARAMETERS))
-        self.tau_od = np.zeros(self.nv)
+        self.theta_hat = self.theta_init
+        self.reset()
+
+    def _view(self, column: int, width: int) -> np.ndarray:
+        return self._links[: self.n, column : column + width]
 
     def _parameter_array(self, value: ArrayLike | None, default: np.ndarray, name: str):
         if value is None:
@@ -227,22 +291,61 @@ class RigidLinkChain:
         return array
 
     @property
+    def buffers(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(table, kin, links)``, the arrays the kernels work on (:mod:`vdcpin.vdc.kernels`)."""
+        return self.kinematics.table, self.kinematics.buffer, self._links
+
+    @property
+    def Y(self) -> np.ndarray:
+        r"""Regressors :math:`Y_B` (eq. 8) at the last :meth:`update`, shape ``(n, 6, 10)``.
+
+        Evaluated on access from :attr:`V`, :attr:`V_r`, :attr:`dV_r` and :attr:`gravity`
+        (:func:`vdcpin.vdc.spatial.link_regressor`): the recursion itself needs only the
+        products :math:`Y\hat\theta` and :math:`Y^T (V_r - V)`, which it forms directly.
+        """
+        return link_regressor(self.V, self.V_r, self.dV_r, self.gravity)
+
+    @property
     def velocity_error(self) -> np.ndarray:
         r"""Twist errors :math:`V_r - V` at the last :meth:`update`, shape ``(n, 6)``."""
         return self.V_r - self.V
 
-    def update(self, q: np.ndarray, v: np.ndarray, v_r: np.ndarray, a_r: np.ndarray) -> np.ndarray:
+    def _joint_vector(self, name: str, value: ArrayLike) -> np.ndarray:
+        array = np.asarray(value, dtype=float)
+        if array.shape != (self.nv,):
+            raise ConfigError(f"{name} must have shape ({self.nv},), got {array.shape}")
+        return array
+
+    def update(
+        self,
+        q: np.ndarray,
+        v: np.ndarray,
+        v_r: np.ndarray,
+        a_r: np.ndarray,
+        *,
+        a: np.ndarray | None = None,
+        j_r: np.ndarray | None = None,
+        j: np.ndarray | None = None,
+        snap_r: np.ndarray | None = None,
+    ) -> np.ndarray:
         r"""Run the VDC recursion of the rigid links for one control tick.
 
-        Fills :attr:`X`, :attr:`gravity`, :attr:`V`, :attr:`V_r`, :attr:`dV_r`, :attr:`Y`,
-        :attr:`F_star_r`, :attr:`F_r`, :attr:`s` and :attr:`tau_od` with the current
-        estimates :attr:`theta_hat`; does not adapt them (see :meth:`adapt`).
+        Fills :attr:`X`, :attr:`gravity`, :attr:`V`, :attr:`V_r`, :attr:`dV_r`,
+        :attr:`F_star_r`, :attr:`F_r`, :attr:`s`, :attr:`theta_rate` and :attr:`tau_od` with
+        the current estimates :attr:`theta_hat`; does not adapt them (see :meth:`adapt`).
+        Given the rates of the inputs, also :attr:`dtau_od` (with ``a`` and ``j_r``) and
+        :attr:`ddtau_od` (with ``j`` and ``snap_r`` too): the exact time derivatives along the
+        motion, the estimates moving at :attr:`theta_rate`.
 
         Args:
             q: Actual configuration, shape ``(nq,)``.
             v: Actual joint velocity :math:`\dot q`, rad/s (m/s), shape ``(nv,)``.
             v_r: Required joint velocity :math:`\dot q_r` (eq. 19), shape ``(nv,)``.
             a_r: Its time derivative :math:`\ddot q_r`, rad/s² (m/s²), shape ``(nv,)``.
+            a: Actual joint acceleration :math:`\ddot q`, rad/s², shape ``(nv,)``.
+            j_r: :math:`q_r^{(3)}`, the rate of ``a_r``, rad/s³, shape ``(nv,)``.
+            j: Actual joint jerk :math:`q^{(3)}`, rad/s³, shape ``(nv,)``.
+            snap_r: :math:`q_r^{(4)}`, the rate of ``j_r``, rad/s⁴, shape ``(nv,)``.
 
         Returns:
             :attr:`tau_od`, the joint torques the links require, N·m (N); the attribute
@@ -251,47 +354,23 @@ class RigidLinkChain:
         q = np.asarray(q, dtype=float)
         if q.shape != (self.nq,):
             raise ConfigError(f"q must have shape ({self.nq},), got {q.shape}")
-        rates = []
-        for name, value in (("v", v), ("v_r", v_r), ("a_r", a_r)):
-            array = np.asarray(value, dtype=float)
-            if array.shape != (self.nv,):
-                raise ConfigError(f"{name} must have shape ({self.nv},), got {array.shape}")
-            rates.append(array[self.kinematics.idx_v])
-        qd, qd_r, qdd_r = rates
-        X = self.kinematics.update(q)
-        S = self.S
-        parents = self.kinematics.parents
-        V, V_r, dV_r, g = self.V, self.V_r, self.dV_r, self.gravity
-        joint_twist = S * qd[:, None]
-        np.multiply(S, qd_r[:, None], out=V_r)
-        np.multiply(S, qdd_r[:, None], out=dV_r)
-        V[...] = joint_twist
-        for k, p in enumerate(parents):  # base to tip
-            if p < 0:  # on the fixed base
-                g[k] = X[k] @ self._gravity_base
-                continue
-            V[k] += X[k] @ V[p]  # eq. (11)-(12): V = X V_p + S q̇
-            V_r[k] += X[k] @ V_r[p]  # eq. (13): V_r = X V_p,r + S q̇_r
-            g[k] = X[k] @ g[p]
-        # d/dt of eq. (13) in body coordinates: Ẋ V_p,r = V_r × (S q̇), the frames moving with the
-        # ACTUAL joint rate (zero on the base, where V_r = S q̇_r).
-        dV_r += motion_cross_vector(V_r, joint_twist)
-        for k, p in enumerate(parents):
-            if p >= 0:
-                dV_r[k] += X[k] @ dV_r[p]  # dV_r = X dV_p,r + S q̈_r + V_r × S q̇
-        self.Y[...] = link_regressor(V, V_r, dV_r, g)  # eq. (8)
-        error = V_r - V
-        # eq. (9): F*_r = Y θ̂ + K_B (V_r − V)
-        np.einsum("kij,kj->ki", self.Y, self.theta_hat, out=self.F_star_r)
-        self.F_star_r += self.gain * error
-        np.einsum("kij,ki->kj", self.Y, error, out=self.s)  # s = Yᵀ (V_r − V), eq. (10)
-        F_r = self.F_r
-        F_r[...] = self.F_star_r
-        for k in range(self.n - 1, -1, -1):  # eq. (15), tip to base
-            p = self.kinematics.parents[k]
-            if p >= 0:
-                F_r[p] += X[k].T @ F_r[k]
-        self.tau_od[self.kinematics.idx_v] = np.einsum("ki,ki->k", S, F_r)  # τ_od = Sᵀ F_r
+        v = self._joint_vector("v", v)
+        v_r = self._joint_vector("v_r", v_r)
+        a_r = self._joint_vector("a_r", a_r)
+        given = tuple(x is not None for x in (a, j_r, j, snap_r))
+        order = {(False,) * 4: 0, (True, True, False, False): 1, (True,) * 4: 2}.get(given)
+        if order is None:
+            raise ConfigError("rates: give a and j_r (first), or a, j_r, j and snap_r (second)")
+        a = v if a is None else self._joint_vector("a", a)
+        j_r = v if j_r is None else self._joint_vector("j_r", j_r)
+        j = v if j is None else self._joint_vector("j", j)
+        snap_r = v if snap_r is None else self._joint_vector("snap_r", snap_r)
+        table, kin, links = self.buffers
+        kernels.recursion(table, kin, links, q, v, v_r, a_r, a, j_r, j, snap_r, order)
+        if order < 2:
+            self.ddtau_od[...] = np.nan
+        if order < 1:
+            self.dtau_od[...] = np.nan
         return self.tau_od
 
     def adapt(self, dt: float) -> np.ndarray:
@@ -309,15 +388,7 @@ class RigidLinkChain:
         """
         if not dt >= 0.0:
             raise ConfigError(f"time step must be >= 0 s, got {dt}")
-        projected_step(
-            self.theta_hat,
-            self.s,
-            self.adaptation_rate,
-            self.theta_lower,
-            self.theta_upper,
-            dt,
-            out=self.theta_hat,
-        )
+        kernels.adapt(self._links, float(dt))
         return self.theta_hat
 
     def reset(self, theta_hat: ArrayLike | None = None) -> None:
@@ -328,22 +399,14 @@ class RigidLinkChain:
                 if ``None``.
         """
         if theta_hat is None:
-            self.theta_hat[...] = self.theta_init
+            self.theta_hat = self.theta_init
         else:
             new = self._parameter_array(theta_hat, self.theta_init, "theta_hat")
             check_bounds(self.theta_lower, self.theta_upper, new, name="theta_hat")
-            self.theta_hat[...] = new
-        for array in (
-            self.V,
-            self.V_r,
-            self.dV_r,
-            self.Y,
-            self.F_star_r,
-            self.F_r,
-            self.s,
-            self.tau_od,
-        ):
-            array[...] = 0.0
+            self.theta_hat = new
+        self._links[: self.n, kernels.LINK_THETA_RATE :] = 0.0  # every per-tick column
+        self.dtau_od[...] = np.nan
+        self.ddtau_od[...] = np.nan
 
     def virtual_power_flows(self, F: ArrayLike | Sequence[pin.Force]) -> VirtualPowerFlows:
         r"""Virtual power flows at every cut, given the actual wrenches through the joints.
@@ -361,16 +424,12 @@ class RigidLinkChain:
         if not isinstance(F, np.ndarray) and len(F) and isinstance(F[0], pin.Force):
             forces = [f.vector for f in F]
             F = np.array(forces[1:] if len(forces) == self.n + 1 else forces)
-        F = np.asarray(F, dtype=float)
+        F = np.ascontiguousarray(F, dtype=float)
         if F.shape != (self.n, 6):
             raise ConfigError(f"F must have shape ({self.n}, 6), got {F.shape}")
-        error_V = self.V_r - self.V
-        error_F = self.F_r - F
-        link_side = np.einsum("ki,ki->k", error_V, error_F)
         parent_side = np.zeros(self.n)
-        for k, p in enumerate(self.kinematics.parents):
-            if p >= 0:
-                parent_side[k] = (self.X[k] @ error_V[p]) @ error_F[k]
+        link_side = np.zeros(self.n)
+        kernels.power_flows(*self.buffers, F, parent_side, link_side)
         return VirtualPowerFlows(
             parent_side=parent_side,
             link_side=link_side,

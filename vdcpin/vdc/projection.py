@@ -21,6 +21,9 @@ bounds, which this gate gives.
 In discrete time (one step of length ``dt``) the rate is evaluated at the start of the step
 (explicit Euler) and the result clamped to the bounds, so the estimate never leaves them; inside
 the bounds the update is exactly the Euler sum of :math:`\rho s\,\mathrm{d}t`.
+
+The functions below are broadcasting NumPy ufuncs compiled from the scalar P function of
+:mod:`vdcpin.vdc.kernels`, which the controller tick runs per estimate.
 """
 
 from __future__ import annotations
@@ -29,6 +32,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ..exceptions import ConfigError
+from . import kernels
 
 
 def projection_gate(
@@ -45,8 +49,7 @@ def projection_gate(
     Returns:
         ``0.0`` where the estimate sits on a bound and ``s`` pushes it out, ``1.0`` elsewhere.
     """
-    blocked = ((value <= lower) & (s <= 0.0)) | ((value >= upper) & (s >= 0.0))
-    return np.where(blocked, 0.0, 1.0)
+    return kernels.gate_ufunc(value, s, lower, upper)
 
 
 def projected_rate(
@@ -64,7 +67,7 @@ def projected_rate(
     Returns:
         The rate of the estimates, per second.
     """
-    return np.asarray(rate) * projection_gate(value, s, lower, upper) * s
+    return kernels.projected_rate_ufunc(value, s, rate, lower, upper)
 
 
 def projected_step(
@@ -95,11 +98,9 @@ def projected_step(
     Returns:
         The updated estimates.
     """
-    step = projected_rate(value, s, rate, lower, upper) * dt
     if out is None:
-        return np.clip(value + step, lower, upper)
-    np.add(value, step, out=out)
-    return np.clip(out, lower, upper, out=out)
+        return kernels.projected_step_ufunc(value, s, rate, lower, upper, dt)
+    return kernels.projected_step_ufunc(value, s, rate, lower, upper, dt, out=out)
 
 
 def check_bounds(

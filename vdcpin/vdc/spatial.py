@@ -2,7 +2,10 @@ r"""Spatial algebra of one rigid link in its own (body) frame, as used by VDC.
 
 Conventions are Pinocchio's: a twist is :math:`V = [v; \omega]` (linear first, m/s and rad/s), a
 wrench :math:`F = [f; n]` (N and N·m), both expressed in the link frame. Every function accepts
-arrays with leading batch dimensions (one row per link) and works on them at once.
+arrays with leading batch dimensions (one row per link) and works on them at once. The matrices
+are built with NumPy; the products the link recursion uses (:func:`motion_cross_vector`,
+:func:`inertia_regressor`, :func:`link_regressor`) run the compiled code of
+:mod:`vdcpin.vdc.kernels`, the same the recursion runs.
 
 - :math:`V \times` and :math:`V \times^*` are the motion and force cross-product matrices:
   :math:`(V \times^*) = -(V \times)^T`.
@@ -58,8 +61,15 @@ from __future__ import annotations
 
 import numpy as np
 
+from . import kernels
+
 #: Number of dynamic parameters per link.
 NUM_PARAMETERS = 10
+
+
+def _rows(x: np.ndarray) -> np.ndarray:
+    """``x`` as contiguous rows of six, shape ``(m, 6)``."""
+    return np.ascontiguousarray(x).reshape(-1, 6)
 
 
 def skew(u: np.ndarray) -> np.ndarray:
@@ -79,23 +89,6 @@ def skew(u: np.ndarray) -> np.ndarray:
     out[..., 1, 2] = -u[..., 0]
     out[..., 2, 0] = -u[..., 1]
     out[..., 2, 1] = u[..., 0]
-    return out
-
-
-def cross3(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    r"""Cross products :math:`a \times b` of 3-vectors (faster than ``np.cross`` on small ones).
-
-    Args:
-        a: Vectors, shape ``(..., 3)``.
-        b: Vectors, shape ``(..., 3)``, broadcastable with ``a``.
-
-    Returns:
-        The cross products.
-    """
-    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
-    out[..., 0] = a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1]
-    out[..., 1] = a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2]
-    out[..., 2] = a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
     return out
 
 
@@ -167,12 +160,9 @@ def motion_cross_vector(V: np.ndarray, U: np.ndarray) -> np.ndarray:
         :math:`[\omega \times u + v \times \upsilon;\ \omega \times \upsilon]` for
         :math:`U = [u; \upsilon]`.
     """
-    V = np.asarray(V, dtype=float)
-    U = np.asarray(U, dtype=float)
-    w = V[..., 3:]
-    out = np.empty(np.broadcast_shapes(V.shape, U.shape))
-    out[..., :3] = cross3(w, U[..., :3]) + cross3(V[..., :3], U[..., 3:])
-    out[..., 3:] = cross3(w, U[..., 3:])
+    V, U = np.broadcast_arrays(np.asarray(V, dtype=float), np.asarray(U, dtype=float))
+    out = np.empty(V.shape)
+    kernels.motion_crosses(_rows(V), _rows(U), out.reshape(-1, 6))
     return out
 
 
@@ -231,22 +221,8 @@ def inertia_regressor(a: np.ndarray) -> np.ndarray:
         Matrices, shape ``(..., 6, 10)``.
     """
     a = np.asarray(a, dtype=float)
-    out = np.zeros(a.shape[:-1] + (6, NUM_PARAMETERS))
-    lin = a[..., :3]
-    ang = a[..., 3:]
-    out[..., :3, 0] = lin  # m v
-    out[..., :3, 1:4] = skew(ang)  # -[h]x w = w x h
-    out[..., 3:, 1:4] = -skew(lin)  # [h]x v = -v x h
-    wx, wy, wz = ang[..., 0], ang[..., 1], ang[..., 2]
-    out[..., 3, 4] = wx  # Ixx
-    out[..., 3, 5] = wy  # Ixy
-    out[..., 4, 5] = wx
-    out[..., 4, 6] = wy  # Iyy
-    out[..., 3, 7] = wz  # Ixz
-    out[..., 5, 7] = wx
-    out[..., 4, 8] = wz  # Iyz
-    out[..., 5, 8] = wy
-    out[..., 5, 9] = wz  # Izz
+    out = np.empty(a.shape[:-1] + (6, NUM_PARAMETERS))
+    kernels.inertia_regressors(_rows(a), out.reshape(-1, 6, NUM_PARAMETERS))
     return out
 
 
@@ -274,9 +250,7 @@ def link_regressor(
     Returns:
         :math:`Y_B`, shape ``(..., 6, 10)``.
     """
-    V = np.asarray(V, dtype=float)
-    V_r = np.asarray(V_r, dtype=float)
-    a = np.asarray(dV_r, dtype=float) - gravity + 0.5 * motion_cross_vector(V, V_r)
-    return inertia_regressor(a) + 0.5 * (
-        force_cross(V) @ inertia_regressor(V_r) + force_cross(V_r) @ inertia_regressor(V)
-    )
+    arrays = np.broadcast_arrays(*(np.asarray(x, dtype=float) for x in (V, V_r, dV_r, gravity)))
+    out = np.empty(arrays[0].shape[:-1] + (6, NUM_PARAMETERS))
+    kernels.link_regressors(*(_rows(x) for x in arrays), out.reshape(-1, 6, NUM_PARAMETERS))
+    return out
