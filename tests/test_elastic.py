@@ -306,8 +306,9 @@ def reference_defaults(urdf_path: Path, chain: list[str] | None = None):
     if chain is not None:
         locked = [model.getJointId(n) for n in list(model.names)[1:] if n not in chain]
         model = pin.buildReducedModel(model, locked, pin.neutral(model))
-    diagonal = pin.crba(model, model.createData(), pin.neutral(model)).diagonal()
-    inertia = np.maximum(diagonal, 1e-3)
+    mass = pin.crba(model, model.createData(), pin.neutral(model))
+    effective = 1.0 / np.linalg.inv(np.triu(mass) + np.triu(mass, 1).T).diagonal()
+    inertia = np.maximum(effective, 1e-3)
     omega = 2.0 * math.pi * 15.0
     stiffness = inertia * omega**2
     friction = 2.0 * 0.1 * np.sqrt(stiffness * inertia)

@@ -23,9 +23,9 @@ def load_quietly(source, **kwargs) -> vdcpin.Robot:
 
 def assert_defaults(robot: vdcpin.Robot) -> None:
     """The robot's elasticity is the default of vdcpin.elastic.default_elasticity."""
-    inertia = np.maximum(
-        pin.crba(robot.model, robot.model.createData(), pin.neutral(robot.model)).diagonal(), 1e-3
-    )
+    mass = pin.crba(robot.model, robot.model.createData(), pin.neutral(robot.model))
+    effective = 1.0 / np.linalg.inv(np.triu(mass) + np.triu(mass, 1).T).diagonal()
+    inertia = np.maximum(effective, 1e-3)
     omega = 2.0 * np.pi * 15.0
     np.testing.assert_allclose(robot.motor_inertia, inertia, rtol=1e-5)
     np.testing.assert_allclose(robot.stiffness, inertia * omega**2, rtol=1e-5)

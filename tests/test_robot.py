@@ -11,7 +11,8 @@ import pinocchio as pin
 import pytest
 
 import vdcpin
-from vdcpin.robot import load_robot_with_defaults
+from vdcpin.benchmarks import chain_robot
+from vdcpin.robot import load_robot_with_defaults, model_default_elasticity
 
 PANDA_ARM = [f"panda_joint{i}" for i in range(1, 8)]
 BAXTER_LEFT_ARM = ["left_s0", "left_s1", "left_e0", "left_e1", "left_w0", "left_w1", "left_w2"]
@@ -381,3 +382,25 @@ def test_broken_urdf_raises_robot_model_error_naming_the_file(tmp_path, text, me
     assert str(info.value).startswith(f"{path}: ")
     assert message in str(info.value)
     assert isinstance(info.value, vdcpin.ConfigError)
+
+
+def _fastest_mode_hz(model: pin.Model, elasticity) -> float:
+    """Highest natural frequency of the flexible robot linearised at neutral, no friction."""
+    mass = pin.crba(model, model.createData(), pin.neutral(model))
+    mass = np.triu(mass) + np.triu(mass, 1).T
+    n = model.nv
+    inertia = np.block(
+        [[mass, np.zeros((n, n))], [np.zeros((n, n)), np.diag(elasticity.motor_inertia)]]
+    )
+    K = np.diag(elasticity.stiffness)
+    spring = np.block([[K, -K], [-K, K]])
+    squared = np.linalg.eigvals(np.linalg.solve(inertia, spring)).real
+    return float(np.sqrt(squared.max()) / (2 * np.pi))
+
+
+@pytest.mark.parametrize("links", [2, 8, 32])
+def test_default_springs_keep_long_chains_slow(links):
+    """Scaled to the effective inertias, a chain's fastest spring mode stays within a few
+    times the 15 Hz design frequency at any length (the diagonal of M gave 2.5 kHz at 32)."""
+    model = chain_robot(links).model
+    assert _fastest_mode_hz(model, model_default_elasticity(model)) < 45.0

@@ -1,24 +1,36 @@
-"""Benchmarks: vdcpin's costs beside the Pinocchio calls they make, measured in the same run.
+"""Benchmarks: vdcpin's costs beside Pinocchio's, measured in the same run.
 
 Figures are ratios to Pinocchio on the same machine, so they travel between machines better than
-absolute times.
+absolute times. Per robot, :func:`bench_robot` measures
+
+- the VDC tick (:meth:`VDCController.update`, full state) beside one ``pinocchio.rnea``;
+- one update of each EKF (predict + correct) beside one ``pinocchio.aba``;
+- one plant step (RK4) beside the four ``pinocchio.aba`` calls it makes.
+
+:func:`real_time_factor` times the paper's case (:func:`vdcpin.reproduce` with VDC + indirect
+EKF at its default rates), and :func:`first_call_seconds` the loading (or, the first time on a
+machine, compiling and caching on disk) of the compiled kernels.
 """
 
 from __future__ import annotations
 
 import timeit
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass, fields
 
 import numpy as np
 import pinocchio as pin
 
 from .observers import DirectEKF, IndirectEKF
 from .plant import FlexibleJointPlant
+from .reproduction import ReproductionSettings, reproduce
 from .robot import Robot, load_robot, model_default_elasticity
 from .state import JointState
 from .trajectories import Sinusoid
 from .vdc.controller import VDCController
+
+#: Parts of :func:`bench_robot`, each with the Pinocchio yardstick its ratio divides by.
+PARTS = {"vdc": "rnea", "ekf": "aba", "ekf_direct": "aba", "plant": "plant_pinocchio"}
 
 
 def cost(function: Callable[[], object], *, budget: float = 0.2, repeat: int = 5) -> float:
@@ -34,66 +46,34 @@ def cost(function: Callable[[], object], *, budget: float = 0.2, repeat: int = 5
 
 
 @dataclass(frozen=True)
-class BenchRow:
-    """One robot's cost of a vdcpin call beside a Pinocchio yardstick, both in µs."""
+class SpeedRow:
+    """One robot's costs, µs; a part not measured is ``None``.
+
+    ``vdc``: one VDC tick; ``ekf``, ``ekf_direct``: one update of the indirect and the direct
+    EKF; ``plant``: one plant step; ``rnea``, ``aba``: one call of each on the same model;
+    ``plant_pinocchio``: the four ``aba`` calls of a plant step.
+    """
 
     robot: str
     nv: int
-    cost_us: float
-    pinocchio_us: float
+    rnea: float
+    aba: float
+    plant_pinocchio: float
+    vdc: float | None = None
+    ekf: float | None = None
+    ekf_direct: float | None = None
+    plant: float | None = None
 
-    @property
-    def ratio(self) -> float:
-        """vdcpin's cost over the yardstick's."""
-        return self.cost_us / self.pinocchio_us
+    def ratio(self, part: str) -> float | None:
+        """The part's cost over its yardstick's (see :data:`PARTS`)."""
+        value = getattr(self, part)
+        return None if value is None else value / getattr(self, PARTS[part])
 
-
-def bench_plant(
-    names: tuple[str, ...] = ("paper_2dof", "ur5", "panda"), dt: float = 1e-4
-) -> list[BenchRow]:
-    """Cost of one :meth:`FlexibleJointPlant.step` and of the 4 ABA calls it makes."""
-    rows = []
-    rng = np.random.default_rng(0)
-    for name in names:
-        robot = load_robot(name)
-        plant = FlexibleJointPlant(robot)
-        model, data = robot.model, robot.model.createData()
-        q = pin.neutral(model)
-        v = 0.1 * rng.standard_normal(model.nv)
-        tau = rng.standard_normal(model.nv)
-        u = plant.tau
-
-        def step(plant=plant, u=u):
-            plant.step(u, dt)
-
-        def pinocchio_calls(model=model, data=data, q=q, v=v, tau=tau):
-            for _ in range(4):
-                pin.aba(model, data, q, v, tau)
-
-        plant.reset(q=q)
-        rows.append(BenchRow(name, model.nv, cost(step), cost(pinocchio_calls)))
-    return rows
-
-
-def first_call_seconds() -> float:
-    """Time to load (or, the first time on a machine, compile and cache) the numba kernels."""
-    started = timeit.default_timer()
-    plant = FlexibleJointPlant(load_robot("paper_2dof"))
-    plant.step(np.zeros(2), 1e-4)
-    return timeit.default_timer() - started
-
-
-def format_plant_table(rows: list[BenchRow]) -> str:
-    """The rows as a text table."""
-    lines = [
-        "plant step (RK4: 4 x aba + the compiled kernels)",
-        f"{'robot':<12}{'nv':>4}{'step µs':>10}{'pinocchio µs':>14}{'ratio':>8}",
-    ]
-    lines += [
-        f"{r.robot:<12}{r.nv:>4}{r.cost_us:>10.2f}{r.pinocchio_us:>14.2f}{r.ratio:>8.2f}"
-        for r in rows
-    ]
-    return "\n".join(lines)
+    def to_dict(self) -> dict:
+        """The costs and the ratios, for JSON."""
+        entry = asdict(self)
+        entry["ratios"] = {part: self.ratio(part) for part in PARTS}
+        return entry
 
 
 def chain_robot(n: int) -> Robot:
@@ -113,32 +93,62 @@ def chain_robot(n: int) -> Robot:
     return Robot(f"chain{n}", model, model_default_elasticity(model), urdf_path=None)
 
 
-def bench_vdc(robots: list[Robot], dt: float = 1e-3) -> list[BenchRow]:
-    """Cost of one :meth:`VDCController.update` (full state) and of one ``pinocchio.rnea``."""
-    rows = []
+def bench_robot(
+    robot: Robot,
+    parts: tuple[str, ...] = tuple(PARTS),
+    *,
+    control_dt: float = 1e-3,
+    plant_dt: float = 1e-4,
+    budget: float = 0.2,
+) -> SpeedRow:
+    """Costs of ``parts`` (names of :data:`PARTS`) and of the yardsticks, on a state near rest.
+
+    Args:
+        robot: The robot.
+        parts: What to measure.
+        control_dt: Period of the controller and the observers, s.
+        plant_dt: Plant step, s.
+        budget: Seconds per repeat of each measurement (:func:`cost`).
+    """
+    unknown = set(parts) - set(PARTS)
+    if unknown:
+        raise ValueError(f"unknown benchmark parts {sorted(unknown)}; choose from {list(PARTS)}")
     rng = np.random.default_rng(0)
-    for robot in robots:
-        model, data = robot.model, robot.model.createData()
-        controller = VDCController(robot, dt=dt)
-        plant = FlexibleJointPlant(robot)
-        q = pin.neutral(model)
-        v = 0.1 * rng.standard_normal(model.nv)
-        plant.reset(q=q, v=v)
-        K = robot.stiffness
-        state = JointState(
-            plant.q, plant.v, plant.phi, plant.dphi, plant.tau, K * (plant.dphi - v)
-        )
+    model, data = robot.model, robot.model.createData()
+    plant = FlexibleJointPlant(robot)
+    plant.reset(q=pin.neutral(model), v=0.1 * rng.standard_normal(model.nv))
+    q, v, tau = plant.q, plant.v, plant.tau
+    u = tau.copy()
+
+    def timed(function: Callable[[], object]) -> float:
+        return cost(function, budget=budget)
+
+    def rnea() -> None:
+        pin.rnea(model, data, q, v, v)
+
+    def aba() -> None:
+        pin.aba(model, data, q, v, tau)
+
+    def four_aba() -> None:
+        for _ in range(4):
+            pin.aba(model, data, q, v, tau)
+
+    costs = {}
+    if "vdc" in parts:
+        controller = VDCController(robot, dt=control_dt)
+        state = JointState(q, v, plant.phi, plant.dphi, tau, robot.stiffness * (plant.dphi - v))
         ones = np.ones(robot.nv)
         reference = Sinusoid(plant.phi, 0.1 * ones, ones, np.zeros(robot.nv))(0.1)
-
-        def tick(controller=controller, reference=reference, state=state):
-            controller.update(0.1, reference, state)
-
-        def rnea(model=model, data=data, q=q, v=v):
-            pin.rnea(model, data, q, v, v)
-
-        rows.append(BenchRow(robot.name, model.nv, cost(tick), cost(rnea)))
-    return rows
+        costs["vdc"] = timed(lambda: controller.update(0.1, reference, state))
+    y = np.concatenate([plant.phi, plant.dphi])
+    for part, kind in (("ekf", IndirectEKF), ("ekf_direct", DirectEKF)):
+        if part in parts:
+            observer = kind(robot, dt=control_dt)
+            observer.update(None, y)
+            costs[part] = timed(lambda observer=observer: observer.update(u, y))
+    if "plant" in parts:
+        costs["plant"] = timed(lambda: plant.step(u, plant_dt))
+    return SpeedRow(robot.name, model.nv, timed(rnea), timed(aba), timed(four_aba), **costs)
 
 
 def growth_exponent(sizes: list[int], costs: list[float]) -> float:
@@ -146,79 +156,94 @@ def growth_exponent(sizes: list[int], costs: list[float]) -> float:
     return float(np.polyfit(np.log(sizes), np.log(costs), 1)[0])
 
 
-def format_vdc_table(rows: list[BenchRow]) -> str:
-    """The rows as a text table, with the growth of the tick over the chains.
+def chain_growth(rows: list[SpeedRow], smallest: int = 16) -> dict[str, float]:
+    """Growth exponent of every measured part and yardstick over the chains of ``smallest``
+    links or more (at least two chains needed, else empty)."""
+    chains = [r for r in rows if r.robot.startswith("chain") and r.nv >= smallest]
+    if len(chains) < 2:
+        return {}
+    sizes = [r.nv for r in chains]
+    names = [f.name for f in fields(SpeedRow)][2:]
+    return {
+        name: growth_exponent(sizes, [getattr(r, name) for r in chains])
+        for name in names
+        if all(getattr(r, name) is not None for r in chains)
+    }
 
-    Besides the log-log exponent (pulled below 1 by a fixed cost per tick), the affine fit
-    ``cost = a + b n`` separates the fixed cost ``a`` from the cost per link ``b``.
-    """
-    lines = [
-        "VDC controller tick (rigid links + adaptation + flexible joints + derivatives)",
-        f"{'robot':<12}{'nv':>4}{'tick µs':>11}{'rnea µs':>10}{'ratio':>9}",
-    ]
+
+def first_call_seconds() -> float:
+    """Seconds to build the paper robot's plant, VDC controller and EKFs and call each once:
+    mostly loading the compiled kernels from numba's on-disk cache (compiling them, the first
+    time on a machine)."""
+    started = timeit.default_timer()
+    robot = load_robot("paper_2dof")
+    plant = FlexibleJointPlant(robot)
+    plant.step(np.zeros(2), 1e-4)
+    state = JointState(plant.q, plant.v, plant.phi, plant.dphi, plant.tau, np.zeros(2))
+    ones = np.ones(2)
+    reference = Sinusoid(0.0 * ones, 0.1 * ones, ones, 0.0 * ones)(0.0)
+    VDCController(robot, dt=1e-3).update(0.0, reference, state)
+    y = np.concatenate([plant.phi, plant.dphi])
+    for kind in (IndirectEKF, DirectEKF):
+        observer = kind(robot, dt=1e-3)
+        observer.update(None, y)
+        observer.update(np.zeros(2), y)
+    return timeit.default_timer() - started
+
+
+def real_time_factor(duration: float = 10.0) -> dict[str, float]:
+    """Simulated over wall-clock seconds of the paper's case with VDC + indirect EKF at the
+    reproduction's default rates (:class:`~vdcpin.reproduction.ReproductionSettings`)."""
+    settings = ReproductionSettings(
+        duration=duration, controllers=("vdc-ekf",), after=min(1.0, duration / 2)
+    )
+    started = timeit.default_timer()
+    reproduce(settings)
+    wall = timeit.default_timer() - started
+    return {
+        "simulated_s": duration,
+        "wall_s": wall,
+        "real_time_factor": duration / wall,
+        "control_dt": settings.control_dt,
+        "plant_dt": settings.plant_dt,
+    }
+
+
+def _cell(value: float | None, width: int, digits: int) -> str:
+    return f"{'-':>{width}}" if value is None else f"{value:>{width}.{digits}f}"
+
+
+def format_table(rows: list[SpeedRow]) -> str:
+    """The rows as one text table (µs, and each part's ratio to its yardstick), with the
+    chains' growth exponents and the affine fit of the VDC tick."""
+    header = (
+        f"{'robot':<11}{'nv':>3}{'rnea':>7}{'aba':>7}"
+        f"{'VDC tick':>10}{'/rnea':>6}{'EKF':>8}{'/aba':>6}{'EKF dir.':>9}{'/aba':>6}"
+        f"{'plant':>8}{'/4aba':>6}"
+    )
+    lines = ["costs in µs; ratios to Pinocchio measured in the same run", header]
     for r in rows:
         lines.append(
-            f"{r.robot:<12}{r.nv:>4}{r.cost_us:>11.1f}{r.pinocchio_us:>10.2f}{r.ratio:>9.1f}"
+            f"{r.robot:<11}{r.nv:>3}{r.rnea:>7.2f}{r.aba:>7.2f}"
+            f"{_cell(r.vdc, 10, 1)}{_cell(r.ratio('vdc'), 6, 1)}"
+            f"{_cell(r.ekf, 8, 1)}{_cell(r.ratio('ekf'), 6, 1)}"
+            f"{_cell(r.ekf_direct, 9, 1)}{_cell(r.ratio('ekf_direct'), 6, 1)}"
+            f"{_cell(r.plant, 8, 1)}{_cell(r.ratio('plant'), 6, 2)}"
         )
-    chains = [r for r in rows if r.robot.startswith("chain")]
+    growth = chain_growth(rows)
+    if growth:
+        lines.append(
+            "growth exponent over the chains of 16+ links: "
+            + ", ".join(f"{name} {value:.2f}" for name, value in growth.items())
+        )
+    chains = [r for r in rows if r.robot.startswith("chain") and r.vdc is not None]
     if len(chains) >= 3:
         n = np.array([r.nv for r in chains], dtype=float)
-        tick = np.array([r.cost_us for r in chains])
+        tick = np.array([r.vdc for r in chains])
         per_link, fixed = np.polyfit(n, tick, 1)
         worst = np.max(np.abs(fixed + per_link * n - tick) / tick)
-        big = n >= 16
-        lines += [
-            f"chains: tick = {fixed:.1f} µs + {per_link:.2f} µs x links "
-            f"(largest deviation from the line {100 * worst:.1f} %)",
-            f"growth exponent, 16-64 links: VDC tick {growth_exponent(n[big], tick[big]):.2f}, "
-            f"rnea {growth_exponent(n[big], [r.pinocchio_us for r in chains if r.nv >= 16]):.2f}",
-        ]
-    return "\n".join(lines)
-
-
-def bench_observers(
-    names: tuple[str, ...] = ("paper_2dof", "ur5", "panda"), dt: float = 1e-3
-) -> list[tuple[str, BenchRow]]:
-    """Cost of one EKF update (predict + correct) beside the Pinocchio calls it makes.
-
-    One update with one RK4 substep calls ``computeABADerivatives`` four times (the stages)
-    and ``aba`` once (the acceleration of the estimate).
-    """
-    rows = []
-    for name in names:
-        robot = load_robot(name)
-        model, data = robot.model, robot.model.createData()
-        plant = FlexibleJointPlant(robot)
-        y = np.concatenate([plant.phi, plant.dphi])
-        u = plant.tau
-        q, v = pin.neutral(model), np.zeros(model.nv)
-
-        def pinocchio_calls(model=model, data=data, q=q, v=v, u=u):
-            for _ in range(4):
-                pin.computeABADerivatives(model, data, q, v, u)
-            pin.aba(model, data, q, v, u)
-
-        yardstick = cost(pinocchio_calls)
-        for kind in (IndirectEKF, DirectEKF):
-            observer = kind(robot, dt=dt)
-            observer.update(None, y)
-
-            def update(observer=observer, u=u, y=y):
-                observer.update(u, y)
-
-            rows.append((kind.__name__, BenchRow(name, model.nv, cost(update), yardstick)))
-    return rows
-
-
-def format_observer_table(rows: list[tuple[str, BenchRow]]) -> str:
-    """The rows as a text table."""
-    lines = [
-        "EKF update (predict + correct; 4 x computeABADerivatives + 1 x aba)",
-        f"{'observer':<13}{'robot':<12}{'nv':>4}{'update µs':>11}{'pinocchio µs':>14}{'ratio':>8}",
-    ]
-    for kind, r in rows:
         lines.append(
-            f"{kind:<13}{r.robot:<12}{r.nv:>4}{r.cost_us:>11.1f}{r.pinocchio_us:>14.2f}"
-            f"{r.ratio:>8.2f}"
+            f"VDC tick over the chains: {fixed:.1f} µs + {per_link:.2f} µs x links "
+            f"(largest deviation from the line {100 * worst:.1f} %)"
         )
     return "\n".join(lines)

@@ -183,11 +183,12 @@ def load_elasticity(
 def default_elasticity(joint_inertia: np.ndarray) -> JointElasticity:
     """Defaults for a robot without a sidecar, scaled to its own inertia.
 
-    With :math:`M_{ii}` the diagonal of the joint-space mass matrix at the neutral posture:
+    With :math:`M_i` the effective inertia of joint :math:`i` (:math:`1/(M^{-1})_{ii}` at the
+    neutral posture, :func:`vdcpin.robot.model_default_elasticity`):
 
     .. math::
 
-        J_i = \\max(M_{ii}, J_{min}), \\quad
+        J_i = \\max(M_i, J_{min}), \\quad
         K_i = J_i (2\\pi f_n)^2, \\quad
         f_i = 2\\zeta \\sqrt{K_i J_i}
 
@@ -197,7 +198,7 @@ def default_elasticity(joint_inertia: np.ndarray) -> JointElasticity:
     resonates at 15 Hz against the link, no link damping, no torque limit.
 
     Args:
-        joint_inertia: Diagonal of the joint-space mass matrix, kg·m² (kg).
+        joint_inertia: Effective inertia of each joint, kg·m² (kg).
     """
     inertia = np.maximum(np.asarray(joint_inertia, dtype=float), DEFAULT_MIN_INERTIA)
     stiffness = inertia * (2.0 * math.pi * DEFAULT_FREQUENCY_HZ) ** 2

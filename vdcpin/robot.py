@@ -110,9 +110,12 @@ class Robot:
 
 
 def model_default_elasticity(model: pin.Model) -> JointElasticity:
-    """:func:`vdcpin.elastic.default_elasticity` for ``model``, from its mass matrix at neutral."""
-    mass = pin.crba(model, model.createData(), pin.neutral(model))
-    return default_elasticity(mass.diagonal())
+    """:func:`vdcpin.elastic.default_elasticity` for ``model``: each joint's effective inertia
+    :math:`1/(M^{-1})_{ii}` at the neutral posture (the inertia the joint moves when the other
+    joints are free; the diagonal :math:`M_{ii}` would make far joints' springs so stiff that a
+    long chain's fastest mode runs at kHz)."""
+    inverse = pin.computeMinverse(model, model.createData(), pin.neutral(model))
+    return default_elasticity(1.0 / inverse.diagonal())
 
 
 def _find_sidecar(source: RobotSource) -> Path | None:
