@@ -183,3 +183,27 @@ def test_state_reads_are_copies():
     q = plant.q
     q[:] = 5.0
     assert np.all(plant.q == 0.0)
+
+
+def test_link_acceleration_is_the_dynamics_link_half():
+    robot = load("double_pendulum_continuous")
+    q, v, phi, dphi = random_state(robot, np.random.default_rng(2), deflection=0.05)
+    plant = FlexibleJointPlant(robot)
+    plant.reset(q=q, v=v, phi=phi, dphi=dphi)
+    a, _ = plant.dynamics(q, v, phi, dphi, np.ones(robot.nv))
+    np.testing.assert_array_equal(plant.link_acceleration(), a)
+
+
+def test_several_steps_in_one_call_are_the_steps_one_by_one():
+    robot = load("double_pendulum_continuous")
+    q, v, phi, dphi = random_state(robot, np.random.default_rng(3), deflection=0.05)
+    one, many = FlexibleJointPlant(robot), FlexibleJointPlant(robot)
+    for plant in (one, many):
+        plant.reset(q=q, v=v, phi=phi, dphi=dphi)
+    u, u_d = np.array([0.4, -0.3]), np.array([0.1, 0.0])
+    for _ in range(5):
+        one.step(u, 1e-4, u_d)
+    many.step(u, 1e-4, u_d, steps=5)
+    for name in ("q", "v", "phi", "dphi", "tau", "t"):
+        np.testing.assert_array_equal(getattr(many, name), getattr(one, name))
+    np.testing.assert_array_equal(many.link_acceleration(), one.link_acceleration())

@@ -58,3 +58,12 @@ def test_reset_replays_the_noise(plant):
 def test_negative_noise_is_a_config_error():
     with pytest.raises(vdcpin.ConfigError, match="phi_noise"):
         Sensors(phi_noise=-1.0)
+
+
+def test_absent_channels_are_shared_read_only_nan(plant):
+    sensors = Sensors()
+    first, second = sensors.measure(plant), sensors.measure(plant)
+    assert first.q.shape == (2,) and first.v.shape == (2,)
+    assert first.q is second.q and first.tau is second.dtau
+    with pytest.raises(ValueError):
+        first.v[0] = 0.0  # no consumer can turn a missing channel into a reading

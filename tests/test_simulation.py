@@ -2,10 +2,14 @@
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
+import pinocchio as pin
 import pytest
 
 import vdcpin
+from vdcpin.observers import IndirectEKF
 from vdcpin.plant import FlexibleJointPlant
 from vdcpin.simulation import simulate
 from vdcpin.trajectories import paper_trajectory
@@ -85,3 +89,60 @@ def test_a_diverging_run_raises_with_the_signals_so_far():
     assert partial.diverged and partial.info["diverged_at"] == info.value.time
     assert 0 < len(partial["t"]) < 1000
     assert np.all(np.isfinite(partial["q"]))
+
+
+def test_logged_errors_are_pinocchio_differences_also_on_continuous_joints():
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # no sidecar: default elasticity
+        robot = vdcpin.load_robot("double_pendulum_continuous")
+    model = robot.model
+    result = simulate(robot, ConstantTorque([0.5, -0.2], 1e-3), paper_trajectory(), duration=0.2)
+    assert result["q"].shape == (200, model.nq) and result["e"].shape == (200, model.nv)
+    neutral = pin.neutral(model)
+    for q, q_d, e in zip(result["q"], result["q_d"], result["e"], strict=True):
+        expected = pin.difference(model, q, pin.integrate(model, neutral, q_d))
+        np.testing.assert_array_equal(e, expected)
+
+
+def test_a_diverged_run_keeps_every_signal_up_to_the_same_tick():
+    robot = vdcpin.load_robot("paper_2dof")
+    controller = vdcpin.VDCController(robot, dt=1e-3)
+    with pytest.raises(vdcpin.SimulationDiverged) as info:
+        simulate(
+            robot,
+            controller,
+            paper_trajectory(),
+            duration=1.0,
+            observer=IndirectEKF(robot, dt=1e-3),
+            disturbance=lambda t: np.array([5e5, 0.0]),
+        )
+    partial = info.value.signals
+    ticks = len(partial["t"])
+    assert 0 < ticks < 1000
+    assert {"e_hat", "theta_hat", "p_link", "p_joint"} <= set(partial.signals)
+    for name, value in partial.signals.items():
+        assert len(value) == ticks, name
+        assert np.all(np.isfinite(value)), name
+
+
+class RecordingVDC(vdcpin.VDCController):
+    """VDC that keeps the net flows of each tick's VirtualPowerFlows as it hands them out."""
+
+    def reset(self):
+        super().reset()
+        self.nets = []
+
+    def virtual_power_flows(self, F):
+        flows = super().virtual_power_flows(F)
+        self.nets.append((flows.link_net, flows.joint_net))
+        return flows
+
+
+def test_logged_power_flows_are_each_ticks_net_flows():
+    robot = vdcpin.load_robot("paper_2dof")
+    controller = RecordingVDC(robot, dt=1e-3)
+    result = simulate(robot, controller, paper_trajectory(), duration=0.05)
+    link_net, joint_net = (np.array(column) for column in zip(*controller.nets, strict=True))
+    np.testing.assert_array_equal(result["p_link"], link_net)
+    np.testing.assert_array_equal(result["p_joint"], joint_net)
+    assert np.abs(link_net).max() > 0.0

@@ -17,6 +17,7 @@ from vdcpin.trajectories import (
     default_excitation,
     joint_limits,
     paper_trajectory,
+    sample_references,
 )
 
 
@@ -172,3 +173,18 @@ def test_default_excitation_errors_name_the_field():
     model.upperPositionLimit[1] = model.lowerPositionLimit[1]
     with pytest.raises(ConfigError, match="joint 'joint2'"):
         default_excitation(dataclasses.replace(robot, model=model))
+
+
+def test_sampling_gives_the_references_at_each_instant_row_by_row():
+    sinusoid = Sinusoid(
+        np.array([0.1, -0.2]), np.array([0.5, 0.3]), np.array([0.7, 1.3]), np.array([0.2, 1.0])
+    )
+    move = NonicMove(np.array([0.0, 1.0]), np.array([0.5, -1.0]), t_start=0.1, duration=0.3)
+    times = np.linspace(0.0, 0.6, 13)
+    for trajectory in (sinusoid, move):  # vectorised, and called instant by instant
+        batch = sample_references(trajectory, times)
+        for name in ("q", "dq", "ddq", "dddq", "ddddq"):
+            rows = getattr(batch, name)
+            assert rows.shape == (13, 2)
+            for t, row in zip(times, rows, strict=True):
+                np.testing.assert_allclose(row, getattr(trajectory(t), name), rtol=1e-15, atol=0)

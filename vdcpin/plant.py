@@ -69,29 +69,34 @@ class FlexibleJointPlant:
         self.max_speed = float(max_speed)
         self.max_deflection = float(max_deflection)
         nv, nq = robot.nv, robot.nq
-        self._params = np.array(
-            [
-                robot.stiffness,
-                robot.link_damping,
-                robot.motor_friction,
-                1.0 / robot.motor_inertia,
-                robot.torque_limit,
-            ]
-        )
+        # the state and the integrator's buffers, allocated once in the kernels' two work
+        # arrays (see plant_kernels); the attributes below are views of them
+        self._w = np.zeros((kernels.W_ROWS, nv))
+        self._qs = np.zeros((kernels.Q_ROWS, nq))
+        self._params = self._w[kernels.W_PARAMS : kernels.W_PARAMS + 5]
+        self._params[:] = [
+            robot.stiffness,
+            robot.link_damping,
+            robot.motor_friction,
+            1.0 / robot.motor_inertia,
+            robot.torque_limit,
+        ]
         self._K = self._params[kernels.K_]
         self._neutral = pin.neutral(self.model)
         joints = [self.model.joints[j] for j in range(1, self.model.njoints)]
         self._layout = np.array([[j.idx_q for j in joints], [j.nq == 2 for j in joints]])
-        self._bounds = np.array([self.max_speed, self.max_deflection])
-        # the state and the integrator's buffers, allocated once
-        self._q = np.zeros(nq)
-        self._y = np.zeros((3, nv))  # v, phi, dphi
-        self._torque = np.zeros((3, nv))  # spring, joint, applied motor torque
-        self._stage_q = np.zeros((2, nq))
-        self._stage_y = np.zeros((2, 3, nv))
-        self._slopes = np.zeros((4, 4, nv))
-        self._q_scratch = np.zeros(nq)
-        self._scratch = np.zeros(nv)
+        self._w[kernels.W_BOUNDS] = self.max_speed
+        self._w[kernels.W_BOUNDS + 1] = self.max_deflection
+        self._q = self._qs[kernels.Q]
+        self._y = self._w[kernels.W_Y : kernels.W_Y + 3]  # v, phi, dphi
+        self._torque = self._w[kernels.W_TORQUE : kernels.W_TORQUE + 3]  # spring, joint, u
+        stage_v = [self._w[kernels.W_STAGE + 3 * i + kernels.V] for i in range(2)]
+        # ABA's inputs (q, v) at RK4 stages 1, 2, 3: the stage buffers in turn
+        self._stage_inputs = [
+            (self._qs[kernels.Q_STAGE + (k - 1) % 2], stage_v[(k - 1) % 2]) for k in (1, 2, 3)
+        ]
+        self._joint_torque = self._torque[kernels.JOINT]
+        self._nv = nv
         self._no_disturbance = np.zeros(nv)
         self.reset()
 
@@ -126,6 +131,17 @@ class FlexibleJointPlant:
         """Spring torque :math:`\\tau = K \\delta` transmitted to the links, N·m (N)."""
         return self._torque[kernels.SPRING].copy()
 
+    def copy_state(self, q: np.ndarray, rows: np.ndarray) -> None:
+        """Copy the state into given arrays, as a log row takes it (two copies, no temporaries).
+
+        Args:
+            q: Receives the link configuration, size ``nq``.
+            rows: Receives, by rows, the link velocity, motor position, motor velocity and
+                spring torque, shape ``(4, nv)`` (rad/s, rad, rad/s, N·m).
+        """
+        q[...] = self._q
+        rows[...] = self._w[kernels.W_Y : kernels.W_TORQUE + kernels.SPRING + 1]
+
     def joint_positions(self, q: np.ndarray) -> np.ndarray:
         """Joint coordinates of a configuration, size ``nv`` (angle of a continuous joint)."""
         return pin.difference(self.model, self._neutral, q)
@@ -157,9 +173,9 @@ class FlexibleJointPlant:
             t: Time, s.
         """
         nq, nv = self.model.nq, self.model.nv
-        self._q = self._vector("q", self._neutral if q is None else q, nq)
+        self._q[:] = self._vector("q", self._neutral if q is None else q, nq)
         if self.model.nq != nv:
-            self._q = pin.normalize(self.model, self._q)
+            self._q[:] = pin.normalize(self.model, self._q)
         self._y[kernels.V] = self._vector("v", np.zeros(nv) if v is None else v, nv)
         default_phi = self.joint_positions(self._q)
         self._y[kernels.PHI] = self._vector("phi", default_phi if phi is None else phi, nv)
@@ -172,6 +188,10 @@ class FlexibleJointPlant:
             ("phi - q", self._torque[kernels.SPRING] / self._K, self.max_deflection),
         ):
             self._raise_if_beyond(field, values, bound)
+        # eq. (24) at this state: the first RK4 stage of the next step, and link_acceleration()
+        self._acceleration = pin.aba(
+            self.model, self.data, self._q, self._y[kernels.V], self._joint_torque
+        )
 
     def _vector(self, name: str, value: np.ndarray, size: int) -> np.ndarray:
         array = np.array(value, dtype=float).reshape(-1)
@@ -213,69 +233,62 @@ class FlexibleJointPlant:
         torque[kernels.U] = u
         kernels.torques(q, y, self._layout, self._params, torque)
         a = pin.aba(self.model, self.data, q, y[kernels.V], torque[kernels.JOINT])  # eq. (24)
-        slopes = np.zeros((4, 4, self.model.nv))
         slopes = np.zeros((1, 4, self.model.nv))
         kernels.stage_slopes(0, y, a, self._params, torque, slopes)
         return a, slopes[0, 3]  # eq. (16)
 
-    def step(self, u: np.ndarray, dt: float, u_d: np.ndarray | None = None) -> None:
-        """Advance the state by ``dt`` with the motor torque ``u`` held constant.
+    def link_acceleration(self) -> np.ndarray:
+        """Link acceleration :math:`\\dot v` at the current state (eq. 24), rad/s² (m/s²).
+
+        The same as :meth:`dynamics` gives, without its motor half: it does not depend on ``u``.
+        A copy of what the next step's first RK4 stage uses, so it costs no ABA call.
+        """
+        return self._acceleration.copy()
+
+    def step(
+        self, u: np.ndarray, dt: float, u_d: np.ndarray | None = None, *, steps: int = 1
+    ) -> None:
+        """Advance the state by ``steps`` RK4 steps of ``dt`` with the motor torque ``u`` held.
+
+        ``steps = n`` is exactly ``n`` calls with ``steps = 1``, checked once: what a zero-order
+        hold over a control period needs.
 
         Args:
             u: Motor torque after the gear, N·m (N), size ``nv``; clipped to the robot's
                 ``torque_limit``.
             dt: Step, s.
             u_d: Disturbance torque added to ``u`` (paper eq. 16), N·m (N).
+            steps: Number of steps.
         """
         u = np.asarray(u, dtype=float)
-        if u.shape != (self.model.nv,):
-            u = self._vector("u", u, self.model.nv)  # raises naming the size
+        if u.shape != (self._nv,):
+            u = self._vector("u", u, self._nv)  # raises naming the size
         disturbance = self._no_disturbance if u_d is None else np.asarray(u_d, dtype=float)
         if kernels.motor_torque(u, disturbance, self._params, self._torque) >= 0:
-            self._vector("u", u, self.model.nv)  # raises naming the joint
+            self._vector("u", u, self._nv)  # raises naming the joint
         h = float(dt)
-        model, data, q0, y0, torque = self.model, self.data, self._q, self._y, self._torque
-        q_stage, y_stage = q0, y0
-        for k in range(4):  # the RK4 stages
-            a = pin.aba(model, data, q_stage, y_stage[kernels.V], torque[kernels.JOINT])  # (24)
-            q_next, y_next = self._stage_q[k % 2], self._stage_y[k % 2]
-            kernels.stage(
-                k,
-                h,
-                q0,
-                y0,
-                y_stage,
-                a,
-                self._layout,
-                self._params,
-                torque,
-                self._slopes,
-                q_next,
-                y_next,
-                self._scratch,
-            )
-            q_stage, y_stage = q_next, y_next
-        bad = kernels.finish(
-            h,
-            q0,
-            y0,
-            self._layout,
-            self._params,
-            torque,
-            self._slopes,
-            self._q_scratch,
-            self._scratch,
-            self._bounds,
+        model, data, qs, w, layout = self.model, self.data, self._qs, self._w, self._layout
+        joint_torque, stage_inputs, q0, v0 = (
+            self._joint_torque,
+            self._stage_inputs,
+            self._q,
+            self._y[kernels.V],
         )
-        self._t += h
-        if bad >= 0:
-            row = bad // self.model.nv
-            field, values, bound = (
-                ("v", y0[kernels.V], self.max_speed),
-                ("dphi", y0[kernels.DPHI], self.max_speed),
-                ("phi - q", torque[kernels.SPRING] / self._K, self.max_deflection),
-            )[row]
-            self._raise_if_beyond(field, values, bound)
+        for _ in range(steps):
+            kernels.stage(0, h, self._acceleration, qs, w, layout)  # the RK4 stages
+            for k, (q, v) in enumerate(stage_inputs, start=1):  # the last one ends the step
+                bad = kernels.stage(k, h, pin.aba(model, data, q, v, joint_torque), qs, w, layout)
+            self._t += h
+            if bad >= 0:
+                row = bad // self._nv
+                field, values, bound = (
+                    ("v", self._y[kernels.V], self.max_speed),
+                    ("dphi", self._y[kernels.DPHI], self.max_speed),
+                    ("phi - q", self._torque[kernels.SPRING] / self._K, self.max_deflection),
+                )[row]
+                self._raise_if_beyond(field, values, bound)
+            # eq. (24) at the new state: the next step's first stage
+            self._acceleration = pin.aba(model, data, q0, v0, joint_torque)
 
     def energy(self) -> PlantEnergy:
         """Energies at the current state; conserved when ``u``, friction and damping are zero."""

@@ -5,6 +5,14 @@ stage in one call over arrays allocated once: the spring torque, the motor accel
 stage slopes, the next stage's state on the configuration manifold, and the final combination
 with its divergence check. They are compiled once and cached on disk.
 
+A step's kernels take the plant's two work arrays whole, ``w`` (``W_ROWS``, nv) and ``qs``
+(``Q_ROWS``, nq), and slice them into the arrays below themselves: numba's dispatch costs per
+argument, and a plant step makes five kernel calls. Rows of ``w``: ``y`` from ``W_Y``,
+``torque`` from ``W_TORQUE``, the two stage states (ping-pong) from ``W_STAGE``, ``params`` from
+``W_PARAMS``, ``slopes`` from ``W_SLOPES``, work space at ``W_SCRATCH``, the sane bounds of
+each joint's speed and deflection at ``W_BOUNDS`` and ``W_BOUNDS + 1``; rows of ``qs``: the
+configuration ``Q``, the two stage configurations from ``Q_STAGE``, work space ``Q_SCRATCH``.
+
 Arrays (``nv`` joints, ``nq`` configuration entries):
 
 - ``params`` (5, nv): stiffness :math:`K`, link damping :math:`D`, motor friction :math:`f`,
@@ -31,6 +39,10 @@ import numpy as np
 K_, D_, F_, J_INV, LIMIT = 0, 1, 2, 3, 4  # rows of params
 V, PHI, DPHI = 0, 1, 2  # rows of y
 SPRING, JOINT, U = 0, 1, 2  # rows of torque
+# y and torque adjacent: the state and its spring torque are one block of 4 rows for a log
+W_Y, W_TORQUE, W_STAGE, W_PARAMS, W_SLOPES, W_SCRATCH, W_BOUNDS = 0, 3, 6, 12, 17, 33, 34
+W_ROWS = 36
+Q, Q_STAGE, Q_SCRATCH, Q_ROWS = 0, 1, 3, 4
 RK4_WEIGHTS = np.array([1.0, 2.0, 2.0, 1.0]) / 6.0
 RK4_NODES = np.array([0.5, 0.5, 1.0])
 
@@ -94,53 +106,72 @@ def stage_slopes(k, ys, a, params, torque, slopes) -> None:
 
 
 @nb.njit(cache=True)
-def stage(k, h, q0, y0, ys, a, layout, params, torque, slopes, q_next, y_next, scratch) -> None:
-    """Slopes of RK4 stage ``k`` from its link acceleration ``a``; then, for ``k < 3``, the
-    state of stage ``k + 1`` and its torques (``scratch``: ``nv`` numbers of work space).
-
-    :math:`y_{k+1} = y_0 + c h\\,\\kappa_k`, :math:`q_{k+1} = q_0 \\oplus c h\\,\\dot q_k`.
-    """
-    n = a.size
-    stage_slopes(k, ys, a, params, torque, slopes)
-    if k == 3:
-        return
-    ch = RK4_NODES[k] * h
-    for j in range(n):
-        for row in range(3):  # y rows v, phi, dphi have the slopes 1, 2, 3
-            y_next[row, j] = y0[row, j] + ch * slopes[k, row + 1, j]
-        scratch[j] = ch * slopes[k, 0, j]
-    integrate(q0, scratch, layout, q_next)
-    torques(q_next, y_next, layout, params, torque)
+def _parts(w):
+    """Views of the work array: ``torque``, ``params``, ``slopes`` (4, 4, nv), ``scratch``."""
+    torque = w[W_TORQUE : W_TORQUE + 3]
+    params = w[W_PARAMS : W_PARAMS + 5]
+    slopes = w[W_SLOPES : W_SLOPES + 16].reshape((4, 4, w.shape[1]))
+    return torque, params, slopes, w[W_SCRATCH]
 
 
 @nb.njit(cache=True)
-def finish(h, q, y, layout, params, torque, slopes, q_scratch, scratch, bounds) -> int:
-    """Combine the four stages into the new state, in place; then check it (``q_scratch``,
-    ``scratch``: work space of sizes ``nq``, ``nv``).
+def stage(k, h, a, qs, w, layout) -> int:
+    """Slopes of RK4 stage ``k`` from its link acceleration ``a``; then, for ``k < 3``, the
+    state of stage ``k + 1`` and its torques, for ``k = 3`` the step's end (:func:`_finish`,
+    whose result it returns; -1 otherwise).
+
+    Stage 0 starts from the state, stage ``k > 0`` from stage buffer ``(k - 1) % 2``, and
+    stage ``k`` writes buffer ``k % 2``:
+    :math:`y_{k+1} = y_0 + c h\\,\\kappa_k`, :math:`q_{k+1} = q_0 \\oplus c h\\,\\dot q_k`.
+    """
+    torque, params, slopes, scratch = _parts(w)
+    y0 = w[W_Y : W_Y + 3]
+    ys = y0 if k == 0 else w[W_STAGE + 3 * ((k - 1) % 2) : W_STAGE + 3 * ((k - 1) % 2) + 3]
+    stage_slopes(k, ys, a, params, torque, slopes)
+    if k == 3:
+        return _finish(h, qs, w, layout)
+    y_next = w[W_STAGE + 3 * (k % 2) : W_STAGE + 3 * (k % 2) + 3]
+    q_next = qs[Q_STAGE + k % 2]
+    ch = RK4_NODES[k] * h
+    for j in range(a.size):
+        for row in range(3):  # y rows v, phi, dphi have the slopes 1, 2, 3
+            y_next[row, j] = y0[row, j] + ch * slopes[k, row + 1, j]
+        scratch[j] = ch * slopes[k, 0, j]
+    integrate(qs[Q], scratch, layout, q_next)
+    torques(q_next, y_next, layout, params, torque)
+    return -1
+
+
+@nb.njit(cache=True)
+def _finish(h, qs, w, layout) -> int:
+    """Combine the four stages into the new state, in place; then check it.
 
     Returns:
-        -1 if every value is finite and within ``bounds`` (speed, deflection), else the flat
+        -1 if every value is finite and within its bound (speed, deflection), else the flat
         index ``row * nv + j`` of the first offending value (rows: v, dphi, deflection).
     """
+    torque, params, slopes, scratch = _parts(w)
+    y, q, q_scratch = w[W_Y : W_Y + 3], qs[Q], qs[Q_SCRATCH]
     n = y.shape[1]
     scratch[:] = 0.0
     for s in range(4):
-        w = RK4_WEIGHTS[s] * h
+        wt = RK4_WEIGHTS[s] * h
         for j in range(n):
-            scratch[j] += w * slopes[s, 0, j]
-            y[V, j] += w * slopes[s, 1, j]
-            y[PHI, j] += w * slopes[s, 2, j]
-            y[DPHI, j] += w * slopes[s, 3, j]
+            scratch[j] += wt * slopes[s, 0, j]
+            y[V, j] += wt * slopes[s, 1, j]
+            y[PHI, j] += wt * slopes[s, 2, j]
+            y[DPHI, j] += wt * slopes[s, 3, j]
     q_scratch[:] = q
     integrate(q_scratch, scratch, layout, q)
     torques(q, y, layout, params, torque)
+    speed, deflection = w[W_BOUNDS], w[W_BOUNDS + 1]
     for j in range(n):
-        if not abs(y[V, j]) <= bounds[0]:
+        if not abs(y[V, j]) <= speed[j]:
             return j
     for j in range(n):
-        if not abs(y[DPHI, j]) <= bounds[0]:
+        if not abs(y[DPHI, j]) <= speed[j]:
             return n + j
     for j in range(n):
-        if not abs(torque[SPRING, j] / params[K_, j]) <= bounds[1]:
+        if not abs(torque[SPRING, j] / params[K_, j]) <= deflection[j]:
             return 2 * n + j
     return -1

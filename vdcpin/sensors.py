@@ -50,8 +50,11 @@ class Sensors:
         phi_noise: Standard deviation of the noise on :math:`\\phi`, rad (scalar or per joint).
         dphi_noise: Standard deviation of the noise on :math:`\\dot\\phi`, rad/s.
         phi_resolution: Encoder quantisation step of :math:`\\phi`, rad; 0 for none.
-        link_sensors: Whether the link-side channels report the true state (otherwise NaN).
+        link_sensors: Whether the link-side channels report the true state (otherwise NaN,
+            read-only arrays shared by every measurement).
         seed: Seed of the noise generator.
+
+    The settings are read at construction: build new sensors to change them.
     """
 
     def __init__(
@@ -74,6 +77,10 @@ class Sensors:
         self.link_sensors = bool(link_sensors)
         self.seed = seed
         self.rng = np.random.default_rng(seed)
+        # decided once: measure() runs every control tick
+        self._noisy_phi = bool(self.phi_noise.any())
+        self._noisy_dphi = bool(self.dphi_noise.any())
+        self._blank: tuple[np.ndarray, np.ndarray] | None = None  # NaN channels (nq,), (nv,)
 
     def reset(self) -> None:
         """Restart the noise sequence from the seed."""
@@ -82,9 +89,9 @@ class Sensors:
     def measure(self, plant: FlexibleJointPlant) -> Measurement:
         """Read the plant's sensors."""
         phi, dphi = plant.phi, plant.dphi
-        if self.phi_noise.any():
+        if self._noisy_phi:
             phi = phi + self.phi_noise * self.rng.standard_normal(phi.size)
-        if self.dphi_noise.any():
+        if self._noisy_dphi:
             dphi = dphi + self.dphi_noise * self.rng.standard_normal(dphi.size)
         if self.phi_resolution > 0.0:
             phi = np.round(phi / self.phi_resolution) * self.phi_resolution
@@ -92,7 +99,14 @@ class Sensors:
             K = plant.robot.stiffness
             q, v, tau = plant.q, plant.v, plant.tau
             dtau = K * (plant.dphi - v)
-        else:
-            q = np.full(plant.model.nq, np.nan)
-            v, tau, dtau = (np.full(plant.model.nv, np.nan) for _ in range(3))
-        return Measurement(phi, dphi, q, v, tau, dtau)
+            return Measurement(phi, dphi, q, v, tau, dtau)
+        q, nan = self._nan_channels(plant.model.nq, plant.model.nv)
+        return Measurement(phi, dphi, q, nan, nan, nan)
+
+    def _nan_channels(self, nq: int, nv: int) -> tuple[np.ndarray, np.ndarray]:
+        """Read-only NaN arrays of sizes ``nq`` and ``nv``, made once: the absent channels."""
+        if self._blank is None or (self._blank[0].size, self._blank[1].size) != (nq, nv):
+            self._blank = (np.full(nq, np.nan), np.full(nv, np.nan))
+            for channel in self._blank:
+                channel.flags.writeable = False  # shared by every measurement
+        return self._blank

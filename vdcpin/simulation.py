@@ -8,6 +8,11 @@ Per control period :math:`\\Delta t`: the sensors read the plant; the observer (
 the motor-side measurement into an estimate, else the controller gets the sensors' full state;
 the controller computes :math:`u`; the plant integrates ``control_dt / plant_dt`` steps with
 :math:`u` held (zero-order hold) and the disturbance :math:`u_d` added.
+
+A tick costs what the blocks cost and little more: the references of every tick are sampled
+before the run (vectorised for a :class:`~vdcpin.trajectories.Sinusoid`), every signal is
+written into arrays preallocated for the run, and the signals that follow from logged ones
+(tracking and estimation errors, net power flows) are computed for all ticks at the end.
 """
 
 from __future__ import annotations
@@ -26,7 +31,8 @@ from .result import Result
 from .robot import Robot
 from .sensors import Sensors
 from .state import JointState
-from .trajectories import Reference
+from .trajectories import Reference, Trajectory, sample_references
+from .vdc.links import VirtualPowerFlows
 
 
 class Controller(Protocol):
@@ -63,7 +69,7 @@ def _progress(fraction: float, started: float) -> None:
 def simulate(
     robot: Robot,
     controller: Controller,
-    trajectory: Callable[[float], Reference],
+    trajectory: Trajectory,
     *,
     duration: float,
     control_dt: float | None = None,
@@ -128,11 +134,49 @@ def simulate(
     sensors.reset()
     steps = int(round(duration / control_dt))
     show = progress if progress is not None else (sys.stderr.isatty() and steps > 2000)
-    logs: dict[str, list] = {}
-    data = model.createData()
+    every = max(1, steps // 100) if show else steps + 1  # ticks between progress updates
+    # the loop's clock: the controller's sampling instants, whose references are known up front
+    times = plant.t + control_dt * np.arange(steps)
+    references = sample_references(trajectory, times)
+    nq, nv = model.nq, model.nv
+    sizes = {"q": nq, "u": nv}
+    if observer is not None:
+        sizes.update(q_hat=nq, v_hat=nv, tau_hat=nv, dtau_hat=nv)
+    adaptive = hasattr(controller, "theta_hat")
     flows = hasattr(controller, "virtual_power_flows")
+    if flows:
+        sizes.update(p_parent=nv, p_link_side=nv)  # one link per joint
+    # every signal preallocated for the whole run: a tick writes rows, it never allocates logs
+    logs = {name: np.empty((steps, size)) for name, size in sizes.items()}
+    logs["state"] = np.empty((steps, 4, nv))  # the plant's v, phi, dphi, tau, in one copy
+    if adaptive:
+        logs["theta_hat"] = np.empty((steps, *np.shape(controller.theta_hat)))
+    q_log, state_log, u_log = logs["q"], logs["state"], logs["u"]
+    theta_log = logs.get("theta_hat")
+    if observer is not None:
+        q_hat_log, v_hat_log, tau_hat_log, dtau_hat_log = (
+            logs[name] for name in ("q_hat", "v_hat", "tau_hat", "dtau_hat")
+        )
+    if flows:
+        parent_log, link_side_log = logs["p_parent"], logs["p_link_side"]
+        wrenches = np.empty((nv, 6))
+        data = model.createData()
+        # the joint wrenches in data, as references that each RNEA call updates in place
+        forces = [data.f[j] for j in range(1, model.njoints)]
+    parents = None  # of the links in the power flows, known after the first tick
+    lower = -np.broadcast_to(limit, (nv,))
+    upper = np.broadcast_to(limit, (nv,))
+    q_d, dq_d, ddq_d, dddq_d, ddddq_d = (
+        references.q,
+        references.dq,
+        references.ddq,
+        references.dddq,
+        references.ddddq,
+    )
+    clock = times.tolist()  # Python floats: cheaper to hand out than NumPy scalars
     started = time.perf_counter()
     u_last = None
+    logged = 0  # ticks whose rows are complete
     info = {
         "robot": robot.name,
         "controller": type(controller).__name__,
@@ -142,13 +186,9 @@ def simulate(
         "duration": duration,
         "diverged": False,
     }
-
-    def log(name: str, value) -> None:
-        logs.setdefault(name, []).append(np.array(value, dtype=float))
-
     try:
         for k in range(steps):
-            t = plant.t
+            t = clock[k]
             measurement = sensors.measure(plant)
             if observer is not None:
                 state = observer.update(u_last, measurement.y)
@@ -161,56 +201,85 @@ def simulate(
                     measurement.tau,
                     measurement.dtau,
                 )
-            reference = trajectory(t)
-            u = np.clip(controller.update(t, reference, state), -limit, limit)
-            e = pin.difference(model, plant.q, plant_configuration(plant, reference.q))
-            for name, value in (
-                ("t", t),
-                ("q", plant.q),
-                ("q_d", reference.q),
-                ("e", e),
-                ("v", plant.v),
-                ("phi", plant.phi),
-                ("dphi", plant.dphi),
-                ("tau", plant.tau),
-                ("u", u),
-            ):
-                log(name, value)
+            reference = Reference(q_d[k], dq_d[k], ddq_d[k], dddq_d[k], ddddq_d[k])
+            u = u_log[k]  # a row the log keeps: u stays valid as u_last for the observer
+            np.maximum(controller.update(t, reference, state), lower, out=u)
+            np.minimum(u, upper, out=u)
+            plant.copy_state(q_log[k], state_log[k])
             if observer is not None:
-                log("q_hat", state.q)
-                log("v_hat", state.v)
-                log("tau_hat", state.tau)
-                log("dtau_hat", state.dtau)
-                log("e_hat", pin.difference(model, state.q, plant.q))
-            if hasattr(controller, "theta_hat"):
-                log("theta_hat", controller.theta_hat)
+                q_hat_log[k], v_hat_log[k] = state.q, state.v
+                tau_hat_log[k], dtau_hat_log[k] = state.tau, state.dtau
+            if adaptive:
+                theta_log[k] = controller.theta_hat
             if flows:
-                a, _ = plant.dynamics(plant.q, plant.v, plant.phi, plant.dphi, u)
-                pin.rnea(model, data, plant.q, plant.v, a)
-                power = controller.virtual_power_flows(data.f)
-                log("p_link", power.link_net)
-                log("p_joint", power.joint_net)
+                # the actual joint wrenches: RNEA at the plant's motion (ABA's acceleration)
+                pin.rnea(model, data, q_log[k], state_log[k, 0], plant.link_acceleration())
+                for j, force in enumerate(forces):
+                    wrenches[j] = force.np
+                power = controller.virtual_power_flows(wrenches)
+                parent_log[k], link_side_log[k] = power.parent_side, power.link_side
+                parents = power.parents
+            logged = k + 1
             u_d = None if disturbance is None else np.asarray(disturbance(t), dtype=float)
-            for _ in range(substeps):
-                plant.step(u, plant_dt, u_d)
+            plant.step(u, plant_dt, u_d, steps=substeps)  # u held over the period
             u_last = u
-            if show and (k + 1) % max(1, steps // 100) == 0:
+            if (k + 1) % every == 0:
                 _progress((k + 1) / steps, started)
     except SimulationDiverged as error:
         info.update(diverged=True, diverged_at=error.time, divergence=str(error))
-        error.signals = Result(_stack(logs), info)
+        error.signals = Result(_signals(model, times, references, logs, logged, parents), info)
         raise
     info["wall_time"] = time.perf_counter() - started
-    return Result(_stack(logs), info)
+    return Result(_signals(model, times, references, logs, logged, parents), info)
 
 
-def plant_configuration(plant: FlexibleJointPlant, theta: np.ndarray) -> np.ndarray:
-    """Configuration of joint coordinates ``theta`` (identity without continuous joints)."""
-    model = plant.model
-    if model.nq == model.nv:
-        return np.asarray(theta, dtype=float)
-    return pin.integrate(model, pin.neutral(model), theta)
+def _signals(
+    model: pin.Model,
+    times: np.ndarray,
+    references: Reference,
+    logs: dict[str, np.ndarray],
+    ticks: int,
+    parents: np.ndarray | None,
+) -> dict[str, np.ndarray]:
+    """The first ``ticks`` rows of the logs, with the signals derived from them for all ticks
+    at once: the tracking error ``e``, the estimation error ``e_hat`` and the net power flows."""
+    q = logs["q"][:ticks]
+    q_d = references.q[:ticks].reshape(ticks, model.nv)  # also a scalar-valued trajectory's
+    e = _differences(model, q, _configurations(model, q_d))
+    signals = {"t": times[:ticks], "q": q, "q_d": q_d, "e": e}
+    for row, name in enumerate(("v", "phi", "dphi", "tau")):
+        signals[name] = np.ascontiguousarray(logs["state"][:ticks, row])
+    signals["u"] = logs["u"][:ticks]
+    if "q_hat" in logs:
+        for name in ("q_hat", "v_hat", "tau_hat", "dtau_hat"):
+            signals[name] = logs[name][:ticks]
+        signals["e_hat"] = _differences(model, signals["q_hat"], q)
+    if "theta_hat" in logs:
+        signals["theta_hat"] = logs["theta_hat"][:ticks]
+    if "p_parent" in logs:
+        # VirtualPowerFlows with time along the last axis: its per-link arithmetic, every tick
+        flows = VirtualPowerFlows(
+            parent_side=logs["p_parent"][:ticks].T,
+            link_side=logs["p_link_side"][:ticks].T,
+            parents=np.full(model.nv, -1) if parents is None else parents,  # no tick: empty
+        )
+        signals["p_link"] = np.ascontiguousarray(flows.link_net.T)
+        signals["p_joint"] = np.ascontiguousarray(flows.joint_net.T)
+    return signals
 
 
-def _stack(logs: dict[str, list]) -> dict[str, np.ndarray]:
-    return {name: np.array(values) for name, values in logs.items()}
+def _configurations(model: pin.Model, theta: np.ndarray) -> np.ndarray:
+    """Configurations of the rows of joint coordinates ``theta`` (rad, m), shape (N, nq)."""
+    if model.nq == model.nv:  # revolute and prismatic joints only: q is theta
+        return theta
+    neutral = pin.neutral(model)
+    return np.array([pin.integrate(model, neutral, row) for row in theta]).reshape(-1, model.nq)
+
+
+def _differences(model: pin.Model, q0: np.ndarray, q1: np.ndarray) -> np.ndarray:
+    """Rows of ``pinocchio.difference(model, q0[k], q1[k])``, rad (m), shape (N, nv)."""
+    if model.nq == model.nv:  # vector-space joints: Pinocchio's difference is q1 - q0
+        return q1 - q0
+    return np.array([pin.difference(model, a, b) for a, b in zip(q0, q1, strict=True)]).reshape(
+        -1, model.nv
+    )

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import ClassVar
+from typing import ClassVar, Protocol
 
 import numpy as np
 import pinocchio as pin
@@ -35,6 +35,36 @@ class Reference:
     ddddq: np.ndarray
 
 
+_DERIVATIVES = ("q", "dq", "ddq", "dddq", "ddddq")  # the fields of Reference
+
+
+class Trajectory(Protocol):
+    """Desired motion: the reference at any instant."""
+
+    def __call__(self, t: float) -> Reference:
+        """The reference at time ``t`` (s)."""
+
+
+def sample_references(trajectory: Trajectory, times: np.ndarray) -> Reference:
+    """The references at many instants at once, each field of shape ``(len(times), nv)``.
+
+    A trajectory with a ``sample(times)`` method evaluates them in one vectorised call (what a
+    simulation needs for its every tick); any other is called at each instant.
+
+    Args:
+        trajectory: The desired motion.
+        times: Instants, s, shape ``(N,)``.
+    """
+    times = np.asarray(times, dtype=float)
+    sample = getattr(trajectory, "sample", None)
+    if sample is not None:
+        return sample(times)
+    rows = [trajectory(t) for t in times.tolist()]
+    return Reference(
+        *(np.array([getattr(row, name) for row in rows], dtype=float) for name in _DERIVATIVES)
+    )
+
+
 @dataclass(frozen=True)
 class Sinusoid:
     """Per-joint sinusoids :math:`q_d = c + a \\sin(2\\pi f t + p)`.
@@ -51,12 +81,16 @@ class Sinusoid:
     frequency: np.ndarray
     phase: np.ndarray
 
-    def __call__(self, t: float) -> Reference:
-        """The reference at time ``t`` (s)."""
+    def __call__(self, t: float | np.ndarray) -> Reference:
+        """The reference at time ``t`` (s); a column of times ``(N, 1)`` gives rows ``(N, nv)``."""
         w = 2.0 * math.pi * np.asarray(self.frequency, dtype=float)
         angle = w * t + self.phase
         s, c = self.amplitude * np.sin(angle), self.amplitude * np.cos(angle)
         return Reference(self.offset + s, w * c, -(w**2) * s, -(w**3) * c, w**4 * s)
+
+    def sample(self, times: np.ndarray) -> Reference:
+        """The references at the instants ``times`` (s, shape ``(N,)``), fields ``(N, nv)``."""
+        return self(np.asarray(times, dtype=float)[:, None])
 
 
 def paper_trajectory(nv: int = 2) -> Sinusoid:
@@ -73,8 +107,6 @@ def paper_trajectory(nv: int = 2) -> Sinusoid:
         phase=np.zeros(nv),
     )
 
-
-_DERIVATIVES = ("q", "dq", "ddq", "dddq", "ddddq")
 
 # Smoothsteps p(s) on [0, 1], p(0) = 0, p(1) = 1, coefficients of s^0, s^1, ...
 # Quintic: p' = 30 s² (1 - s)²; nonic: p' = 630 s⁴ (1 - s)⁴.
