@@ -37,19 +37,20 @@ def random_state(robot: vdcpin.Robot, rng: np.random.Generator, deflection: floa
     return q, v, phi, dphi
 
 
+@pytest.mark.parametrize("dt", [1e-4, 5e-4])  # 5e-4 s: the reproduction's default plant step
 @pytest.mark.parametrize("name", ["paper_2dof", "ur5", "double_pendulum_continuous"])
-def test_energy_is_conserved_without_friction_or_input(name):
+def test_energy_is_conserved_without_friction_or_input(name, dt):
     robot = with_elasticity(load(name), motor_friction=0.0, link_damping=0.0)
     if name == "paper_2dof":  # vertical plane, so that gravity does work
         robot.model.gravity = pin.Motion(np.array([0.0, -9.81, 0.0]), np.zeros(3))
     plant = FlexibleJointPlant(robot)
     rng = np.random.default_rng(1)
     plant.reset(*random_state(robot, rng, deflection=2e-3))
-    dt, steps = 1e-4, 20000  # 2 s
+    steps, every = round(2.0 / dt), round(2e-3 / dt)  # 2 s, sampled every 2 ms
     u = np.zeros(robot.nv)
     totals, moving = [], []
     for k in range(steps + 1):
-        if k % 20 == 0:
+        if k % every == 0:
             e = plant.energy()
             totals.append(e.total)
             moving.append(e.link_kinetic + e.spring + e.motor_kinetic)

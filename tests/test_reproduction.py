@@ -77,3 +77,17 @@ def test_vertical_plane_is_a_setting():
     assert reproduction.report["settings"]["plane"] == "vertical"
     assert not result.diverged
     assert np.all(np.isfinite(result["u"]))
+
+
+def test_default_plant_step_loses_no_accuracy():
+    """The default 5e-4 s plant step against 1e-4 s on the paper's case (VDC+EKF, 1 s)."""
+    runs = [
+        reproduce(
+            ReproductionSettings(duration=1.0, after=0.5, plant_dt=dt, controllers=("vdc-ekf",))
+        )
+        for dt in (ReproductionSettings().plant_dt, 1e-4)
+    ]
+    assert ReproductionSettings().plant_dt == 5e-4
+    coarse, fine = (run.report["controllers"]["vdc-ekf"] for run in runs)
+    np.testing.assert_allclose(coarse["rms"], fine["rms"], rtol=1e-6)
+    np.testing.assert_allclose(coarse["max_torque_after"], fine["max_torque_after"], rtol=1e-4)

@@ -49,7 +49,9 @@ class ReproductionSettings:
     Attributes:
         duration: Simulated time :math:`T` of eq. (61)-(62), s (not stated by the paper).
         control_dt: Control and observer period, s (the paper simulates in continuous time).
-        plant_dt: Plant integration step, s.
+        plant_dt: Plant integration step, s. 5×10⁻⁴ s keeps the plant's energy test (drift
+            below 10⁻⁶ over 2 s) and Table 4 within 10⁻⁷ relative of the run at 10⁻⁴ s (RMS),
+            at a fifth of the cost.
         plane: ``"horizontal"`` (gravity along the joint axes, the evidence's reading) or
             ``"vertical"``.
         band: Settling band, rad (paper: 1.15e-3).
@@ -64,7 +66,7 @@ class ReproductionSettings:
 
     duration: float = 3.0
     control_dt: float = 1e-3
-    plant_dt: float = 1e-4
+    plant_dt: float = 5e-4
     plane: str = "horizontal"
     band: float = 1.15e-3
     after: float = 1.0
