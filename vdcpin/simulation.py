@@ -139,6 +139,7 @@ def simulate(
     times = plant.t + control_dt * np.arange(steps)
     references = sample_references(trajectory, times)
     nq, nv = model.nq, model.nv
+    _check_references(references, times, list(model.names)[1:])
     sizes = {"q": nq, "u": nv}
     if observer is not None:
         sizes.update(q_hat=nq, v_hat=nv, tau_hat=nv, dtau_hat=nv)
@@ -231,6 +232,26 @@ def simulate(
         raise
     info["wall_time"] = time.perf_counter() - started
     return Result(_signals(model, times, references, logs, logged, parents), info)
+
+
+def _check_references(references: Reference, times: np.ndarray, joints: list[str]) -> None:
+    """Once per run: every field of the sampled references is finite, one column per joint."""
+    for name in ("q", "dq", "ddq", "dddq", "ddddq"):
+        value = np.asarray(getattr(references, name))
+        if value.shape != (times.size, len(joints)):
+            raise ConfigError(
+                f"the trajectory gives {name} of shape {value.shape[1:]} per instant; "
+                f"the robot needs ({len(joints)},)",
+                key=name,
+            )
+        bad = np.argwhere(~np.isfinite(value))
+        if bad.size:
+            tick, column = bad[0]
+            raise ConfigError(
+                f"the trajectory gives {name} = {value[tick, column]} at t = {times[tick]:g} s",
+                joint=joints[column],
+                key=name,
+            )
 
 
 def _signals(
