@@ -11,8 +11,11 @@ import pytest
 import vdcpin
 from vdcpin.plant import FlexibleJointPlant
 from vdcpin.state import JointState
-from vdcpin.trajectories import Sinusoid, paper_trajectory
+from vdcpin.trajectories import Reference, Sinusoid, paper_trajectory
+from vdcpin.vdc import RigidLinkChain
 from vdcpin.vdc.controller import VDCController
+from vdcpin.vdc.derivatives import ModelDerivatives
+from vdcpin.vdc.joints import FlexibleJoints
 
 
 def load(name):
@@ -121,3 +124,75 @@ def test_paper_filtered_differentiation_option_tracks_with_a_wide_filter():
     controller = VDCController(robot, dt=1e-3, derivatives="filtered", cutoff_hz=1000.0)
     log = run(FlexibleJointPlant(robot), controller, paper_trajectory(), duration=1.5)
     assert np.sqrt(np.mean(log["e"][1000:] ** 2, axis=0)).max() < 3e-4
+
+
+@pytest.mark.parametrize("name", ["panda", "double_pendulum_continuous"])
+def test_one_kernel_tick_equals_its_parts(name):
+    """The compiled tick (dynamics passes fused with the link recursion) against the public
+    pieces: link motion, the recursion with its rates, the joint law, the P-function steps."""
+    robot = load(name)
+    model = robot.model
+    rng = np.random.default_rng(9)
+    controller = VDCController(robot, dt=1e-3)
+    nominal = controller.links.theta_nominal
+    controller.links.reset(nominal * rng.uniform(0.8, 1.3, nominal.shape))
+    q = pin.randomConfiguration(model, -np.ones(model.nq), np.ones(model.nq))
+    v, phi, dphi, dtau = (rng.standard_normal(model.nv) for _ in range(4))
+    tau = 10.0 * rng.standard_normal(model.nv)
+    reference = Reference(*(rng.standard_normal(model.nv) for _ in range(5)))
+    links = RigidLinkChain(
+        model,
+        gain=controller.links.gain,
+        adaptation_rate=controller.links.adaptation_rate,
+        theta_init=controller.links.theta_hat,
+        theta_lower=controller.links.theta_lower,
+        theta_upper=controller.links.theta_upper,
+    )
+    joints = FlexibleJoints(
+        robot.stiffness, robot.motor_inertia, robot.motor_friction, controller.gains.joints
+    )
+    ts = rng.uniform(-1.0, 1.0, model.nv)
+    controller.joints.t_s.reset(ts)
+    joints.t_s.reset(ts)
+    u = controller.update(0.0, reference, JointState(q, v, phi, dphi, tau, dtau)).copy()
+
+    ddq, dddq = ModelDerivatives(model, robot.link_damping).link_motion(q, v, tau, dtau)
+    target = pin.integrate(model, pin.neutral(model), reference.q)
+    e = pin.difference(model, q, target)
+    lam = controller.gains.joints.lam
+    v_r = reference.dq + lam * e
+    a_r = reference.ddq + lam * (reference.dq - v)
+    j_r = reference.dddq + lam * (reference.ddq - ddq)
+    snap_r = reference.ddddq + lam * (reference.dddq - dddq)
+    links.update(q, v, v_r, a_r, a=ddq, j_r=j_r, j=dddq, snap_r=snap_r)
+    s, ds, dds = v_r - v, a_r - ddq, j_r - dddq
+    signals = joints.control(
+        s=s,
+        ds=ds,
+        dds=dds,
+        tau_od=links.tau_od,
+        dtau_od=links.dtau_od,
+        ddtau_od=links.ddtau_od,
+        dq=v,
+        ddq=ddq,
+        phi=phi,
+        dphi=dphi,
+        tau=tau,
+        dtau=dtau,
+    )
+    scale = np.abs(signals.u).max()
+    np.testing.assert_allclose(u, signals.u, rtol=0, atol=1e-11 * scale)
+    got = controller.signals
+    np.testing.assert_allclose(got.e, e, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(got.ddq, ddq, rtol=0, atol=1e-12 * np.abs(ddq).max())
+    np.testing.assert_allclose(got.dddq, dddq, rtol=0, atol=1e-12 * np.abs(dddq).max())
+    for value, expected in (
+        (got.tau_od, links.tau_od),
+        (got.dtau_od, links.dtau_od),
+        (got.ddtau_od, links.ddtau_od),
+    ):
+        np.testing.assert_allclose(value, expected, rtol=0, atol=1e-11 * np.abs(expected).max())
+    links.adapt(1e-3)
+    np.testing.assert_allclose(controller.theta_hat, links.theta_hat, rtol=0, atol=1e-12)
+    joints.advance(s, 1e-3)
+    np.testing.assert_allclose(controller.joints.t_s.value, joints.t_s.value, rtol=0, atol=1e-12)

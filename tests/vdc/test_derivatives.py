@@ -75,3 +75,51 @@ def test_bad_settings_are_config_errors():
         FilteredDerivatives(cutoff_hz=0.0, dt=1e-3)
     with pytest.raises(vdcpin.ConfigError, match="step"):
         ModelDerivatives(load("paper_2dof").model, np.zeros(2), step=0.0)
+
+
+def _tree_model_with_armature() -> pin.Model:
+    """Every supported joint type, a branch (the last joint hangs from the second) and armature."""
+    rng = np.random.default_rng(11)
+    model = pin.Model()
+    model.gravity = pin.Motion(np.array([0.3, -2.0, -9.5]), np.zeros(3))
+    axes = rng.normal(size=(2, 3))
+    axes /= np.linalg.norm(axes, axis=1, keepdims=True)
+    joints = [
+        pin.JointModelRevoluteUnaligned(axes[0]),
+        pin.JointModelPrismaticUnaligned(axes[1]),
+        pin.JointModelRY(),
+        pin.JointModelRUBZ(),
+        pin.JointModelRX(),
+    ]
+    parent = 0
+    for k, joint in enumerate(joints):
+        parent = 2 if k == len(joints) - 1 else parent
+        parent = model.addJoint(parent, joint, pin.SE3.Random(), f"joint{k}")
+        model.appendBodyToJoint(parent, pin.Inertia.Random(), pin.SE3.Identity())
+    model.armature = rng.uniform(0.1, 1.0, model.nv)
+    return model
+
+
+def test_link_motion_on_a_tree_with_armature_is_aba_and_its_rate():
+    """The compiled articulated-body passes: branches, every joint type, armature (in M, not in
+    the bracket)."""
+    model = _tree_model_with_armature()
+    data = model.createData()
+    rng = np.random.default_rng(12)
+    damping = rng.uniform(0.0, 0.5, model.nv)
+    derivatives = ModelDerivatives(model, damping)
+    h = 1e-6
+    for _ in range(5):
+        q = pin.randomConfiguration(model, -np.ones(model.nq), np.ones(model.nq))
+        v, tau, dtau = (rng.standard_normal(model.nv) for _ in range(3))
+        ddq, dddq = derivatives.link_motion(q, v, tau, dtau)
+        expected = pin.aba(model, data, q, v, tau - damping * v)
+        np.testing.assert_allclose(ddq, expected, rtol=1e-10, atol=1e-12 * np.abs(expected).max())
+
+        def acc(sign, q=q, v=v, tau=tau, dtau=dtau, ddq=ddq):
+            qs = pin.integrate(model, q, sign * h * v)
+            vs = v + sign * h * ddq
+            return pin.aba(model, data, qs, vs, tau + sign * h * dtau - damping * vs)
+
+        numeric = (acc(1) - acc(-1)) / (2 * h)
+        np.testing.assert_allclose(dddq, numeric, rtol=1e-5, atol=1e-6 * np.abs(numeric).max())

@@ -13,11 +13,13 @@ the sensors or an observer give:
 4. The estimates :math:`\hat\theta` (10) and the bounded integral :math:`t_s` (21) advance over
    the control period with the P function.
 
-After Pinocchio's forward dynamics (:meth:`~vdcpin.vdc.derivatives.ModelDerivatives.link_motion`)
-the whole tick is one compiled kernel (:func:`vdcpin.vdc.kernels.tick`): steps 1-4 over arrays
-allocated at construction, with the exact rates of :math:`\tau_{od}` from the forward-mode
-derivatives of the link recursion. With ``derivatives="filtered"`` the tick is cut after
-:math:`\tau_{od}` for the filters (:func:`~vdcpin.vdc.kernels.tick_links`,
+With the model's derivatives (the default) the whole tick is one compiled kernel
+(:func:`vdcpin.vdc.kernels.tick`): the link acceleration and jerk by the articulated-body
+algorithm (:func:`~vdcpin.vdc.kernels.link_motion`), then steps 1-4 over arrays allocated at
+construction, with the exact rates of :math:`\tau_{od}` from the forward-mode derivatives of the
+link recursion, the rigid-link recursion sharing the joint placements, twists and their rates of
+the dynamics' passes. With ``derivatives="filtered"`` the tick is cut after :math:`\tau_{od}`
+for the filters (:func:`~vdcpin.vdc.kernels.tick_links`,
 :func:`~vdcpin.vdc.kernels.tick_joints`).
 """
 
@@ -27,7 +29,6 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-import pinocchio as pin
 
 from ..exceptions import ConfigError
 from ..robot import Robot
@@ -108,8 +109,6 @@ class VDCController:
         self.gains = gains
         self.dt = float(dt)
         model = robot.model
-        self._neutral = pin.neutral(model)
-        self._wraps = model.nq != model.nv
         lower, upper = parameter_bounds(
             nominal_parameters(model),
             lower_ratio=gains.bounds.lower_ratio,
@@ -139,7 +138,16 @@ class VDCController:
         self._exact_rates = derivatives == "model"
         self._rates = np.zeros((kernels.RATE_ROWS, model.nv))
         self._joint_out = np.zeros((kernels.OUT_ROWS, model.nv))
-        self._last: tuple[float, np.ndarray, np.ndarray] | None = None
+        # The kernels' arguments that do not change between ticks, in their order: arrays the
+        # components update in place (the estimates, the integral term), bound once.
+        table, kin, links = self.links.buffers
+        law, ts = self.joints.law, self.joints.t_s.value
+        self._tick_args = (table, kin, links)
+        if self._exact_rates:
+            self._tick_args += (self.derivatives.buffer,)
+        self._tick_args += (law, ts, self._joint_out, self._rates)
+        self._u = self._joint_out[kernels.OUT_U]
+        self._last: float | None = None
 
     @property
     def theta_hat(self) -> np.ndarray:
@@ -151,15 +159,14 @@ class VDCController:
         """Internal signals of the last tick (copies), ``None`` before the first one."""
         if self._last is None:
             return None
-        t, ddq, dddq = self._last
         rates, links = self._rates, self.links
         return VDCSignals(
-            t,
+            self._last,
             rates[kernels.RATE_E].copy(),
             rates[kernels.RATE_VR].copy(),
             rates[kernels.RATE_AR].copy(),
-            ddq.copy(),
-            dddq.copy(),
+            rates[kernels.RATE_A].copy(),
+            rates[kernels.RATE_J].copy(),
             links.tau_od.copy(),
             links.dtau_od.copy(),
             links.ddtau_od.copy(),
@@ -185,77 +192,52 @@ class VDCController:
             The motor torques :math:`u`, N·m (N), size ``nv``: a view of an internal array,
             overwritten by the next call.
         """
-        q, v = state.q, state.v
-        ddq, dddq = self.derivatives.link_motion(q, v, state.tau, state.dtau)
-        if self._wraps:
-            model = self.robot.model
-            target = pin.integrate(model, self._neutral, reference.q)
-            self._rates[kernels.RATE_E] = pin.difference(model, q, target)
-        table, kin, links = self.links.buffers
-        law, ts, out, rates = self.joints.law, self.joints.t_s.value, self._joint_out, self._rates
         if self._exact_rates:
             kernels.tick(
-                table,
-                kin,
-                links,
-                law,
-                ts,
-                out,
-                rates,
-                q,
+                *self._tick_args,
+                state.q,
+                state.v,
+                state.phi,
+                state.dphi,
+                state.tau,
+                state.dtau,
                 reference.q,
                 reference.dq,
                 reference.ddq,
                 reference.dddq,
                 reference.ddddq,
-                v,
-                ddq,
-                dddq,
-                state.phi,
-                state.dphi,
-                state.tau,
-                state.dtau,
-                self._wraps,
                 self.dt,
             )
-        else:
-            kernels.tick_links(
-                table,
-                kin,
-                links,
-                law,
-                rates,
-                q,
-                reference.q,
-                reference.dq,
-                reference.ddq,
-                reference.dddq,
-                reference.ddddq,
-                v,
-                ddq,
-                dddq,
-                self._wraps,
-                0,
-            )
-            dtau_od, ddtau_od = self.derivatives.torque_rates(self.links.tau_od)
-            self.links.dtau_od = dtau_od
-            self.links.ddtau_od = ddtau_od
-            kernels.tick_joints(
-                links,
-                law,
-                ts,
-                out,
-                rates,
-                v,
-                ddq,
-                state.phi,
-                state.dphi,
-                state.tau,
-                state.dtau,
-                self.dt,
-            )
-        self._last = (t, ddq, dddq)
-        return out[kernels.OUT_U]
+            self._last = t
+            return self._u
+        table, kin, links, law, ts, out, rates = self._tick_args
+        q, v = state.q, state.v
+        rates[kernels.RATE_A], rates[kernels.RATE_J] = self.derivatives.link_motion(
+            q, v, state.tau, state.dtau
+        )
+        kernels.tick_links(
+            table,
+            kin,
+            links,
+            law,
+            rates,
+            q,
+            reference.q,
+            reference.dq,
+            reference.ddq,
+            reference.dddq,
+            reference.ddddq,
+            v,
+            0,
+        )
+        dtau_od, ddtau_od = self.derivatives.torque_rates(self.links.tau_od)
+        self.links.dtau_od = dtau_od
+        self.links.ddtau_od = ddtau_od
+        kernels.tick_joints(
+            links, law, ts, out, rates, v, state.phi, state.dphi, state.tau, state.dtau, self.dt
+        )
+        self._last = t
+        return self._u
 
     def virtual_power_flows(self, F: np.ndarray) -> VirtualPowerFlows:
         """Virtual power flows (eq. 1) of the last tick, given the actual joint wrenches ``F``.

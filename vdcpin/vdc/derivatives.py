@@ -14,15 +14,17 @@ derivatives of the torque the links demand, :math:`\tau_{od}`. Two ways to get t
       M(q)\, q^{(3)} = \dot\tau - D\ddot q
           - \frac{d}{dt}\Big[M(q)\ddot q + h(q, \dot q)\Big]_{\ddot q\ \mathrm{held}},
 
-  the time derivative of the dynamics. The bracket is the first rate of the recursive
-  Newton-Euler algorithm along :math:`\dot q \to \ddot q` (vdcpin's link recursion with the
-  exact parameters, :func:`vdcpin.vdc.kernels.rnea_jerk_torque`, O(n)), and
-  :math:`M^{-1}` is applied by Pinocchio's ABA on the gravity-free model at zero velocity: two
-  ``aba`` calls and one kernel, exact, against ``computeABADerivatives`` (O(n²), its three
-  n×n matrices) and three matrix products. (A constant armature adds to :math:`M` but not to
-  the bracket.) The controller then gets :math:`\dot\tau_{od}` and :math:`\ddot\tau_{od}`
-  exactly from the link recursion (:meth:`vdcpin.vdc.RigidLinkChain.update` with the rates):
-  forward-mode derivatives along the same flow, the estimates moving at their current rate.
+  the time derivative of the dynamics, both by vdcpin's compiled articulated-body algorithm
+  (:func:`vdcpin.vdc.kernels.link_motion`: five O(n) passes, exact; ``pinocchio.aba`` gives the
+  same :math:`\ddot q`). The bracket is the first rate of the recursive Newton-Euler algorithm
+  along :math:`\dot q \to \ddot q`, formed from the accelerations the ABA's last pass gives;
+  :math:`M^{-1}` is applied with the articulated inertias the ABA already formed (they do not
+  depend on the velocity), against ``computeABADerivatives`` (O(n²), its three n×n matrices)
+  and three matrix products. (A constant armature adds to :math:`M` but not to the bracket.)
+  The controller then gets :math:`\dot\tau_{od}` and :math:`\ddot\tau_{od}` exactly from the
+  link recursion (:meth:`vdcpin.vdc.RigidLinkChain.update` with the rates): forward-mode
+  derivatives along the same flow, the estimates moving at their current rate; its tick runs
+  the passes and the recursion in one compiled call (:func:`vdcpin.vdc.kernels.tick`).
   :meth:`ModelDerivatives.torque_rates` gives the central-difference approximation along the
   flow instead (:math:`h` = ``step``, 10⁻⁴ s by default: truncation :math:`O(h^2)`), which the
   tests check the exact rates against.
@@ -44,32 +46,37 @@ import pinocchio as pin
 
 from ..exceptions import ConfigError
 from . import kernels
-from .links import RigidLinkChain
+from .kinematics import ChainKinematics
+from .parameters import nominal_parameters
 
 
 class ModelDerivatives:
     """Derivatives along the model's flow (the default).
 
     Args:
-        model: The controller's model of the links.
+        model: The controller's model of the links (its inertias, armature and gravity).
         link_damping: Viscous link-side friction :math:`D`, N·m·s/rad, size ``nv``.
         step: Half-width :math:`h` of :meth:`torque_rates`' central differences, s.
+
+    Attributes:
+        kinematics: The joint kinematics the passes use.
+        buffer: The per-link data of :func:`vdcpin.vdc.kernels.link_motion`, shape
+            ``(n + 1, DYN_WIDTH)`` (columns ``DYN_*``; row ``n`` is the fixed base).
     """
 
     def __init__(self, model: pin.Model, link_damping: np.ndarray, step: float = 1e-4) -> None:
         if not step > 0.0:
             raise ConfigError(f"derivative step must be > 0 s, got {step}", key="step")
         self.model = model
-        self.data = model.createData()
         self.damping = np.asarray(link_damping, dtype=float)
         self.step = float(step)
-        self._free_model = pin.Model(model)  # M⁻¹ by ABA: no gravity, zero velocity
-        self._free_model.gravity = pin.Motion.Zero()
-        self._free_data = self._free_model.createData()
-        self._rnea = RigidLinkChain(model)  # exact parameters, K_B = 0, ρ = 0
-        self._zero = np.zeros(model.nv)
-        self._torque = np.zeros(model.nv)
-        self._jerk_torque = np.zeros(model.nv)
+        self.kinematics = ChainKinematics(model)
+        n = self.kinematics.n
+        self.buffer = np.zeros((n + 1, kernels.DYN_WIDTH))
+        self.buffer[:n, kernels.DYN_THETA : kernels.DYN_THETA + 10] = nominal_parameters(model)
+        self.buffer[:n, kernels.DYN_ARMATURE] = model.armature
+        self.buffer[:n, kernels.DYN_DAMPING] = self.damping
+        self.buffer[n, kernels.DYN_ACC : kernels.DYN_ACC + 6] = -model.gravity.vector
 
     def reset(self) -> None:
         """Nothing to forget: the derivatives depend on the current state only."""
@@ -79,23 +86,12 @@ class ModelDerivatives:
     ) -> tuple[np.ndarray, np.ndarray]:
         """Link acceleration and jerk from the dynamics, rad/s² and rad/s³ (see module doc).
 
-        Returns new arrays (Pinocchio's); the cost is two ``pinocchio.aba`` and one O(n)
-        kernel.
+        Returns new arrays; the cost is one compiled call of five O(n) passes.
         """
-        torque = self._torque
-        np.multiply(self.damping, v, out=torque)
-        np.subtract(tau, torque, out=torque)
-        ddq = pin.aba(self.model, self.data, q, v, torque, pin.Convention.WORLD)
-        kernels.rnea_jerk_torque(
-            *self._rnea.buffers, q, v, ddq, dtau, self.damping, self._zero, self._jerk_torque
-        )
-        dddq = pin.aba(
-            self._free_model,
-            self._free_data,
-            q,
-            self._zero,
-            self._jerk_torque,
-            pin.Convention.WORLD,
+        ddq, dddq = np.empty(self.model.nv), np.empty(self.model.nv)
+        arrays = (np.asarray(x, dtype=float) for x in (q, v, tau, dtau))
+        kernels.link_motion(
+            self.kinematics.table, self.kinematics.buffer, self.buffer, *arrays, ddq, dddq
         )
         return ddq, dddq
 

@@ -67,12 +67,13 @@ class ChainKinematics:
         rotation: Rotation of ``liMi`` (link frame in parent frame) at the last
             :meth:`update`; shape ``(n, 3, 3)``.
         translation: Translation of ``liMi``, m; shape ``(n, 3)``.
-        X: Motion transforms parent to link, ``liMi.toActionMatrixInverse()``;
-            shape ``(n, 6, 6)``.
+        X: Motion transforms parent to link, ``liMi.toActionMatrixInverse()``, at the last
+            :meth:`update`; shape ``(n, 6, 6)``. Formed on access from :attr:`rotation` and
+            :attr:`translation` (the kernels apply it without forming it); a new array.
         table: Per link: parent row for the kernels (``n`` for the base), ``idx_q``, joint
             kind; shape ``(n, 3)`` (see :mod:`vdcpin.vdc.kernels`).
-        buffer: Per link: ``S``, the fixed placement and the per-tick placement and ``X``
-            (of which the attributes above are views); shape ``(n, KIN_WIDTH)``.
+        buffer: Per link: ``S``, the fixed placement and the per-tick placement (of which the
+            attributes above are views); shape ``(n, KIN_WIDTH)``.
     """
 
     def __init__(self, model: pin.Model) -> None:
@@ -101,7 +102,6 @@ class ChainKinematics:
         self.placement_translation = self.buffer[:, kernels.KIN_P0 : kernels.KIN_P0 + 3]
         self.rotation = self._block(kernels.KIN_R, (3, 3))
         self.translation = self.buffer[:, kernels.KIN_P : kernels.KIN_P + 3]
-        self.X = self._block(kernels.KIN_X, (6, 6))
         q0 = pin.neutral(model)
         for k in range(n):
             joint = model.joints[k + 1]
@@ -142,14 +142,28 @@ class ChainKinematics:
         size = shape[0] * shape[1]
         return self.buffer[:, column : column + size].reshape((self.n, *shape))
 
+    @property
+    def X(self) -> np.ndarray:
+        r""":math:`{}^kX_p = [[R^T, -R^T [p]_\times], [0, R^T]]` per link, shape ``(n, 6, 6)``."""
+        Rt = self.rotation.transpose(0, 2, 1)
+        p = self.translation
+        skew = np.zeros((self.n, 3, 3))
+        skew[:, 0, 1], skew[:, 0, 2], skew[:, 1, 2] = -p[:, 2], p[:, 1], -p[:, 0]
+        skew -= skew.transpose(0, 2, 1)
+        X = np.zeros((self.n, 6, 6))
+        X[:, :3, :3] = Rt
+        X[:, 3:, 3:] = Rt
+        X[:, :3, 3:] = -Rt @ skew
+        return X
+
     def update(self, q: np.ndarray) -> np.ndarray:
-        """Compute the link-to-parent placements and the motion transforms at ``q``.
+        """Compute the link-to-parent placements at ``q``.
 
         Args:
             q: Configuration, shape ``(nq,)``.
 
         Returns:
-            :attr:`X`, filled in place.
+            :attr:`X` at ``q``.
         """
         kernels.joint_transforms(self.table, self.buffer, np.asarray(q, dtype=float))
         return self.X

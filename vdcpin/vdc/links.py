@@ -210,7 +210,10 @@ class RigidLinkChain:
         ddtau_od: Second time derivative, N·m/s² (N/s²); NaN unless :meth:`update` was given
             the second rates.
 
-    The arrays are views of :attr:`buffers`: assigning to an attribute copies into it.
+    The arrays are views of :attr:`buffers` (but :attr:`X`, formed on access): assigning to an
+    attribute copies into it. The recursion carries :math:`\dot V_r - g` (gravity folded into
+    the required acceleration, as the recursive Newton-Euler algorithm does) and stores
+    :attr:`dV_r` and :attr:`gravity` beside it for the attributes.
     """
 
     theta_lower = _BufferView()
@@ -246,11 +249,11 @@ class RigidLinkChain:
         self.nq = model.nq
         self.nv = model.nv
         self.S = self.kinematics.S
-        self.X = self.kinematics.X
         self.theta_nominal = nominal_parameters(model)
         self.inertias = spatial_inertia(self.theta_nominal)
         self._links = np.zeros((n + 1, kernels.LINK_WIDTH))  # row n: the fixed base
         self._links[n, kernels.LINK_G : kernels.LINK_G + 6] = model.gravity.vector
+        self._links[n, kernels.LINK_A : kernels.LINK_A + 6] = -model.gravity.vector
         self.gain = self._view(kernels.LINK_KB, 6)
         self.adaptation_rate = self._view(kernels.LINK_RHO, NUM_PARAMETERS)
         self.theta_lower = self._view(kernels.LINK_LO, NUM_PARAMETERS)
@@ -289,6 +292,11 @@ class RigidLinkChain:
                 f"{name} must have shape ({self.n}, {NUM_PARAMETERS}), got {array.shape}", key=name
             )
         return array
+
+    @property
+    def X(self) -> np.ndarray:
+        """Motion transforms parent to link at the last :meth:`update`, ``(n, 6, 6)``."""
+        return self.kinematics.X
 
     @property
     def buffers(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
