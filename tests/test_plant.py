@@ -191,7 +191,8 @@ def test_link_acceleration_is_the_dynamics_link_half():
     q, v, phi, dphi = random_state(robot, np.random.default_rng(2), deflection=0.05)
     plant = FlexibleJointPlant(robot)
     plant.reset(q=q, v=v, phi=phi, dphi=dphi)
-    a, _ = plant.dynamics(q, v, phi, dphi, np.ones(robot.nv))
+    # at the plant's own state: reset normalises the continuous joints' (cos, sin) pairs
+    a, _ = plant.dynamics(plant.q, plant.v, plant.phi, plant.dphi, np.ones(robot.nv))
     np.testing.assert_array_equal(plant.link_acceleration(), a)
 
 

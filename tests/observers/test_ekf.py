@@ -10,6 +10,7 @@ import pytest
 
 import vdcpin
 from vdcpin.observers import DirectEKF, IndirectEKF, nees, nees_band
+from vdcpin.observers.discretization import NystromModel
 from vdcpin.plant import FlexibleJointPlant
 from vdcpin.sensors import Measurement, Sensors
 from vdcpin.simulation import simulate
@@ -182,3 +183,34 @@ def test_without_observer_nan_link_sensors_reach_the_controller():
             duration=0.01,
             noise=NaNLinkSensors(link_sensors=True),
         )
+
+
+@pytest.mark.parametrize("cls", OBSERVERS)
+@pytest.mark.parametrize("substeps", [1, 2])
+def test_an_update_is_the_dense_kalman_filter_on_the_discrete_map(cls, substeps):
+    """The factored covariance algebra equals the textbook dense formulas on (F, G)."""
+    robot = load("ur5")
+    nv, n = robot.nv, 4 * robot.nv
+    rng = np.random.default_rng(11)
+    A = rng.standard_normal((2 * nv, 2 * nv))
+    R = 1e-6 * (A @ A.T + np.eye(2 * nv))  # a full measurement covariance
+    observer = cls(
+        robot, dt=1e-3, Q=1e-4, R=R, noise="discrete", torque_noise_std=0.3, substeps=substeps
+    )
+    plant, g = at_rest(robot)
+    y0 = Sensors().measure(plant).y
+    observer.update(None, y0)
+    for _ in range(3):  # a covariance with correlations
+        observer.update(g, y0 + 1e-3 * rng.standard_normal(2 * nv))
+    x, P = observer.x.copy(), observer.P.copy()
+    u, y = g + 0.5, y0 + 1e-3 * rng.standard_normal(2 * nv)
+    estimate = observer.update(u, y)
+
+    x_prior, F, G = NystromModel(observer.model, 1e-3, substeps).map(x, u)
+    P_prior = F @ P @ F.T + observer.Q_d + G @ observer.torque_covariance @ G.T
+    H = np.hstack([np.zeros((2 * nv, 2 * nv)), np.eye(2 * nv)])
+    L = P_prior @ H.T @ np.linalg.inv(H @ P_prior @ H.T + R)
+    I_LH = np.eye(n) - L @ H
+    np.testing.assert_allclose(estimate.x, x_prior + L @ (y - H @ x_prior), rtol=1e-9, atol=1e-12)
+    joseph = I_LH @ P_prior @ I_LH.T + L @ R @ L.T
+    assert np.abs(estimate.P - joseph).max() <= 1e-9 * np.abs(joseph).max()

@@ -9,7 +9,7 @@ import pytest
 
 import vdcpin
 from vdcpin.observers import DirectModel, IndirectModel
-from vdcpin.observers.discretization import rk4_map
+from vdcpin.observers.discretization import NystromModel
 
 
 def load(name):
@@ -37,21 +37,22 @@ def test_discrete_jacobians_match_central_differences(kind, name, substeps):
     x = random_state(model, rng)
     u = rng.standard_normal(robot.nv)
     dt = 1e-3
-    _, F, G = rk4_map(model, x, u, dt, substeps)
+    discrete = NystromModel(model, dt, substeps)
+    _, F, G = discrete.map(x, u)
     F_num = np.zeros_like(F)
     for i in range(x.size):
         h = 1e-6 * max(1.0, abs(x[i]))
         e = np.zeros(x.size)
         e[i] = h
-        plus = rk4_map(model, x + e, u, dt, substeps)[0]
-        minus = rk4_map(model, x - e, u, dt, substeps)[0]
+        plus = discrete.map(x + e, u)[0]
+        minus = discrete.map(x - e, u)[0]
         F_num[:, i] = (plus - minus) / (2 * h)
     G_num = np.zeros_like(G)
     for i in range(u.size):
         e = np.zeros(u.size)
         e[i] = 1e-6
-        plus = rk4_map(model, x, u + e, dt, substeps)[0]
-        minus = rk4_map(model, x, u - e, dt, substeps)[0]
+        plus = discrete.map(x, u + e)[0]
+        minus = discrete.map(x, u - e)[0]
         G_num[:, i] = (plus - minus) / 2e-6
     assert np.abs(F - F_num).max() <= 1e-6 * np.abs(F).max()
     assert np.abs(G - G_num).max() <= 1e-6 * np.abs(G).max()
@@ -78,3 +79,38 @@ def test_models_describe_the_same_motion(kind):
         np.testing.assert_allclose(dtau, robot.stiffness * (dphi - v), rtol=1e-12)
     else:
         np.testing.assert_allclose(xdot[n : 2 * n], a, rtol=1e-12)
+
+
+@pytest.mark.parametrize("kind", [DirectModel, IndirectModel])
+@pytest.mark.parametrize("name", ["paper_2dof", "kinova"])
+def test_continuous_jacobian_matches_central_differences(kind, name):
+    robot = load(name)
+    model = kind(robot)
+    rng = np.random.default_rng(3)
+    x = random_state(model, rng)
+    u = rng.standard_normal(robot.nv)
+    _, A = model.derivative(x, u)
+    A_num = np.zeros_like(A)
+    for i in range(x.size):
+        h = 1e-6 * max(1.0, abs(x[i]))
+        e = np.zeros(x.size)
+        e[i] = h
+        A_num[:, i] = (model.derivative(x + e, u)[0] - model.derivative(x - e, u)[0]) / (2 * h)
+    assert np.abs(A - A_num).max() <= 1e-6 * np.abs(A).max()
+
+
+@pytest.mark.parametrize("kind", [DirectModel, IndirectModel])
+def test_the_step_is_third_order_for_the_spring_mode(kind):
+    """Halving the step divides the error over a fixed time by about 2^3 (Nyström's order)."""
+    robot = load("paper_2dof")
+    model = kind(robot)
+    rng = np.random.default_rng(5)
+    x0 = random_state(model, rng)
+    u = rng.standard_normal(robot.nv)
+
+    def final(substeps):
+        return NystromModel(model, 4e-3, substeps).map(x0, u)[0]
+
+    reference = final(64)
+    errors = [np.abs(final(s) - reference).max() for s in (4, 8)]
+    assert 2**2.5 < errors[0] / errors[1] < 2**3.5, errors

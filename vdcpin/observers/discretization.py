@@ -1,68 +1,131 @@
-r"""The discrete-time model of an observer: RK4 steps and their exact Jacobians.
+r"""The observer's discrete-time model: a two-stage Runge-Kutta-Nyström step and its Jacobians.
 
-Over one control period :math:`\Delta t`, split into ``substeps`` RK4 steps of length :math:`h`
-with :math:`u` held, the map :math:`x_{k+1} = \Phi(x_k, u_k)` and its Jacobians
-:math:`F = \partial\Phi/\partial x`, :math:`G = \partial\Phi/\partial u` follow the stages by
-the chain rule (with :math:`A = \partial f/\partial x`, :math:`B = \partial f/\partial u`):
+Both models are second-order systems: positions :math:`p` (state blocks 0, 2) with
+:math:`\dot p = w` (blocks 1, 3) and :math:`\dot w = g(p, w, u)`. Over one control period
+:math:`\Delta t`, split into ``substeps`` steps of length :math:`h` with :math:`u` held, each
+step is Nyström's third-order method:
 
 .. math::
 
-    k_1 &= f(x), \quad \partial k_1 = A(x)\,[I, 0] + [0, B] \\
-    k_2 &= f(x + \tfrac h2 k_1), \quad
-        \partial k_2 = A(x_2)\,([I, 0] + \tfrac h2 \partial k_1) + [0, B] \\
-    &\ \ \vdots \\
-    \Phi &= x + \tfrac h6 (k_1 + 2k_2 + 2k_3 + k_4), \quad
-    \partial\Phi = [I, 0] + \tfrac h6 (\partial k_1 + 2\partial k_2 + 2\partial k_3
-        + \partial k_4)
+    g_1 &= g(p, w), \quad p_2 = p + \tfrac23 h w + \tfrac29 h^2 g_1, \quad
+        w_2 = w + \tfrac23 h g_1, \quad g_2 = g(p_2, w_2) \\
+    p_+ &= p + h w + \tfrac{h^2}{4}(g_1 + g_2), \quad w_+ = w + \tfrac h4 (g_1 + 3 g_2)
 
-so the Jacobians are those of the discrete model itself, not of the continuous one.
+Its Jacobians :math:`F = \partial\Phi/\partial x`, :math:`G = \partial\Phi/\partial u` follow
+the two stages by the chain rule (:mod:`vdcpin.observers.kernels`), so they are those of the
+discrete model itself, exactly.
+
+Why this method: the exact Jacobian of a stage costs one ``computeABADerivatives`` (about 2x
+``aba``), so a filter update affords two (RK4 needs four per step). The stage at the state is
+also the estimate's acceleration and is computed once after each correction. Among two-stage
+methods, Nyström's exploits :math:`\dot p = w`: it is third order for :math:`\ddot p = g(p)`
+(second order with the velocity-dependent terms, friction, damping and Coriolis, which are slow)
+where the explicit midpoint rule is second order. On the paper's closed loop the stiff spring
+mode (:math:`\omega \Delta t \approx 0.2`) makes that the difference between an indirect
+estimate within 3e-6 rad of the truth and one 1.5e-4 rad off (RK4: 3e-7 rad).
 """
 
 from __future__ import annotations
 
 import numpy as np
+import pinocchio as pin
 
+from . import kernels
 from .models import FlexibleJointModel
 
 
-def rk4_map(
-    model: FlexibleJointModel, x: np.ndarray, u: np.ndarray, dt: float, substeps: int = 1
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """One control period of the discrete model.
+class NystromModel:
+    """The discrete model of an observer over its work arrays (allocated once).
+
+    The state, the covariance and everything a step needs live in the kernels' work arrays
+    (``vec``, ``mat``, ``qs``); Pinocchio's ABA derivatives at the state and at the stage point
+    are computed into two ``Data`` whose arrays the kernels read in place.
 
     Args:
-        model: Continuous-time model (``derivative(x, u) -> (f, A)``, ``input_matrix()``).
-        x: State at the start of the period.
-        u: Motor torque held over the period, N·m.
+        model: Continuous-time model.
         dt: Control period, s.
-        substeps: RK4 steps per period.
-
-    Returns:
-        ``(x_next, F, G)``: the state at the end of the period and the Jacobians of the map
-        with respect to ``x`` and ``u``.
+        substeps: Nyström steps per period.
     """
-    n, m = x.size, u.size
-    B = model.input_matrix()
-    h = dt / substeps
-    F = np.eye(n)
-    G = np.zeros((n, m))
-    for _ in range(substeps):
-        x, F_step, G_step = _rk4_step(model, x, u, h, B)
-        F, G = F_step @ F, F_step @ G + G_step
-    return x, F, G
 
+    def __init__(self, model: FlexibleJointModel, dt: float, substeps: int = 1) -> None:
+        self.model = model
+        self.dt = float(dt)
+        self.substeps = int(substeps)
+        self.h = self.dt / self.substeps
+        nv, k = model.nv, kernels
+        self.vec, self.mat, self.qs = model.work_arrays()
+        self.x = self.vec[k.X : k.X + 4].reshape(-1)  # views of the work arrays
+        self.P = self.mat[k.P_ * nv : (k.P_ + 4) * nv, : 4 * nv]
+        self.link = self.vec[k.LINK : k.LINK + 4]  # theta, v, tau, dtau at the state
+        # ABA's inputs (q, v, tau - D v) at the state and at the stage point
+        self.inputs = [
+            (self.qs[0], self.vec[k.LINK + 1], self.vec[k.TJ]),
+            (self.qs[1], self.vec[k.LINK2 + 1], self.vec[k.TJ2]),
+        ]
+        self.data = [model.model.createData() for _ in range(2)]
+        outputs = [self.aba(i) for i in range(2)]
+        # Pinocchio returns views of its Data's arrays, which stay in place: later calls
+        # update them, and the kernels read them there
+        self.acceleration = self.data[0].ddq  # ABA at the state: the estimate's
+        self._stage_acceleration = self.data[1].ddq
+        self.outputs = (*outputs[0], self._stage_acceleration, *outputs[1])
 
-def _rk4_step(model, x, u, h, B):
-    n = x.size
-    identity = np.hstack([np.eye(n), np.zeros((n, B.shape[1]))])
-    k, A = model.derivative(x, u)
-    dk = A @ identity + np.hstack([np.zeros_like(A), B])
-    total, dtotal = k.copy(), dk.copy()
-    for weight, c in ((2.0, 0.5), (2.0, 0.5), (1.0, 1.0)):
-        stage_d = identity + c * h * dk
-        k, A = model.derivative(x + c * h * k, u)
-        dk = A @ stage_d + np.hstack([np.zeros_like(A), B])
-        total += weight * k
-        dtotal += weight * dk
-    jacobian = identity + h / 6.0 * dtotal
-    return x + h / 6.0 * total, jacobian[:, :n], jacobian[:, n:]
+    def aba(self, i: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``computeABADerivatives`` at the state (0) or at the stage point (1), from the inputs
+        the kernels last wrote there."""
+        return pin.computeABADerivatives(self.model.model, self.data[i], *self.inputs[i])
+
+    def set_state(self, x: np.ndarray) -> None:
+        """Set the state and linearise there."""
+        self.x[:] = x
+        self.linearize()
+
+    def linearize(self) -> None:
+        """ABA and its derivatives at the current state (after it changed)."""
+        kernels.aba_inputs(
+            self.model.kind, self.vec[kernels.X : kernels.X + 4], self.vec, self.model.layout,
+            self.link, self.qs[0], self.vec[kernels.TJ],
+        )  # fmt: skip
+        self.aba(0)
+
+    def stage(self, u: np.ndarray, substep: int) -> None:
+        """The stage point of step ``substep`` and the ABA derivatives there."""
+        if substep:
+            self.aba(0)
+        kernels.stage(
+            self.model.kind, self.h, u, self.acceleration, self.vec, self.qs, self.model.layout
+        )
+        self.aba(1)
+
+    def advance(self, u: np.ndarray, substep: int) -> None:
+        """Step ``substep`` of state and covariance, :math:`P \\leftarrow F P F^T`, after
+        :meth:`stage`."""
+        kernels.advance(
+            self.model.kind, self.h, substep == 0, u, self.vec, self.mat, self.qs,
+            self.model.layout, *self.outputs,
+        )  # fmt: skip
+
+    def input_jacobian(self) -> np.ndarray:
+        """:math:`G = \\partial\\Phi/\\partial u` of the period, after its last step."""
+        nv = self.model.nv
+        return self.mat[kernels.GA * nv : (kernels.GA + 4) * nv, :nv]
+
+    def map(self, x: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """One control period from ``x`` as dense arrays, for analysis and tests.
+
+        Overwrites the state and covariance of the work arrays.
+
+        Returns:
+            ``(x_next, F, G)``: the state at the end of the period and the Jacobians of the
+            map with respect to ``x`` and ``u`` (N·m).
+        """
+        u = np.asarray(u, dtype=float)
+        self.set_state(np.asarray(x, dtype=float))
+        n = self.model.size
+        F, work = np.eye(n), np.empty((n, n))
+        for substep in range(self.substeps):
+            self.stage(u, substep)
+            self.advance(u, substep)
+            kernels.left_multiply(self.vec, self.mat, F, work)  # F <- F_step F
+            F[:] = work
+        return self.x.copy(), F, self.input_jacobian().copy()

@@ -2,8 +2,8 @@ r"""Discrete-time extended Kalman filters on the flexible-joint models (paper se
 
 The paper writes its observers as continuous-time (Kalman-Bucy) filters, eq. (31)-(33), with
 spectral densities :math:`Q` and :math:`R`. vdcpin runs them at the control rate
-:math:`\Delta t` as discrete filters on the RK4 map of :mod:`vdcpin.observers.discretization`,
-with the consistent discretisation
+:math:`\Delta t` as discrete filters on the Nyström map of
+:mod:`vdcpin.observers.discretization`, with the consistent discretisation
 
 .. math::
 
@@ -16,13 +16,25 @@ covariances instead. ``torque_noise_std`` adds the process noise of a random mot
 over each period, :math:`G \Sigma_u G^T` with the exact input Jacobian :math:`G`.
 
 Each :meth:`update` predicts over the last period with the torque applied during it, then
-corrects with the motor-side measurement :math:`y = [\phi; \dot\phi]` (eq. 29-30) in Joseph form,
-which keeps :math:`P` symmetric positive definite:
+corrects with the motor-side measurement :math:`y = [\phi; \dot\phi]` (eq. 29-30). With the
+Cholesky factor :math:`S = C C^T`:
 
 .. math::
 
-    P^- &= F P F^T + Q_d, \quad S = H P^- H^T + R_d, \quad L = P^- H^T S^{-1} \\
-    \hat x &= x^- + L (y - H x^-), \quad P = (I - LH) P^- (I - LH)^T + L R_d L^T
+    P^- &= F P F^T + Q_d, \quad S = H P^- H^T + R_d, \quad Z = P^- H^T C^{-T} \\
+    \hat x &= x^- + Z C^{-1} (y - H x^-), \quad P = P^- - Z Z^T
+
+(:math:`L = Z C^{-1}` is the gain and :math:`Z Z^T = L S L^T`). :math:`P` is symmetric by
+construction. This is not the Joseph form :math:`(I - LH) P^- (I - LH)^T + L R_d L^T`: with
+the optimal gain the two differ by rounding only, which matters when a block of :math:`P` falls
+below :math:`\epsilon |P^-|`, and Joseph's would cost as much again as the whole correction.
+
+One update costs two ``computeABADerivatives`` (the stage point of the prediction, and the
+corrected estimate, whose ABA is also the estimate's acceleration and the next prediction's
+first stage) and one compiled call (:mod:`vdcpin.observers.kernels`) for the rest: the
+covariance propagation in the Jacobian's factored form (:math:`O(n_v^3)` instead of a dense
+:math:`(4 n_v)^3`) and the correction, which exploits that :math:`H` selects the last
+:math:`2 n_v` states. Nothing is allocated but the returned :class:`Estimate`.
 """
 
 from __future__ import annotations
@@ -30,11 +42,13 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import pinocchio as pin
 
 from ..exceptions import ConfigError
 from ..robot import Robot
 from ..state import JointState
-from .discretization import rk4_map
+from . import kernels
+from .discretization import NystromModel
 from .models import DirectModel, FlexibleJointModel, IndirectModel
 
 
@@ -51,6 +65,14 @@ class Estimate(JointState):
     a: np.ndarray
     x: np.ndarray
     P: np.ndarray
+
+    @classmethod
+    def of(cls, **fields: np.ndarray) -> Estimate:
+        """An estimate from its fields without the frozen dataclass's per-field
+        ``object.__setattr__`` (a microsecond, a twentieth of a filter update)."""
+        estimate = object.__new__(cls)
+        estimate.__dict__.update(fields)
+        return estimate
 
 
 def _covariance(value: float | np.ndarray, size: int, name: str) -> np.ndarray:
@@ -80,7 +102,7 @@ class FlexibleJointEKF:
         noise: ``"continuous"`` (Q, R are the paper's spectral densities) or ``"discrete"``.
         torque_noise_std: Standard deviation of a random motor torque held over each period,
             N·m, added to the process noise; none by default.
-        substeps: RK4 steps per control period in the prediction.
+        substeps: Nyström steps per control period in the prediction.
     """
 
     def __init__(
@@ -114,10 +136,29 @@ class FlexibleJointEKF:
             else np.diag(np.broadcast_to(np.asarray(torque_noise_std, float) ** 2, (nv,)))
         )
         self.P0 = _covariance(P0, n, "P0")
-        self.H = np.zeros((2 * nv, n))
-        self.H[:, 2 * nv :] = np.eye(2 * nv)
-        self.x: np.ndarray | None = None
-        self.P = self.P0.copy()
+        self._discrete = NystromModel(model, self.dt, self.substeps)
+        vec, mat = self._discrete.vec, self._discrete.mat
+        mat[kernels.QD * nv : (kernels.QD + 4) * nv, :n] = self.Q_d
+        mat[kernels.RD * nv : (kernels.RD + 2) * nv, : 2 * nv] = self.R_d
+        if self.torque_covariance is not None:
+            vec[kernels.SIGMA2] = np.diag(self.torque_covariance)
+        self.P = self._discrete.P  # a view: the filter updates it in place
+        self.P[:] = self.P0
+        self._initialised = False
+        # the arguments of the compiled calls, fixed once (the arrays are updated in place)
+        d = self._discrete
+        self._arrays = (d.vec, d.mat, d.qs, model.layout)
+        self._stage_arrays = (d.vec, d.qs, model.layout)
+        self._derivatives = pin.computeABADerivatives
+        self._state_inputs = (model.model, d.data[0], *d.inputs[0])
+        self._stage_inputs = (model.model, d.data[1], *d.inputs[1])
+        self._torque_noise = self.torque_covariance is not None
+
+    @property
+    def x(self) -> np.ndarray | None:
+        """The filter's state vector (a view of its work array), ``None`` before the first
+        measurement."""
+        return self._discrete.x if self._initialised else None
 
     def reset(
         self,
@@ -137,15 +178,19 @@ class FlexibleJointEKF:
             phi: Motor position, rad.
             dphi: Motor velocity, rad/s.
         """
-        self.P = self.P0.copy()
+        self.P[:] = self.P0
         if q is None and v is None and phi is None and dphi is None:
-            self.x = None
+            self._initialised = False
             return
         if q is None or v is None or phi is None or dphi is None:
             raise ConfigError("give all of q, v, phi, dphi, or none of them")
         phi = np.asarray(phi, dtype=float)
         theta = self.model.joint_coordinates(q, near=phi)
-        self.x = self.model.state(theta, np.asarray(v, float), phi, np.asarray(dphi, float))
+        self._start(self.model.state(theta, np.asarray(v, float), phi, np.asarray(dphi, float)))
+
+    def _start(self, x: np.ndarray) -> None:
+        self._discrete.set_state(x)
+        self._initialised = True
 
     def update(self, u: np.ndarray | None, y: np.ndarray) -> Estimate:
         """One filter cycle: predict over the last period, correct with ``y``.
@@ -158,50 +203,62 @@ class FlexibleJointEKF:
         Returns:
             The estimate after the correction.
         """
-        nv = self.model.nv
+        nv, d = self.model.nv, self._discrete
         y = np.asarray(y, dtype=float)
-        if y.shape != (2 * nv,) or not np.all(np.isfinite(y)):
+        if y.shape != (2 * nv,):
             raise ConfigError(f"y must be {2 * nv} finite numbers [phi; dphi], got {y}", key="y")
-        if self.x is None:
-            self.x = self.model.state(y[:nv], y[nv:], y[:nv], y[nv:])
-        elif u is not None:
-            self._predict(np.asarray(u, dtype=float))
-        self._correct(y)
+        if u is None or not self._initialised or self.substeps > 1:
+            status = self._update_slowly(u, y)
+        else:  # the common case, inlined: two ABA derivatives and two compiled calls
+            u = np.asarray(u, dtype=float)
+            kernels.stage(self.model.kind, d.h, u, d.acceleration, *self._stage_arrays)
+            self._derivatives(*self._stage_inputs)
+            status = kernels.update(
+                self.model.kind, d.h, True, self._torque_noise, u, y, *self._arrays, *d.outputs
+            )
+        # ABA derivatives at the state, the estimate: its acceleration and the next
+        # prediction's first stage (also after a failed correction, which leaves the prediction)
+        self._derivatives(*self._state_inputs)
+        if status == kernels.NOT_FINITE:
+            raise ConfigError(f"y must be {2 * nv} finite numbers [phi; dphi], got {y}", key="y")
+        if status == kernels.NOT_POSITIVE:
+            raise ConfigError("the innovation covariance is not positive definite", key="R")
         return self.estimate()
 
-    def _predict(self, u: np.ndarray) -> None:
-        self.x, F, G = rk4_map(self.model, self.x, u, self.dt, self.substeps)
-        P = F @ self.P @ F.T + self.Q_d
-        if self.torque_covariance is not None:
-            P += G @ self.torque_covariance @ G.T
-        self.P = 0.5 * (P + P.T)
-
-    def _correct(self, y: np.ndarray) -> None:
-        H, P, R = self.H, self.P, self.R_d
-        S = H @ P @ H.T + R
-        L = np.linalg.solve(S, H @ P).T  # P H^T S^-1, with S and P symmetric
-        self.x = self.x + L @ (y - H @ self.x)
-        I_LH = np.eye(P.shape[0]) - L @ H
-        P = I_LH @ P @ I_LH.T + L @ R @ L.T  # Joseph form
-        self.P = 0.5 * (P + P.T)
+    def _update_slowly(self, u: np.ndarray | None, y: np.ndarray) -> int:
+        """:meth:`update` at the first measurement, without a torque, or with substeps."""
+        if not kernels.finite(y):  # before the state changes
+            return kernels.NOT_FINITE
+        nv, d = self.model.nv, self._discrete
+        if not self._initialised:
+            self._start(self.model.state(y[:nv], y[nv:], y[:nv], y[nv:]))
+        elif u is not None:
+            u = np.asarray(u, dtype=float)
+            for substep in range(self.substeps):
+                d.stage(u, substep)
+                if substep < self.substeps - 1:
+                    d.advance(u, substep)
+            return kernels.update(
+                self.model.kind, d.h, self.substeps == 1, self._torque_noise, u, y,
+                *self._arrays, *d.outputs,
+            )  # fmt: skip
+        return kernels.correct(self.model.kind, y, *self._arrays)
 
     def estimate(self) -> Estimate:
         """The current estimate."""
-        if self.x is None:
+        if not self._initialised:
             raise ConfigError("no estimate yet: call update() with a first measurement")
-        theta, v, tau, dtau = self.model.link_state(self.x)
-        nv = self.model.nv
-        phi, dphi = self.x[2 * nv : 3 * nv], self.x[3 * nv :]
-        a = self.model.acceleration(theta, v, tau)
-        return Estimate(
-            q=self.model.configuration(theta).copy(),
-            v=v.copy(),
-            phi=phi.copy(),
-            dphi=dphi.copy(),
-            tau=tau.copy(),
-            dtau=dtau.copy(),
-            a=a,
-            x=self.x.copy(),
+        nv, d = self.model.nv, self._discrete
+        x, link = d.x.copy(), d.link.copy()
+        return Estimate.of(
+            q=d.qs[0].copy(),
+            v=link[1],
+            phi=x[2 * nv : 3 * nv],
+            dphi=x[3 * nv :],
+            tau=link[2],
+            dtau=link[3],
+            a=d.acceleration.copy(),
+            x=x,
             P=self.P.copy(),
         )
 

@@ -43,14 +43,19 @@ import numpy as np
 import pinocchio as pin
 
 from ..robot import Robot
+from . import kernels
 
 
 class FlexibleJointModel:
     """What both observer models share: the robot's parameters and Pinocchio's ABA.
 
+    The arithmetic is in :mod:`vdcpin.observers.kernels`, shared with the filter.
+
     Args:
         robot: The robot as the observer knows it.
     """
+
+    kind = -1  # kernels.DIRECT or kernels.INDIRECT
 
     def __init__(self, robot: Robot) -> None:
         self.robot = robot
@@ -63,11 +68,23 @@ class FlexibleJointModel:
         self.D = robot.link_damping.copy()
         self._neutral = pin.neutral(self.model)
         self._wraps = self.model.nq != self.model.nv
+        joints = [self.model.joints[j] for j in range(1, self.model.njoints)]
+        self.layout = np.array([[j.idx_q for j in joints], [j.nq == 2 for j in joints]])
+        # the kernels' parameter and constant rows, copied into every set of work arrays
+        self._vec = np.zeros((kernels.VEC_ROWS, self.nv))
+        self._vec[kernels.K_ : kernels.DAMPING + 1] = [self.K, self.J_inv, self.f, self.D]
+        kernels.coefficients(self.kind, self._vec)
 
     @property
     def size(self) -> int:
         """Size of the state, ``4 nv``."""
         return 4 * self.nv
+
+    def work_arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The kernels' ``vec``, ``mat``, ``qs``, with the parameters and constant rows set."""
+        vec, mat, qs = kernels.work_arrays(self.nv, self.model.nq)
+        vec[:] = self._vec
+        return vec, mat, qs
 
     def configuration(self, theta: np.ndarray) -> np.ndarray:
         """Pinocchio configuration of joint coordinates :math:`\\theta`, size ``nq``."""
@@ -79,100 +96,52 @@ class FlexibleJointModel:
             return np.asarray(q, dtype=float).copy()
         return near + pin.difference(self.model, self.configuration(near), q)
 
-    def _aba(self, theta, v, tau):
-        """ABA and its derivatives at the joint torque ``tau - D v``."""
-        q = self.configuration(theta)
-        ddq_dq, ddq_dv, minv = pin.computeABADerivatives(
-            self.model, self.data, q, v, tau - self.D * v
+    def link_state(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """``(theta, v, tau, dtau)`` of a state, by eq. (17)."""
+        out = np.empty((4, self.nv))
+        kernels.link_state(self.kind, np.asarray(x, float).reshape(4, self.nv), self._vec, out)
+        return out[0], out[1], out[2], out[3]
+
+    def derivative(self, x: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """:math:`\\dot x = f(x, u)` and :math:`A = \\partial f/\\partial x` (eq. 27-28, 35-36).
+
+        :math:`A` has identity blocks in the position rows, the dense link row
+        :math:`W = \\partial g_l/\\partial x` and the diagonal motor row (see
+        :mod:`vdcpin.observers.kernels`).
+        """
+        n = self.nv
+        vec, _, qs = self.work_arrays()
+        xs, link = vec[kernels.X : kernels.X + 4], vec[kernels.LINK : kernels.LINK + 4]
+        g = vec[kernels.G1 : kernels.G1 + 2]
+        xs[:] = np.asarray(x, float).reshape(4, n)
+        kernels.aba_inputs(self.kind, xs, vec, self.layout, link, qs[0], vec[kernels.TJ])
+        dq, dv, minv = pin.computeABADerivatives(
+            self.model, self.data, qs[0], link[1], vec[kernels.TJ]
         )
-        return self.data.ddq.copy(), ddq_dq, ddq_dv - minv * self.D, minv
-
-    def acceleration(self, theta: np.ndarray, v: np.ndarray, tau: np.ndarray) -> np.ndarray:
-        """Link acceleration :math:`\\mathrm{ABA}(q, \\dot q, \\tau - D\\dot q)`, rad/s²."""
-        return pin.aba(self.model, self.data, self.configuration(theta), v, tau - self.D * v)
-
-    def input_matrix(self) -> np.ndarray:
-        """:math:`\\partial \\dot x / \\partial u`, constant for both models."""
-        raise NotImplementedError
+        kernels.rates(self.kind, xs, np.asarray(u, float), self.data.ddq, vec, link, g)
+        A = np.zeros((4 * n, 4 * n))
+        kernels.link_jacobian(self.kind, dq, dv, minv, vec, A[n : 2 * n])
+        A[:n, n : 2 * n] = A[2 * n : 3 * n, 3 * n :] = np.eye(n)
+        for j in range(4):
+            A[3 * n :, j * n : (j + 1) * n] = np.diag(vec[kernels.CM + j])
+        return np.concatenate([xs[1], g[0], xs[3], g[1]]), A
 
 
 class DirectModel(FlexibleJointModel):
     """The direct model, :math:`x = [\\theta; \\dot q; \\phi; \\dot\\phi]` (paper eq. 26-28)."""
 
-    def link_state(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """``(theta, v, tau, dtau)`` of a state."""
-        n = self.nv
-        theta, v, phi, dphi = x[:n], x[n : 2 * n], x[2 * n : 3 * n], x[3 * n :]
-        return theta, v, self.K * (phi - theta), self.K * (dphi - v)
+    kind = kernels.DIRECT
 
     def state(self, theta, v, phi, dphi) -> np.ndarray:
         """The state vector from joint coordinates."""
         return np.concatenate([theta, v, phi, dphi])
 
-    def derivative(self, x: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """:math:`\\dot x = f(x, u)` and :math:`A = \\partial f/\\partial x` (eq. 27-28)."""
-        n = self.nv
-        theta, v, tau, _ = self.link_state(x)
-        dphi = x[3 * n :]
-        a, da_dq, da_dv, minv = self._aba(theta, v, tau)
-        ddphi = self.J_inv * (u - self.f * dphi - tau)
-        A = np.zeros((4 * n, 4 * n))
-        eye = np.eye(n)
-        A[:n, n : 2 * n] = eye
-        A[n : 2 * n, :n] = da_dq - minv * self.K  # F_1
-        A[n : 2 * n, n : 2 * n] = da_dv  # F_2
-        A[n : 2 * n, 2 * n : 3 * n] = minv * self.K  # F_3
-        A[2 * n : 3 * n, 3 * n :] = eye
-        A[3 * n :, :n] = np.diag(self.J_inv * self.K)  # F_4
-        A[3 * n :, 2 * n : 3 * n] = -np.diag(self.J_inv * self.K)  # F_5
-        A[3 * n :, 3 * n :] = -np.diag(self.J_inv * self.f)  # F_6 (the print has J^-1 k)
-        return np.concatenate([v, a, dphi, ddphi]), A
-
-    def input_matrix(self) -> np.ndarray:
-        """:math:`\\partial f/\\partial u = [0; 0; 0; J^{-1}]`."""
-        n = self.nv
-        B = np.zeros((4 * n, n))
-        B[3 * n :] = np.diag(self.J_inv)
-        return B
-
 
 class IndirectModel(FlexibleJointModel):
     """The indirect model, :math:`x = [\\tau; \\dot\\tau; \\phi; \\dot\\phi]` (paper eq. 34-36)."""
 
-    def link_state(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """``(theta, v, tau, dtau)`` of a state, by eq. (17)."""
-        n = self.nv
-        tau, dtau, phi, dphi = x[:n], x[n : 2 * n], x[2 * n : 3 * n], x[3 * n :]
-        return phi - tau / self.K, dphi - dtau / self.K, tau, dtau
+    kind = kernels.INDIRECT
 
     def state(self, theta, v, phi, dphi) -> np.ndarray:
         """The state vector from joint coordinates."""
         return np.concatenate([self.K * (phi - theta), self.K * (dphi - v), phi, dphi])
-
-    def derivative(self, x: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """:math:`\\dot x = f(x, u)` (eq. 35) and :math:`A = \\partial f/\\partial x`."""
-        n = self.nv
-        theta, v, tau, dtau = self.link_state(x)
-        dphi = x[3 * n :]
-        a, da_dq, da_dv, minv = self._aba(theta, v, tau)
-        ddphi = self.J_inv * (u - self.f * dphi - tau)
-        inv_K = 1.0 / self.K
-        # d(ddq)/d(tau, dtau, phi, dphi) through q = phi - tau/K, v = dphi - dtau/K
-        da = np.hstack([-da_dq * inv_K + minv, -da_dv * inv_K, da_dq, da_dv])
-        dddphi = np.zeros((n, 4 * n))
-        dddphi[:, :n] = -np.diag(self.J_inv)
-        dddphi[:, 3 * n :] = -np.diag(self.J_inv * self.f)
-        A = np.zeros((4 * n, 4 * n))
-        A[:n, n : 2 * n] = np.eye(n)
-        A[n : 2 * n] = self.K[:, None] * (dddphi - da)
-        A[2 * n : 3 * n, 3 * n :] = np.eye(n)
-        A[3 * n :] = dddphi
-        return np.concatenate([dtau, self.K * (ddphi - a), dphi, ddphi]), A
-
-    def input_matrix(self) -> np.ndarray:
-        """:math:`\\partial f/\\partial u = [0; K J^{-1}; 0; J^{-1}]`."""
-        n = self.nv
-        B = np.zeros((4 * n, n))
-        B[n : 2 * n] = np.diag(self.K * self.J_inv)
-        B[3 * n :] = np.diag(self.J_inv)
-        return B
