@@ -7,7 +7,7 @@ import math
 
 import pytest
 
-from apps.cli import main
+from vdcpin.apps.cli import main
 from vdcpin.benchmarks import PARTS, SpeedRow, bench_robot, chain_growth, chain_robot
 
 
