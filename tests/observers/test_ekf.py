@@ -214,3 +214,38 @@ def test_an_update_is_the_dense_kalman_filter_on_the_discrete_map(cls, substeps)
     np.testing.assert_allclose(estimate.x, x_prior + L @ (y - H @ x_prior), rtol=1e-9, atol=1e-12)
     joseph = I_LH @ P_prior @ I_LH.T + L @ R @ L.T
     assert np.abs(estimate.P - joseph).max() <= 1e-9 * np.abs(joseph).max()
+
+
+@pytest.mark.parametrize("cls", OBSERVERS)
+def test_update_returns_views_overwritten_by_the_next_and_estimate_copies(cls):
+    robot = load("paper_2dof")
+    plant, g = at_rest(robot)
+    observer = cls(robot, dt=1e-3)
+    y = Sensors().measure(plant).y
+    first = observer.update(None, y)
+    kept = observer.estimate()
+    x_before = first.x.copy()
+    second = observer.update(g + 1.0, y + 1e-3)
+    assert second is first  # the same views, updated in place
+    assert not np.array_equal(second.x, x_before)
+    np.testing.assert_array_equal(kept.x, x_before)  # the copy kept its values
+    np.testing.assert_array_equal(second.x, observer.x)
+    np.testing.assert_array_equal(second.P, observer.P)
+    np.testing.assert_array_equal(second.tau, observer.estimate().tau)
+
+
+@pytest.mark.parametrize("cls", OBSERVERS)
+def test_the_short_compiled_calls_equal_the_general_ones(cls):
+    """Pinocchio's outputs by address (the common case) against passing them as arrays."""
+    robot = load("ur5")
+    plant, g = at_rest(robot)
+    y = Sensors().measure(plant).y
+    fast, general = (cls(robot, dt=1e-3, torque_noise_std=0.1) for _ in range(2))
+    general._refs = None
+    for observer in (fast, general):
+        observer.update(None, y)
+        for k in range(5):
+            estimate = observer.update(g + 0.1 * k, y + 1e-4 * k)
+    np.testing.assert_array_equal(fast.x, general.x)
+    np.testing.assert_array_equal(fast.P, general.P)
+    np.testing.assert_array_equal(fast.estimate().a, estimate.a)

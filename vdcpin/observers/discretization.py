@@ -69,6 +69,24 @@ class NystromModel:
         self.acceleration = self.data[0].ddq  # ABA at the state: the estimate's
         self._stage_acceleration = self.data[1].ddq
         self.outputs = (*outputs[0], self._stage_acceleration, *outputs[1])
+        self.vec[k.STEP, 0] = self.h
+        # everything by address for kernels.fast_stage and fast_update, if all arrays are
+        # C-ordered (else None): self and self.data keep them alive and in place
+        layout = model.layout
+        arrays = (*outputs[0], self.acceleration, *outputs[1], self._stage_acceleration)
+        usable = layout.dtype == np.int64 and layout.flags.c_contiguous
+        for a in (self.vec, self.mat, self.qs, *arrays):
+            usable = usable and a.dtype == np.float64 and a.flags.c_contiguous
+        own = (self.vec, self.mat, self.qs, layout)
+        self.refs = (
+            np.array(
+                [model.kind, 0, nv, model.model.nq, self.mat.shape[1]]
+                + [a.ctypes.data for a in (*own, *arrays)],
+                dtype=np.int64,
+            )
+            if usable
+            else None
+        )
 
     def aba(self, i: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``computeABADerivatives`` at the state (0) or at the stage point (1), from the inputs

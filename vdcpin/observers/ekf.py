@@ -31,10 +31,14 @@ below :math:`\epsilon |P^-|`, and Joseph's would cost as much again as the whole
 
 One update costs two ``computeABADerivatives`` (the stage point of the prediction, and the
 corrected estimate, whose ABA is also the estimate's acceleration and the next prediction's
-first stage) and one compiled call (:mod:`vdcpin.observers.kernels`) for the rest: the
-covariance propagation in the Jacobian's factored form (:math:`O(n_v^3)` instead of a dense
-:math:`(4 n_v)^3`) and the correction, which exploits that :math:`H` selects the last
-:math:`2 n_v` states. Nothing is allocated but the returned :class:`Estimate`.
+first stage) and two compiled calls (:mod:`vdcpin.observers.kernels`) for the rest: the stage
+point, then the covariance propagation in the Jacobian's factored form (:math:`O(n_v^3)` instead
+of a dense :math:`(4 n_v)^3`) and the correction, which exploits that :math:`H` selects the last
+:math:`2 n_v` states. The calls take few arguments (Pinocchio's outputs by address, see
+:func:`~vdcpin.observers.kernels.fast_update`): numba checks the type of each. Nothing is
+allocated: :meth:`FlexibleJointEKF.update` returns the same :class:`Estimate` every time, its
+arrays views of the work arrays, overwritten by the next update (as
+:meth:`vdcpin.vdc.controller.VDCController.update` returns its torques); copy what you keep.
 """
 
 from __future__ import annotations
@@ -55,6 +59,9 @@ from .models import DirectModel, FlexibleJointModel, IndirectModel
 @dataclass(frozen=True)
 class Estimate(JointState):
     """An observer's estimate: the state the controller needs, plus what the filter knows.
+
+    The one :meth:`FlexibleJointEKF.update` returns holds views of the filter's work arrays,
+    overwritten by its next update; :meth:`FlexibleJointEKF.estimate` gives a copy.
 
     Attributes:
         a: Link acceleration :math:`\\ddot q` from the model at the estimate, rad/s².
@@ -153,6 +160,22 @@ class FlexibleJointEKF:
         self._state_inputs = (model.model, d.data[0], *d.inputs[0])
         self._stage_inputs = (model.model, d.data[1], *d.inputs[1])
         self._torque_noise = self.torque_covariance is not None
+        self._refs = d.refs
+        if d.refs is not None:
+            d.refs[kernels.TORQUE_NOISE] = self._torque_noise
+        self._measurement_shape = (2 * nv,)
+        # what update() returns: views of the work arrays, built once
+        self._estimate = Estimate(
+            q=d.qs[0],
+            v=d.link[1],
+            phi=d.x[2 * nv : 3 * nv],
+            dphi=d.x[3 * nv :],
+            tau=d.link[2],
+            dtau=d.link[3],
+            a=d.acceleration,
+            x=d.x,
+            P=self.P,
+        )
 
     @property
     def x(self) -> np.ndarray | None:
@@ -201,15 +224,25 @@ class FlexibleJointEKF:
             y: Measurement :math:`[\\phi; \\dot\\phi]`, size ``2 nv``.
 
         Returns:
-            The estimate after the correction.
+            The estimate after the correction: always the same :class:`Estimate`, whose arrays
+            are views of the filter's work arrays, overwritten by the next call (copy what you
+            keep; :meth:`estimate` gives a copy).
         """
-        nv, d = self.model.nv, self._discrete
         y = np.asarray(y, dtype=float)
-        if y.shape != (2 * nv,):
-            raise ConfigError(f"y must be {2 * nv} finite numbers [phi; dphi], got {y}", key="y")
+        if y.shape != self._measurement_shape:
+            raise ConfigError(
+                f"y must be {self._measurement_shape[0]} finite numbers [phi; dphi], got {y}",
+                key="y",
+            )
         if u is None or not self._initialised or self.substeps > 1:
             status = self._update_slowly(u, y)
-        else:  # the common case, inlined: two ABA derivatives and two compiled calls
+        elif self._refs is not None:  # the common case: two ABA derivatives, two short calls
+            u = np.asarray(u, dtype=float)
+            kernels.fast_stage(u, self._refs)
+            self._derivatives(*self._stage_inputs)
+            status = kernels.fast_update(u, y, self._refs)
+        else:
+            d = self._discrete
             u = np.asarray(u, dtype=float)
             kernels.stage(self.model.kind, d.h, u, d.acceleration, *self._stage_arrays)
             self._derivatives(*self._stage_inputs)
@@ -219,11 +252,17 @@ class FlexibleJointEKF:
         # ABA derivatives at the state, the estimate: its acceleration and the next
         # prediction's first stage (also after a failed correction, which leaves the prediction)
         self._derivatives(*self._state_inputs)
+        if status:
+            self._fail(status, y)
+        return self._estimate
+
+    def _fail(self, status: int, y: np.ndarray) -> None:
         if status == kernels.NOT_FINITE:
-            raise ConfigError(f"y must be {2 * nv} finite numbers [phi; dphi], got {y}", key="y")
-        if status == kernels.NOT_POSITIVE:
-            raise ConfigError("the innovation covariance is not positive definite", key="R")
-        return self.estimate()
+            raise ConfigError(
+                f"y must be {self._measurement_shape[0]} finite numbers [phi; dphi], got {y}",
+                key="y",
+            )
+        raise ConfigError("the innovation covariance is not positive definite", key="R")
 
     def _update_slowly(self, u: np.ndarray | None, y: np.ndarray) -> int:
         """:meth:`update` at the first measurement, without a torque, or with substeps."""
@@ -245,21 +284,22 @@ class FlexibleJointEKF:
         return kernels.correct(self.model.kind, y, *self._arrays)
 
     def estimate(self) -> Estimate:
-        """The current estimate."""
+        """The current estimate, a copy (unlike the one :meth:`update` returns)."""
         if not self._initialised:
             raise ConfigError("no estimate yet: call update() with a first measurement")
-        nv, d = self.model.nv, self._discrete
-        x, link = d.x.copy(), d.link.copy()
+        live = self._estimate
+        x, link = live.x.copy(), self._discrete.link.copy()
+        nv = self.model.nv
         return Estimate.of(
-            q=d.qs[0].copy(),
+            q=live.q.copy(),
             v=link[1],
             phi=x[2 * nv : 3 * nv],
             dphi=x[3 * nv :],
             tau=link[2],
             dtau=link[3],
-            a=d.acceleration.copy(),
+            a=live.a.copy(),
             x=x,
-            P=self.P.copy(),
+            P=live.P.copy(),
         )
 
 

@@ -38,6 +38,8 @@ import math
 
 import numba as nb
 import numpy as np
+from numba.core import cgutils, types
+from numba.extending import intrinsic
 
 DIRECT, INDIRECT = 0, 1
 
@@ -64,7 +66,17 @@ DU2 = 85  # 4 rows: d x_2 / d u (diagonal)
 GU2M = 89  # d g_m(x_2) / d u (diagonal)
 SIGMA2 = 90  # variances of the torque noise
 NU = 91  # 2 rows: the whitened innovation C^-1 (y - x_b)
-VEC_ROWS = 93
+STEP = 93  # [h, 0, ...]: the step length
+VEC_ROWS = 94
+
+# entries of ``refs``, the integers :func:`fast_stage` and :func:`fast_update` take: the model's
+# kind, whether there is torque noise, nv, nq, the columns of ``mat``, the addresses of the work
+# arrays ``vec``, ``mat``, ``qs`` (float64) and ``layout`` (int64), then those of Pinocchio's
+# outputs (float64, nv x nv or nv) at the state (1: dq, dv, Minv, ddq) and at the stage point
+# (2); all C-ordered
+KIND, TORQUE_NOISE, NV, NQ, WIDTH, VEC, MAT, QS, LAYOUT = range(9)
+DQ1, DV1, MINV1, A1, DQ2, DV2, MINV2, A2 = range(9, 17)
+REFS = 17
 
 # row offsets of ``mat``, in units of nv rows (n = 4 nv columns, padded)
 P_, QD, FP = 0, 4, 8  # covariance, process noise, F P
@@ -72,8 +84,8 @@ DC, Y_, YT = 12, 14, 16  # dense factors [D_0; D_1], Y = D P, Y^T (n x m)
 ZT = 20  # F P D^T (n x m), then the correction's P H^T C^-T
 W2, MX, GU2 = 24, 25, 26  # stage-2 link Jacobian, W_2 on the stage's D_0 part, d g_l(x_2)/du
 GS, GA = 27, 31  # the step's d x_next / d u and its accumulation over substeps (n x nv)
-SIN, CHOL, CINV, RD, CY = 35, 37, 39, 41, 43  # S, its Cholesky factor C and C^-1, R_d, D P D^T
-MAT_UNITS = 45
+SIN, CHOL, RD, CY = 35, 37, 39, 41  # S, its Cholesky factor C, R_d, D P D^T
+MAT_UNITS = 43
 
 FAST = {"reassoc", "contract", "nsz", "arcp"}  # vectorised sums; no finite-math assumptions
 # status of an update: done, a measurement not finite, S not positive definite
@@ -307,30 +319,40 @@ def step(kind, h, u, vec, mat, dq1, dv1, minv1, a2, dq2, dv2, minv2) -> None:
 
 
 @nb.njit(cache=True, fastmath=FAST, error_model="numpy")
-def whiten(P, Ci, Z, n, m, width) -> None:
-    """``Z = P H^T C^{-T}``: ``Z[a, r] = sum_k P[a, m + k] Ci[r, k]`` for ``k < width``.
+def whiten(P, Ch, Zt, m, width) -> None:
+    """``Zt = C^{-1} H P``, the transpose of :math:`Z = P H^T C^{-T}`, by forward substitution
+    with the lower Cholesky factor ``Ch``, over ``width`` columns.
 
-    (Hot loops in small functions of their own: the compiler vectorises this one far better
-    than inside the correction kernel, 0.9 against 2.7 µs for the panda.)
+    (Hot loops in small functions of their own, over whole contiguous rows: the compiler
+    vectorises them far better than inside the correction kernel.)
     """
-    for a in range(n):
-        for r in range(m):
-            acc = 0.0
-            for k in range(width):
-                acc += P[a, m + k] * Ci[r, k]
-            Z[a, r] = acc
+    for r in range(m):
+        for c in range(width):
+            Zt[r, c] = P[m + r, c]
+        for k in range(r):
+            coefficient = Ch[r, k]
+            for c in range(width):
+                Zt[r, c] -= coefficient * Zt[k, c]
+        inverse = 1.0 / Ch[r, r]
+        for c in range(width):
+            Zt[r, c] *= inverse
 
 
 @nb.njit(cache=True, fastmath=FAST, error_model="numpy")
-def downdate(P, Z, n, width) -> None:
-    """``P -= Z Z^T`` (first ``width`` columns of ``Z``), upper triangle mirrored."""
-    for a in range(n):
-        for c in range(a, n):
-            acc = 0.0
-            for r in range(width):
-                acc += Z[a, r] * Z[c, r]
-            P[a, c] -= acc
-            P[c, a] = P[a, c]
+def downdate(P, Zt, n, m, width) -> None:
+    """``P -= Zt^T Zt`` over ``width`` columns, four rows at a time (``n`` a multiple of 4),
+    upper triangle mirrored (the update is symmetric anyway: the same products in the same
+    order)."""
+    for a in range(0, n, 4):
+        for r in range(m):
+            z0, z1, z2, z3 = Zt[r, a], Zt[r, a + 1], Zt[r, a + 2], Zt[r, a + 3]
+            for c in range(width):
+                t = Zt[r, c]
+                P[a, c] -= z0 * t
+                P[a + 1, c] -= z1 * t
+                P[a + 2, c] -= z2 * t
+                P[a + 3, c] -= z3 * t
+    mirror(P, n)
 
 
 @nb.njit(cache=True, fastmath=FAST, error_model="numpy")
@@ -400,9 +422,10 @@ def congruence(vec, mat) -> None:
     .. math::
 
         Y = D P, \\quad C = Y D^T, \\quad X = F P = S P + E Y, \\quad
-        Z = F P D^T = S Y^T + E C, \\quad F P F^T = X S^T + Z E^T
+        Z = F P D^T = S Y^T + E C, \\quad F P F^T = F X^T = S X^T + E Z^T
 
-    (:math:`P` symmetric: the products are dot products of rows.)
+    (:math:`P` symmetric: the products are dot products of rows; the last one combines rows of
+    the transposes :math:`X^T`, :math:`Z^T`, whole contiguous rows for the compiler.)
     """
     nv = vec.shape[1]
     n, m = 4 * nv, 2 * nv
@@ -413,26 +436,24 @@ def congruence(vec, mat) -> None:
     factor_products(Dc, P, Y, Yt, C, m, n, width)
     combine(vec, P, Y, X_, width)
     combine(vec, Yt, C, Z, m)
-    transform(vec, X_, Z, P)
+    # X^T over Y^T and Z^T over Y (both free now; their padded columns stay zero)
+    transpose(X_, Yt, n, n)
+    transpose(Z, Y, n, m)
+    combine(vec, Yt, Y, P, width)
+    mirror(P, n)
 
 
-@nb.njit(cache=True, fastmath=FAST, error_model="numpy")
-def transform(vec, X_, Z, P) -> None:
-    """The upper triangle of ``P = X S^T + Z E^T``, mirrored."""
-    nv = vec.shape[1]
-    n = 4 * nv
-    s, e = vec[S : S + 16], vec[E : E + 8]
-    for a in range(n):
-        for i in range(a // nv, 4):
-            for k in range(nv):
-                P[a, i * nv + k] = (
-                    X_[a, k] * s[4 * i, k]
-                    + X_[a, nv + k] * s[4 * i + 1, k]
-                    + X_[a, 2 * nv + k] * s[4 * i + 2, k]
-                    + X_[a, 3 * nv + k] * s[4 * i + 3, k]
-                    + Z[a, k] * e[2 * i, k]
-                    + Z[a, nv + k] * e[2 * i + 1, k]
-                )
+@nb.njit(cache=True, error_model="numpy")
+def transpose(A, out, rows, cols) -> None:
+    """``out[:cols, :rows] = A[:rows, :cols].T``."""
+    for a in range(rows):
+        for c in range(cols):
+            out[c, a] = A[a, c]
+
+
+@nb.njit(cache=True, error_model="numpy")
+def mirror(P, n) -> None:
+    """The upper triangle of ``P`` into the lower."""
     for a in range(n):
         for c in range(a + 1, n):
             P[c, a] = P[a, c]
@@ -498,7 +519,7 @@ def correct(kind, y, vec, mat, qs, layout) -> int:
     nv = vec.shape[1]
     n, m = 4 * nv, 2 * nv
     P, R, Z = mat[P_ * nv : (P_ + 4) * nv], mat[RD * nv :], mat[ZT * nv : (ZT + 4) * nv]
-    Sm, Ch, Ci = mat[SIN * nv :], mat[CHOL * nv :], mat[CINV * nv :]
+    Sm, Ch = mat[SIN * nv :], mat[CHOL * nv :]
     x, nu = vec[X : X + 4].reshape(n), vec[NU : NU + 2].reshape(m)
     for r in range(m):
         for c in range(m):
@@ -514,29 +535,19 @@ def correct(kind, y, vec, mat, qs, layout) -> int:
                 Ch[j, j] = math.sqrt(acc)
             else:
                 Ch[i, j] = acc / Ch[j, j]
-    for j in range(m):  # C^{-1}, lower, with explicit zeros above the diagonal
-        for i in range(j):
-            Ci[i, j] = 0.0
-        Ci[j, j] = 1.0 / Ch[j, j]
-        for i in range(j + 1, m):
-            acc = 0.0
-            for k in range(j, i):
-                acc -= Ch[i, k] * Ci[k, j]
-            Ci[i, j] = acc / Ch[i, i]
-    for r in range(m):  # w = C^{-1} (y - x_b)
-        acc = 0.0
-        for k in range(r + 1):
-            acc += Ci[r, k] * (y[k] - x[m + k])
-        nu[r] = acc
-    # dot products over m padded with zero columns where the work arrays have them
-    width = min(8 * ((m + 7) // 8), mat.shape[1] - m)
-    whiten(P, Ci, Z, n, m, width)
+    for r in range(m):  # w = C^{-1} (y - x_b), forward substitution
+        acc = y[r] - x[m + r]
+        for k in range(r):
+            acc -= Ch[r, k] * nu[k]
+        nu[r] = acc / Ch[r, r]
+    width = mat.shape[1]  # n padded with zero columns: whole vector iterations
+    whiten(P, Ch, Z, m, width)  # Z^T (m x n) in the first m rows of Z's place
     for a in range(n):
-        acc = 0.0
-        for r in range(m):
-            acc += Z[a, r] * nu[r]
-        x[a] += acc
-    downdate(P, Z, n, width)
+        x[a] += Z[0, a] * nu[0]
+    for r in range(1, m):
+        for a in range(n):
+            x[a] += Z[r, a] * nu[r]
+    downdate(P, Z, n, m, width)
     aba_inputs(kind, vec[X : X + 4], vec, layout, vec[LINK : LINK + 4], qs[0], vec[TJ])
     return OK
 
@@ -555,14 +566,76 @@ def update(
     return correct(kind, y, vec, mat, qs, layout)
 
 
+@intrinsic
+def _address(typingctx, address):
+    """The ``void *`` of an integer address."""
+
+    def codegen(context, builder, signature, args):
+        return builder.inttoptr(args[0], cgutils.voidptr_t)
+
+    return types.voidptr(types.int64), codegen
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _matrix(refs, entry, rows, cols):
+    return nb.carray(_address(refs[entry]), (rows, cols), np.float64)
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _vector(refs, entry, size):
+    return nb.carray(_address(refs[entry]), size, np.float64)
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _work(refs):
+    """``vec``, ``qs`` and ``layout`` of ``refs``."""
+    nv = refs[NV]
+    vec = _matrix(refs, VEC, VEC_ROWS, nv)
+    qs = _matrix(refs, QS, 2, refs[NQ])
+    layout = nb.carray(_address(refs[LAYOUT]), (2, nv), np.int64)
+    return nv, vec, qs, layout
+
+
+@nb.njit(cache=True, error_model="numpy")
+def fast_stage(u, refs) -> None:
+    """:func:`stage` with everything but the torque from ``refs``: fewer arguments, a cheaper
+    call (numba checks the type of each argument, about 50 ns an array)."""
+    nv, vec, qs, layout = _work(refs)
+    stage(refs[KIND], vec[STEP, 0], u, _vector(refs, A1, nv), vec, qs, layout)
+
+
+@nb.njit(cache=True, error_model="numpy")
+def fast_update(u, y, refs) -> int:
+    """:func:`update` of a single-step period with everything but the torque and the
+    measurement from ``refs`` (by address: the caller keeps the arrays and Pinocchio's ``Data``
+    alive and in place)."""
+    nv, vec, qs, layout = _work(refs)
+    mat = _matrix(refs, MAT, MAT_UNITS * nv, refs[WIDTH])
+    return update(
+        refs[KIND], vec[STEP, 0], True, refs[TORQUE_NOISE] != 0, u, y, vec, mat, qs, layout,
+        _matrix(refs, DQ1, nv, nv), _matrix(refs, DV1, nv, nv), _matrix(refs, MINV1, nv, nv),
+        _vector(refs, A2, nv),
+        _matrix(refs, DQ2, nv, nv), _matrix(refs, DV2, nv, nv), _matrix(refs, MINV2, nv, nv),
+    )  # fmt: skip
+
+
+def _aligned_zeros(rows: int, cols: int) -> np.ndarray:
+    """A zeroed C-ordered ``rows`` x ``cols`` array starting on a 64-byte boundary (a cache
+    line: whole-row vector loads never straddle two when a row is a multiple of 64 bytes)."""
+    buffer = np.zeros(rows * cols + 8)
+    start = (-buffer.ctypes.data % 64) // 8
+    return buffer[start : start + rows * cols].reshape(rows, cols)
+
+
 def work_arrays(nv: int, nq: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Zeroed ``vec``, ``mat`` and ``qs`` for ``nv`` joints and ``nq`` configuration entries.
 
-    ``mat`` has ``4 nv`` columns rounded up to a multiple of 8: the kernels never write the
-    extra ones, so dot products may run over them (zeros) in whole vector iterations.
+    ``mat`` has ``4 nv`` columns rounded up to a multiple of 8 (64 bytes, and ``mat`` starts on
+    a cache line): the kernels keep the extra ones zero, so row operations and dot products
+    may run over them in whole vector iterations.
     """
     return (
         np.zeros((VEC_ROWS, nv)),
-        np.zeros((MAT_UNITS * nv, 8 * ((4 * nv + 7) // 8))),
+        _aligned_zeros(MAT_UNITS * nv, 8 * ((4 * nv + 7) // 8)),
         np.zeros((2, nq)),
     )
