@@ -3,7 +3,8 @@
 NumPy reports its array buffers to tracemalloc, so an array created per call shows in the
 peak. What a call may still allocate is bounded and does not grow with the robot: the
 interpreter's own small objects (argument tuples, floats) and, for the plant, the vectors
-Pinocchio's Python bindings return (``pinocchio.aba`` gives a fresh array).
+Pinocchio's Python bindings return (``pinocchio.aba`` gives a fresh array). The observers'
+update returns one estimate whose arrays it overwrites.
 """
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ import pinocchio as pin
 import pytest
 
 from vdcpin.benchmarks import chain_robot
+from vdcpin.observers import DirectEKF, IndirectEKF
 from vdcpin.plant import FlexibleJointPlant
 from vdcpin.state import JointState
 from vdcpin.trajectories import Sinusoid
@@ -78,3 +80,22 @@ def test_plant_step_allocates_only_pinocchios_returned_vectors(blocks):
     assert peak_big - peak_small <= 2 * vector  # at most two of Pinocchio's vectors alive
     assert peak_big < 4096
     assert max(kept_small, kept_big) < 1024  # at most the last of them kept
+
+
+@pytest.mark.parametrize("kind", [IndirectEKF, DirectEKF])
+def test_ekf_update_allocates_nothing_that_grows_with_the_robot(kind):
+    measured = {}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        for n in (4, 16):  # the update is O(n^3): small chains keep the test quick
+            robot = chain_robot(n)
+            plant = FlexibleJointPlant(robot)
+            plant.reset(q=pin.neutral(robot.model))
+            y, u = np.concatenate([plant.phi, plant.dphi]), np.zeros(n)
+            observer = kind(robot, dt=1e-3)
+            observer.update(None, y)
+            measured[n] = allocation(lambda o=observer, u=u, y=y: o.update(u, y))
+    (peak_small, kept_small), (peak_big, kept_big) = measured[4], measured[16]
+    assert peak_big == peak_small  # not even a temporary vector or matrix
+    assert peak_big < 4096
+    assert max(kept_small, kept_big) < 256
