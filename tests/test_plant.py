@@ -209,3 +209,59 @@ def test_several_steps_in_one_call_are_the_steps_one_by_one():
     for name in ("q", "v", "phi", "dphi", "tau", "t"):
         np.testing.assert_array_equal(getattr(many, name), getattr(one, name))
     np.testing.assert_array_equal(many.link_acceleration(), one.link_acceleration())
+
+
+def flexible_rk4(robot, q, v, phi, dphi, u, u_d, dt, steps):
+    """Reference: the plant's equations in plain NumPy, RK4 on the manifold with pin.aba."""
+    model = robot.model
+    data, neutral = model.createData(), pin.neutral(model)
+    K, D, f, J = robot.stiffness, robot.link_damping, robot.motor_friction, robot.motor_inertia
+    u = np.clip(u, -robot.torque_limit, robot.torque_limit) + u_d
+    continuous = np.array([model.joints[j].nq == 2 for j in range(1, model.njoints)])
+
+    def rates(q, y):
+        v, phi, dphi = y
+        delta = phi - pin.difference(model, neutral, q)
+        delta = np.where(continuous, (delta + np.pi) % (2 * np.pi) - np.pi, delta)
+        a = pin.aba(model, data, q, v, K * delta - D * v)
+        return v, np.array([a, dphi, (u - f * dphi - K * delta) / J])
+
+    y = np.array([v, phi, dphi], dtype=float)
+    for _ in range(steps):
+        dq1, k1 = rates(q, y)
+        dq2, k2 = rates(pin.integrate(model, q, 0.5 * dt * dq1), y + 0.5 * dt * k1)
+        dq3, k3 = rates(pin.integrate(model, q, 0.5 * dt * dq2), y + 0.5 * dt * k2)
+        dq4, k4 = rates(pin.integrate(model, q, dt * dq3), y + dt * k3)
+        q = pin.integrate(model, q, dt / 6 * (dq1 + 2 * dq2 + 2 * dq3 + dq4))
+        y = y + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    return q, y
+
+
+@pytest.mark.parametrize("name", ["paper_2dof", "ur5", "double_pendulum_continuous"])
+def test_step_is_rk4_of_the_plant_equations(name):
+    robot = load(name)
+    q, v, phi, dphi = random_state(robot, np.random.default_rng(5), deflection=0.01)
+    plant = FlexibleJointPlant(robot)
+    plant.reset(q=q, v=v, phi=phi, dphi=dphi)
+    q0 = plant.q  # normalised
+    rng = np.random.default_rng(6)
+    u, u_d = 2.0 * rng.standard_normal(robot.nv), 0.5 * rng.standard_normal(robot.nv)
+    plant.step(u, 1e-4, u_d, steps=50)
+    q_ref, y_ref = flexible_rk4(robot, q0, v, phi, dphi, u, u_d, 1e-4, 50)
+    np.testing.assert_allclose(plant.q, q_ref, rtol=0, atol=1e-12)
+    for got, expected in zip((plant.v, plant.phi, plant.dphi), y_ref, strict=True):
+        np.testing.assert_allclose(got, expected, rtol=0, atol=1e-12)
+    assert plant.t == pytest.approx(50 * 1e-4)
+
+
+def test_bad_input_leaves_the_state_unchanged():
+    robot = load("paper_2dof")
+    plant = FlexibleJointPlant(robot)
+    plant.reset(v=np.array([0.1, -0.2]))
+    plant.step(np.array([1.0, 2.0]), 1e-4)
+    before = [getattr(plant, name) for name in ("q", "v", "phi", "dphi", "tau", "t")]
+    with pytest.raises(vdcpin.ConfigError, match="joint 'joint1'.*key 'u'.*not finite"):
+        plant.step(np.array([np.inf, 0.0]), 1e-4, steps=3)
+    after = [getattr(plant, name) for name in ("q", "v", "phi", "dphi", "tau", "t")]
+    for a, b in zip(before, after, strict=True):
+        np.testing.assert_array_equal(a, b)

@@ -84,20 +84,30 @@ class FlexibleJointPlant:
         self._K = self._params[kernels.K_]
         self._neutral = pin.neutral(self.model)
         joints = [self.model.joints[j] for j in range(1, self.model.njoints)]
-        self._layout = np.array([[j.idx_q for j in joints], [j.nq == 2 for j in joints]])
+        self._layout = np.array(
+            [[j.idx_q for j in joints], [j.nq == 2 for j in joints]], dtype=np.int64
+        )
         self._w[kernels.W_BOUNDS] = self.max_speed
         self._w[kernels.W_BOUNDS + 1] = self.max_deflection
         self._q = self._qs[kernels.Q]
         self._y = self._w[kernels.W_Y : kernels.W_Y + 3]  # v, phi, dphi
         self._torque = self._w[kernels.W_TORQUE : kernels.W_TORQUE + 3]  # spring, joint, u
-        stage_v = [self._w[kernels.W_STAGE + 3 * i + kernels.V] for i in range(2)]
-        # ABA's inputs (q, v) at RK4 stages 1, 2, 3: the stage buffers in turn
+        # ABA's inputs (q, v) at RK4 stages 1, 2, 3: the stage buffers 0, 1, 0
         self._stage_inputs = [
-            (self._qs[kernels.Q_STAGE + (k - 1) % 2], stage_v[(k - 1) % 2]) for k in (1, 2, 3)
+            (self._qs[kernels.Q_STAGE + i], self._w[kernels.W_STAGE + 3 * i + kernels.V])
+            for i in range(2)
         ]
         self._joint_torque = self._torque[kernels.JOINT]
         self._nv = nv
         self._no_disturbance = np.zeros(nv)
+        # the kernels' arrays by address (plant_kernels.REFS): self and self.data keep them
+        # alive and in place; Pinocchio writes each ABA result to data.ddq
+        ddq = self.data.ddq
+        assert ddq.dtype == np.float64 and ddq.flags.c_contiguous and ddq.shape == (nv,)
+        self._refs = np.array(
+            [nv, nq] + [a.ctypes.data for a in (self._w, self._qs, self._layout, ddq)],
+            dtype=np.int64,
+        )
         self.reset()
 
     # -- state ---------------------------------------------------------------------------
@@ -264,20 +274,21 @@ class FlexibleJointPlant:
         if u.shape != (self._nv,):
             u = self._vector("u", u, self._nv)  # raises naming the size
         disturbance = self._no_disturbance if u_d is None else np.asarray(u_d, dtype=float)
-        if kernels.motor_torque(u, disturbance, self._params, self._torque) >= 0:
-            self._vector("u", u, self._nv)  # raises naming the joint
         h = float(dt)
-        model, data, qs, w, layout = self.model, self.data, self._qs, self._w, self._layout
-        joint_torque, stage_inputs, q0, v0 = (
-            self._joint_torque,
-            self._stage_inputs,
-            self._q,
-            self._y[kernels.V],
-        )
+        model, data, refs, joint_torque = self.model, self.data, self._refs, self._joint_torque
+        begin, next_stage, aba = kernels.begin, kernels.next_stage, pin.aba
+        (q1, v1), (q2, v2) = self._stage_inputs  # stages 1 and 3, stage 2
+        q0, v0 = self._q, self._y[kernels.V]
         for _ in range(steps):
-            kernels.stage(0, h, self._acceleration, qs, w, layout)  # the RK4 stages
-            for k, (q, v) in enumerate(stage_inputs, start=1):  # the last one ends the step
-                bad = kernels.stage(k, h, pin.aba(model, data, q, v, joint_torque), qs, w, layout)
+            # the RK4 stages, the last one ends the step
+            if begin(u, disturbance, self._acceleration, h, refs) >= 0:
+                self._vector("u", u, self._nv)  # raises naming the joint
+            aba(model, data, q1, v1, joint_torque)
+            next_stage(1, refs)
+            aba(model, data, q2, v2, joint_torque)
+            next_stage(2, refs)
+            aba(model, data, q1, v1, joint_torque)
+            bad = next_stage(3, refs)
             self._t += h
             if bad >= 0:
                 row = bad // self._nv
@@ -288,7 +299,7 @@ class FlexibleJointPlant:
                 )[row]
                 self._raise_if_beyond(field, values, bound)
             # eq. (24) at the new state: the next step's first stage
-            self._acceleration = pin.aba(model, data, q0, v0, joint_torque)
+            self._acceleration = aba(model, data, q0, v0, joint_torque)
 
     def energy(self) -> PlantEnergy:
         """Energies at the current state; conserved when ``u``, friction and damping are zero."""

@@ -10,8 +10,13 @@ A step's kernels take the plant's two work arrays whole, ``w`` (``W_ROWS``, nv) 
 argument, and a plant step makes five kernel calls. Rows of ``w``: ``y`` from ``W_Y``,
 ``torque`` from ``W_TORQUE``, the two stage states (ping-pong) from ``W_STAGE``, ``params`` from
 ``W_PARAMS``, ``slopes`` from ``W_SLOPES``, work space at ``W_SCRATCH``, the sane bounds of
-each joint's speed and deflection at ``W_BOUNDS`` and ``W_BOUNDS + 1``; rows of ``qs``: the
-configuration ``Q``, the two stage configurations from ``Q_STAGE``, work space ``Q_SCRATCH``.
+each joint's speed and deflection at ``W_BOUNDS`` and ``W_BOUNDS + 1``, the step length at
+``W_STEP``; rows of ``qs``: the configuration ``Q``, the two stage configurations from
+``Q_STAGE``, work space ``Q_SCRATCH``.
+
+The plant calls them through :func:`begin` and :func:`next_stage`, which take the work arrays,
+``layout`` and Pinocchio's ``data.ddq`` by address (``refs``, see :data:`REFS`): two or four
+arguments a call instead of six.
 
 Arrays (``nv`` joints, ``nq`` configuration entries):
 
@@ -35,16 +40,25 @@ import math
 
 import numba as nb
 import numpy as np
+from numba import types
+from numba.core import cgutils
+from numba.extending import intrinsic
 
 K_, D_, F_, J_INV, LIMIT = 0, 1, 2, 3, 4  # rows of params
 V, PHI, DPHI = 0, 1, 2  # rows of y
 SPRING, JOINT, U = 0, 1, 2  # rows of torque
 # y and torque adjacent: the state and its spring torque are one block of 4 rows for a log
 W_Y, W_TORQUE, W_STAGE, W_PARAMS, W_SLOPES, W_SCRATCH, W_BOUNDS = 0, 3, 6, 12, 17, 33, 34
-W_ROWS = 36
+W_STEP = 36  # [h, ...]: the step length, which :func:`begin` stores for :func:`next_stage`
+W_ROWS = 37
 Q, Q_STAGE, Q_SCRATCH, Q_ROWS = 0, 1, 3, 4
 RK4_WEIGHTS = np.array([1.0, 2.0, 2.0, 1.0]) / 6.0
 RK4_NODES = np.array([0.5, 0.5, 1.0])
+# entries of ``refs``, the integers :func:`begin` and :func:`next_stage` take: nv, nq, then the
+# addresses of ``w``, ``qs`` (float64), ``layout`` (int64) and Pinocchio's ``data.ddq``
+# (float64, nv), all C-ordered; the caller keeps them alive and in place
+NV, NQ, W_ADDRESS, QS_ADDRESS, LAYOUT_ADDRESS, DDQ_ADDRESS = range(6)
+REFS = 6
 
 
 @nb.njit(cache=True)
@@ -175,3 +189,49 @@ def _finish(h, qs, w, layout) -> int:
         if not abs(torque[SPRING, j] / params[K_, j]) <= deflection[j]:
             return 2 * n + j
     return -1
+
+
+@intrinsic
+def _address(typingctx, address):
+    """The ``void *`` of an integer address."""
+
+    def codegen(context, builder, signature, args):
+        return builder.inttoptr(args[0], cgutils.voidptr_t)
+
+    return types.voidptr(types.int64), codegen
+
+
+@nb.njit(cache=True)
+def _work(refs):
+    """``w``, ``qs`` and ``layout`` of ``refs``."""
+    nv = refs[NV]
+    w = nb.carray(_address(refs[W_ADDRESS]), (W_ROWS, nv), np.float64)
+    qs = nb.carray(_address(refs[QS_ADDRESS]), (Q_ROWS, refs[NQ]), np.float64)
+    layout = nb.carray(_address(refs[LAYOUT_ADDRESS]), (2, nv), np.int64)
+    return w, qs, layout
+
+
+@nb.njit(cache=True)
+def begin(u, u_d, a, h, refs) -> int:
+    """A step's start: the motor torque (:func:`motor_torque`), then RK4 stage 0 from the link
+    acceleration ``a`` at the state (:func:`stage`); stores ``h`` for :func:`next_stage`.
+
+    Returns:
+        -1, or the index of the first non-finite ``u`` entry: then nothing but the applied
+        torques before it has changed.
+    """
+    w, qs, layout = _work(refs)
+    bad = motor_torque(u, u_d, w[W_PARAMS : W_PARAMS + 5], w[W_TORQUE : W_TORQUE + 3])
+    if bad >= 0:
+        return bad
+    w[W_STEP, 0] = h
+    return stage(0, h, a, qs, w, layout)
+
+
+@nb.njit(cache=True)
+def next_stage(k, refs) -> int:
+    """:func:`stage` ``k > 0``, from the link acceleration Pinocchio last wrote to
+    ``data.ddq`` and the step length :func:`begin` stored."""
+    w, qs, layout = _work(refs)
+    a = nb.carray(_address(refs[DDQ_ADDRESS]), refs[NV], np.float64)
+    return stage(k, w[W_STEP, 0], a, qs, w, layout)
