@@ -265,3 +265,14 @@ def test_bad_input_leaves_the_state_unchanged():
     after = [getattr(plant, name) for name in ("q", "v", "phi", "dphi", "tau", "t")]
     for a, b in zip(before, after, strict=True):
         np.testing.assert_array_equal(a, b)
+
+
+def test_bounds_set_after_construction_are_the_ones_checked():
+    plant = FlexibleJointPlant(load("paper_2dof"))
+    plant.reset(v=np.array([1.0, 1.0]))
+    plant.max_speed = 0.5  # the compiled stages read the bound the plant holds now
+    with pytest.raises(vdcpin.SimulationDiverged, match="v") as info:
+        plant.step(np.zeros(2), 1e-4)
+    assert info.value.field == "v" and plant.max_speed == 0.5
+    with pytest.raises(AttributeError):
+        plant.data = None  # the stages read its ddq in place: never replaced

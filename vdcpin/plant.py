@@ -65,9 +65,7 @@ class FlexibleJointPlant:
     def __init__(self, robot: Robot, *, max_speed: float = 1e3, max_deflection: float = 1.0):
         self.robot = robot
         self.model = robot.model
-        self.data = robot.model.createData()
-        self.max_speed = float(max_speed)
-        self.max_deflection = float(max_deflection)
+        self._data = robot.model.createData()
         nv, nq = robot.nv, robot.nq
         # the state and the integrator's buffers, allocated once in the kernels' two work
         # arrays (see plant_kernels); the attributes below are views of them
@@ -87,8 +85,8 @@ class FlexibleJointPlant:
         self._layout = np.array(
             [[j.idx_q for j in joints], [j.nq == 2 for j in joints]], dtype=np.int64
         )
-        self._w[kernels.W_BOUNDS] = self.max_speed
-        self._w[kernels.W_BOUNDS + 1] = self.max_deflection
+        self.max_speed = max_speed
+        self.max_deflection = max_deflection
         self._q = self._qs[kernels.Q]
         self._y = self._w[kernels.W_Y : kernels.W_Y + 3]  # v, phi, dphi
         self._torque = self._w[kernels.W_TORQUE : kernels.W_TORQUE + 3]  # spring, joint, u
@@ -100,9 +98,9 @@ class FlexibleJointPlant:
         self._joint_torque = self._torque[kernels.JOINT]
         self._nv = nv
         self._no_disturbance = np.zeros(nv)
-        # the kernels' arrays by address (plant_kernels.REFS): self and self.data keep them
+        # the kernels' arrays by address (plant_kernels.REFS): self and self._data keep them
         # alive and in place; Pinocchio writes each ABA result to data.ddq
-        ddq = self.data.ddq
+        ddq = self._data.ddq
         assert ddq.dtype == np.float64 and ddq.flags.c_contiguous and ddq.shape == (nv,)
         self._refs = np.array(
             [nv, nq] + [a.ctypes.data for a in (self._w, self._qs, self._layout, ddq)],
@@ -200,7 +198,7 @@ class FlexibleJointPlant:
             self._raise_if_beyond(field, values, bound)
         # eq. (24) at this state: the first RK4 stage of the next step, and link_acceleration()
         self._acceleration = pin.aba(
-            self.model, self.data, self._q, self._y[kernels.V], self._joint_torque
+            self.model, self._data, self._q, self._y[kernels.V], self._joint_torque
         )
 
     def _vector(self, name: str, value: np.ndarray, size: int) -> np.ndarray:
@@ -242,10 +240,34 @@ class FlexibleJointPlant:
         torque = np.zeros((3, self.model.nv))
         torque[kernels.U] = u
         kernels.torques(q, y, self._layout, self._params, torque)
-        a = pin.aba(self.model, self.data, q, y[kernels.V], torque[kernels.JOINT])  # eq. (24)
+        a = pin.aba(self.model, self._data, q, y[kernels.V], torque[kernels.JOINT])  # eq. (24)
         slopes = np.zeros((1, 4, self.model.nv))
         kernels.stage_slopes(0, y, a, self._params, torque, slopes)
         return a, slopes[0, 3]  # eq. (16)
+
+    @property
+    def max_speed(self) -> float:
+        """Largest sane link or motor speed, rad/s (m/s); the compiled stages check it."""
+        return float(self._w[kernels.W_BOUNDS, 0])
+
+    @max_speed.setter
+    def max_speed(self, value: float) -> None:
+        self._w[kernels.W_BOUNDS] = float(value)
+
+    @property
+    def max_deflection(self) -> float:
+        """Largest sane spring deflection, rad (m); the compiled stages check it."""
+        return float(self._w[kernels.W_BOUNDS + 1, 0])
+
+    @max_deflection.setter
+    def max_deflection(self, value: float) -> None:
+        self._w[kernels.W_BOUNDS + 1] = float(value)
+
+    @property
+    def data(self) -> pin.Data:
+        """Pinocchio's ``Data`` of the plant (read-only: the compiled stages read its ``ddq``
+        in place, so it is never replaced)."""
+        return self._data
 
     def link_acceleration(self) -> np.ndarray:
         """Link acceleration :math:`\\dot v` at the current state (eq. 24), rad/s² (m/s²).
@@ -275,7 +297,7 @@ class FlexibleJointPlant:
             u = self._vector("u", u, self._nv)  # raises naming the size
         disturbance = self._no_disturbance if u_d is None else np.asarray(u_d, dtype=float)
         h = float(dt)
-        model, data, refs, joint_torque = self.model, self.data, self._refs, self._joint_torque
+        model, data, refs, joint_torque = self.model, self._data, self._refs, self._joint_torque
         begin, next_stage, aba = kernels.begin, kernels.next_stage, pin.aba
         (q1, v1), (q2, v2) = self._stage_inputs  # stages 1 and 3, stage 2
         q0, v0 = self._q, self._y[kernels.V]
@@ -306,8 +328,8 @@ class FlexibleJointPlant:
         delta = self._torque[kernels.SPRING] / self._K
         v, dphi = self._y[kernels.V], self._y[kernels.DPHI]
         return PlantEnergy(
-            link_kinetic=float(pin.computeKineticEnergy(self.model, self.data, self._q, v)),
-            link_potential=float(pin.computePotentialEnergy(self.model, self.data, self._q)),
+            link_kinetic=float(pin.computeKineticEnergy(self.model, self._data, self._q, v)),
+            link_potential=float(pin.computePotentialEnergy(self.model, self._data, self._q)),
             spring=float(0.5 * delta @ (self._K * delta)),
             motor_kinetic=float(0.5 * dphi @ (dphi / self._params[kernels.J_INV])),
         )
