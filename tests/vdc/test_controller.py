@@ -196,3 +196,47 @@ def test_one_kernel_tick_equals_its_parts(name):
     np.testing.assert_allclose(controller.theta_hat, links.theta_hat, rtol=0, atol=1e-12)
     joints.advance(s, 1e-3)
     np.testing.assert_allclose(controller.joints.t_s.value, joints.t_s.value, rtol=0, atol=1e-12)
+
+
+def test_tick_by_address_follows_reset_and_new_estimates():
+    """The tick holds its arrays by address: reset(), assigning theta_hat and resetting t_s
+    write into them, so the next tick equals that of a fresh controller in the same state."""
+    robot = load("paper_2dof")
+    model = robot.model
+    rng = np.random.default_rng(3)
+    q = pin.randomConfiguration(model, -np.ones(model.nq), np.ones(model.nq))
+    state = JointState(q, *(rng.standard_normal(model.nv) for _ in range(5)))
+    reference = Reference(*(rng.standard_normal(model.nv) for _ in range(5)))
+    controller = VDCController(robot, dt=1e-3)
+    first = controller.update(0.0, reference, state).copy()
+    for k in range(20):
+        controller.update(k * 1e-3, reference, state)
+    assert np.abs(controller.theta_hat - controller.links.theta_init).max() > 0
+    controller.reset()
+    np.testing.assert_array_equal(controller.update(0.0, reference, state), first)
+
+    nominal = controller.links.theta_nominal
+    theta = nominal * rng.uniform(0.8, 1.3, nominal.shape)
+    ts = rng.uniform(-1.0, 1.0, model.nv)
+    controller.links.theta_hat = theta
+    controller.joints.t_s.reset(ts)
+    fresh = VDCController(robot, dt=1e-3, theta_init=theta)
+    fresh.joints.t_s.reset(ts)
+    expected = fresh.update(0.0, reference, state)
+    np.testing.assert_array_equal(controller.update(0.0, reference, state), expected)
+    np.testing.assert_array_equal(controller.theta_hat, fresh.theta_hat)
+    np.testing.assert_array_equal(controller.joints.t_s.value, fresh.joints.t_s.value)
+
+    for owner, name in (
+        (controller, "links"),
+        (controller, "joints"),
+        (controller, "derivatives"),
+        (controller.joints, "law"),
+        (controller.joints, "t_s"),
+        (controller.joints.t_s, "value"),
+        (controller.derivatives, "buffer"),
+        (controller.links.kinematics, "buffer"),
+        (controller.links.kinematics, "table"),
+    ):
+        with pytest.raises(AttributeError):
+            setattr(owner, name, None)

@@ -14,7 +14,8 @@ the sensors or an observer give:
    the control period with the P function.
 
 With the model's derivatives (the default) the whole tick is one compiled kernel
-(:func:`vdcpin.vdc.kernels.tick`): the link acceleration and jerk by the articulated-body
+(:func:`vdcpin.vdc.kernels.tick`, called with its arrays by address,
+:func:`~vdcpin.vdc.kernels.fast_tick`): the link acceleration and jerk by the articulated-body
 algorithm (:func:`~vdcpin.vdc.kernels.link_motion`), then steps 1-4 over arrays allocated at
 construction, with the exact rates of :math:`\tau_{od}` from the forward-mode derivatives of the
 link recursion, the rigid-link recursion sharing the joint placements, twists and their rates of
@@ -115,7 +116,7 @@ class VDCController:
             upper_ratio=gains.bounds.upper_ratio,
             zero_band=gains.bounds.zero_band,
         )
-        self.links = RigidLinkChain(
+        self._chain = RigidLinkChain(
             model,
             gain=gains.k_B,
             adaptation_rate=gains.rho,
@@ -123,13 +124,13 @@ class VDCController:
             theta_lower=lower,
             theta_upper=upper,
         )
-        self.joints = FlexibleJoints(
+        self._joints = FlexibleJoints(
             robot.stiffness, robot.motor_inertia, robot.motor_friction, gains.joints
         )
         if derivatives == "model":
-            self.derivatives = ModelDerivatives(model, robot.link_damping)
+            self._derivatives = ModelDerivatives(model, robot.link_damping)
         elif derivatives == "filtered":
-            self.derivatives = FilteredDerivatives(cutoff_hz, self.dt)
+            self._derivatives = FilteredDerivatives(cutoff_hz, self.dt)
         else:
             raise ConfigError(
                 f"derivatives must be 'model' or 'filtered', got {derivatives!r}",
@@ -139,15 +140,35 @@ class VDCController:
         self._rates = np.zeros((kernels.RATE_ROWS, model.nv))
         self._joint_out = np.zeros((kernels.OUT_ROWS, model.nv))
         # The kernels' arguments that do not change between ticks, in their order: arrays the
-        # components update in place (the estimates, the integral term), bound once.
+        # components update in place (the estimates, the integral term), bound once. The
+        # components never replace them (their attributes write into them, the arrays
+        # themselves are read-only properties), so the model tick takes them by address.
         table, kin, links = self.links.buffers
         law, ts = self.joints.law, self.joints.t_s.value
-        self._tick_args = (table, kin, links)
         if self._exact_rates:
-            self._tick_args += (self.derivatives.buffer,)
-        self._tick_args += (law, ts, self._joint_out, self._rates)
+            self._refs = kernels.tick_refs(
+                table, kin, links, self.derivatives.buffer, law, ts, self._joint_out, self._rates
+            )
+        self._tick_args = (table, kin, links, law, ts, self._joint_out, self._rates)
         self._u = self._joint_out[kernels.OUT_U]
         self._last: float | None = None
+
+    @property
+    def links(self) -> RigidLinkChain:
+        """The rigid-link subsystems and their adaptive law (read-only: the tick holds its
+        arrays)."""
+        return self._chain
+
+    @property
+    def joints(self) -> FlexibleJoints:
+        """The flexible-joint law (read-only: the tick holds its arrays)."""
+        return self._joints
+
+    @property
+    def derivatives(self) -> ModelDerivatives | FilteredDerivatives:
+        """The source of the link acceleration and jerk (read-only: the tick holds its
+        arrays)."""
+        return self._derivatives
 
     @property
     def theta_hat(self) -> np.ndarray:
@@ -193,8 +214,8 @@ class VDCController:
             overwritten by the next call.
         """
         if self._exact_rates:
-            kernels.tick(
-                *self._tick_args,
+            kernels.fast_tick(
+                self._refs,
                 state.q,
                 state.v,
                 state.phi,

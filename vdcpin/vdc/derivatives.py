@@ -72,11 +72,17 @@ class ModelDerivatives:
         self.step = float(step)
         self.kinematics = ChainKinematics(model)
         n = self.kinematics.n
-        self.buffer = np.zeros((n + 1, kernels.DYN_WIDTH))
+        self._buffer = np.zeros((n + 1, kernels.DYN_WIDTH))
         self.buffer[:n, kernels.DYN_THETA : kernels.DYN_THETA + 10] = nominal_parameters(model)
         self.buffer[:n, kernels.DYN_ARMATURE] = model.armature
         self.buffer[:n, kernels.DYN_DAMPING] = self.damping
         self.buffer[n, kernels.DYN_ACC : kernels.DYN_ACC + 6] = -model.gravity.vector
+
+    @property
+    def buffer(self) -> np.ndarray:
+        """The per-link data of :func:`vdcpin.vdc.kernels.link_motion` (read-only attribute: the
+        controller's tick holds its address; write into it)."""
+        return self._buffer
 
     def reset(self) -> None:
         """Nothing to forget: the derivatives depend on the current state only."""

@@ -112,10 +112,22 @@ class FlexibleJoints:
         self.inertia = np.asarray(motor_inertia, dtype=float)
         self.friction = np.asarray(motor_friction, dtype=float)
         self.gains = gains
-        self.t_s = ProjectedIntegrator(gains.t_s_lower, gains.t_s_upper, gains.k_I)
+        self._t_s = ProjectedIntegrator(gains.t_s_lower, gains.t_s_upper, gains.k_I)
         columns = [getattr(gains, field.name) for field in fields(gains)]
         columns += [self.k, self.inertia, self.friction]
-        self.law = np.column_stack(np.broadcast_arrays(*columns)).astype(float)
+        self._law = np.ascontiguousarray(np.column_stack(np.broadcast_arrays(*columns)), float)
+
+    @property
+    def t_s(self) -> ProjectedIntegrator:
+        """The bounded integral term (21) (read-only attribute: the controller's tick holds
+        the address of its value)."""
+        return self._t_s
+
+    @property
+    def law(self) -> np.ndarray:
+        """The kernel's per-joint gains and constants, ``(nv, LAW_WIDTH)`` (read-only
+        attribute, as :attr:`t_s`)."""
+        return self._law
 
     def reset(self) -> None:
         """Zero the bounded integral term."""

@@ -46,7 +46,8 @@ about 4x ``pinocchio.rnea``; each measured on the tick):
 - The calls out (``sin``, ``cos``, ``atan2``) run in a loop of their own (:func:`joint_transforms`,
   the first loop of :func:`tick`): the compiler keeps a loop body's values in memory across a
   call, which slows the whole body even where the call is not taken (about 15 %).
-- The controller's tick is one kernel call (each array argument costs about 50 ns to pass), the
+- The controller's tick is one kernel call (each array argument costs about 50 ns to pass:
+  :func:`fast_tick` takes the controller's own arrays by address, in ``refs``), the
   dynamics' passes share the placements and twists with the link recursion, and the motion
   transform is applied from :math:`(R, p)` without forming the 6×6 matrix.
 
@@ -80,8 +81,11 @@ from __future__ import annotations
 
 import math
 
+import numba as nb
 import numpy as np
-from numba import njit, vectorize
+from numba import njit, types, vectorize
+from numba.core import cgutils
+from numba.extending import intrinsic
 
 #: Joint kinds of ``table[:, TABLE_KIND]``.
 REVOLUTE, CONTINUOUS, PRISMATIC = 0, 1, 2
@@ -151,6 +155,14 @@ OUT_ROWS = 8
 #: acceleration q̈ and jerk q⃛ the tick used.
 RATE_E, RATE_VR, RATE_AR, RATE_JR, RATE_SR, RATE_S, RATE_DS, RATE_DDS, RATE_A, RATE_J = range(10)
 RATE_ROWS = 10
+
+#: Entries of ``refs``, the integers :func:`fast_tick` takes: the number of links ``n`` and
+#: ``nv``, then the addresses of the controller's arrays (C-ordered; int64 ``table``, the rest
+#: float64) ``table``, ``kin``, ``links``, ``dyn``, ``law``, ``ts``, ``joint_out``, ``rates``.
+REF_N, REF_NV, REF_TABLE, REF_KIN, REF_LINKS, REF_DYN, REF_LAW, REF_TS, REF_OUT, REF_RATES = range(
+    10
+)
+REFS = 10
 
 #: Compiler options of every kernel: see the module docstring.
 _JIT = {"cache": True, "fastmath": {"contract"}}
@@ -1401,3 +1413,78 @@ def tick(
             dtau[k],
         )
         _advance_joint(law, ts, rates, k, dt)
+
+
+@intrinsic
+def _address(typingctx, address):
+    """The ``void *`` of an integer address."""
+
+    def codegen(context, builder, signature, args):
+        return builder.inttoptr(args[0], cgutils.voidptr_t)
+
+    return types.voidptr(types.int64), codegen
+
+
+@njit(**_INLINE)
+def _matrix(refs, entry, rows, cols):
+    return nb.carray(_address(refs[entry]), (rows, cols), np.float64)
+
+
+@njit(**_JIT)
+def fast_tick(refs, q, v, phi, dphi, tau, dtau, q_d, dq_d, ddq_d, dddq_d, ddddq_d, dt):
+    """:func:`tick` with the controller's arrays from ``refs`` (by address, entries ``REF_*``:
+    the caller keeps them alive and in place): eight arguments fewer, a cheaper call (numba
+    checks the type of each argument, about 50 ns an array)."""
+    n, nv = refs[REF_N], refs[REF_NV]
+    tick(
+        nb.carray(_address(refs[REF_TABLE]), (n, 3), np.int64),
+        _matrix(refs, REF_KIN, n, KIN_WIDTH),
+        _matrix(refs, REF_LINKS, n + 1, LINK_WIDTH),
+        _matrix(refs, REF_DYN, n + 1, DYN_WIDTH),
+        _matrix(refs, REF_LAW, nv, LAW_WIDTH),
+        nb.carray(_address(refs[REF_TS]), nv, np.float64),
+        _matrix(refs, REF_OUT, OUT_ROWS, nv),
+        _matrix(refs, REF_RATES, RATE_ROWS, nv),
+        q,
+        v,
+        phi,
+        dphi,
+        tau,
+        dtau,
+        q_d,
+        dq_d,
+        ddq_d,
+        dddq_d,
+        ddddq_d,
+        dt,
+    )
+
+
+def tick_refs(
+    table: np.ndarray,
+    kin: np.ndarray,
+    links: np.ndarray,
+    dyn: np.ndarray,
+    law: np.ndarray,
+    ts: np.ndarray,
+    out: np.ndarray,
+    rates: np.ndarray,
+) -> np.ndarray:
+    """The ``refs`` of :func:`fast_tick` for these arrays of :func:`tick` (checked: C-ordered,
+    of the dtypes and shapes :func:`tick` reads). The caller must keep the arrays alive and
+    never replace them (write into them) while it uses ``refs``."""
+    n, nv = kin.shape[0], ts.shape[0]
+    shapes = (
+        (table, (n, 3), np.int64),
+        (kin, (n, KIN_WIDTH), np.float64),
+        (links, (n + 1, LINK_WIDTH), np.float64),
+        (dyn, (n + 1, DYN_WIDTH), np.float64),
+        (law, (nv, LAW_WIDTH), np.float64),
+        (ts, (nv,), np.float64),
+        (out, (OUT_ROWS, nv), np.float64),
+        (rates, (RATE_ROWS, nv), np.float64),
+    )
+    for array, shape, dtype in shapes:
+        if array.shape != shape or array.dtype != dtype or not array.flags.c_contiguous:
+            raise ValueError(f"tick array of shape {shape} and dtype {dtype} expected")
+    return np.array([n, nv] + [a.ctypes.data for a, _, _ in shapes], dtype=np.int64)

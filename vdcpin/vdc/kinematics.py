@@ -95,8 +95,8 @@ class ChainKinematics:
         self.continuous = np.zeros(n, dtype=bool)
         self.prismatic = np.zeros(n, dtype=bool)
         self.axis = np.zeros((n, 3))
-        self.buffer = np.zeros((n, kernels.KIN_WIDTH))
-        self.table = np.zeros((n, 3), dtype=np.int64)
+        self._buffer = np.zeros((n, kernels.KIN_WIDTH))
+        self._table = np.zeros((n, 3), dtype=np.int64)
         self.S = self.buffer[:, kernels.KIN_S : kernels.KIN_S + 6]
         self.placement_rotation = self._block(kernels.KIN_R0, (3, 3))
         self.placement_translation = self.buffer[:, kernels.KIN_P0 : kernels.KIN_P0 + 3]
@@ -136,6 +136,18 @@ class ChainKinematics:
             elif self.continuous[k]:
                 code = kernels.CONTINUOUS
             self.table[k] = (self.parents[k] if self.parents[k] >= 0 else n, self.idx_q[k], code)
+
+    @property
+    def buffer(self) -> np.ndarray:
+        """Per-link data of the kernels, shape ``(n, KIN_WIDTH)`` (read-only attribute: the
+        kernels may hold its address; write into it)."""
+        return self._buffer
+
+    @property
+    def table(self) -> np.ndarray:
+        """Parent row, first configuration index and kind of each joint, int64 ``(n, 3)``
+        (read-only attribute, as :attr:`buffer`)."""
+        return self._table
 
     def _block(self, column: int, shape: tuple[int, int]) -> np.ndarray:
         """View of ``buffer[:, column:]`` as one matrix per link (row-major)."""

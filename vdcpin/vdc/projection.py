@@ -182,7 +182,13 @@ class ProjectedIntegrator:
             start = np.broadcast_to(np.asarray(initial, dtype=float), self.lower.shape).copy()
         check_bounds(self.lower, self.upper, start, name="P-function initial value")
         self.initial = start
-        self.value = start.copy()
+        self._value = start.copy()
+
+    @property
+    def value(self) -> np.ndarray:
+        """Current value (read-only attribute: it is updated in place, so kernels may hold its
+        address; :meth:`reset` sets it)."""
+        return self._value
 
     def rate_of_change(self, s: ArrayLike) -> np.ndarray:
         r"""Time derivative :math:`\rho \kappa s` at the current value, per second.
