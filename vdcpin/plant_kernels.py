@@ -40,9 +40,8 @@ import math
 
 import numba as nb
 import numpy as np
-from numba import types
-from numba.core import cgutils
-from numba.extending import intrinsic
+
+from .addresses import address
 
 K_, D_, F_, J_INV, LIMIT = 0, 1, 2, 3, 4  # rows of params
 V, PHI, DPHI = 0, 1, 2  # rows of y
@@ -191,23 +190,13 @@ def _finish(h, qs, w, layout) -> int:
     return -1
 
 
-@intrinsic
-def _address(typingctx, address):
-    """The ``void *`` of an integer address."""
-
-    def codegen(context, builder, signature, args):
-        return builder.inttoptr(args[0], cgutils.voidptr_t)
-
-    return types.voidptr(types.int64), codegen
-
-
 @nb.njit(cache=True)
 def _work(refs):
     """``w``, ``qs`` and ``layout`` of ``refs``."""
     nv = refs[NV]
-    w = nb.carray(_address(refs[W_ADDRESS]), (W_ROWS, nv), np.float64)
-    qs = nb.carray(_address(refs[QS_ADDRESS]), (Q_ROWS, refs[NQ]), np.float64)
-    layout = nb.carray(_address(refs[LAYOUT_ADDRESS]), (2, nv), np.int64)
+    w = nb.carray(address(refs[W_ADDRESS]), (W_ROWS, nv), np.float64)
+    qs = nb.carray(address(refs[QS_ADDRESS]), (Q_ROWS, refs[NQ]), np.float64)
+    layout = nb.carray(address(refs[LAYOUT_ADDRESS]), (2, nv), np.int64)
     return w, qs, layout
 
 
@@ -233,5 +222,5 @@ def next_stage(k, refs) -> int:
     """:func:`stage` ``k > 0``, from the link acceleration Pinocchio last wrote to
     ``data.ddq`` and the step length :func:`begin` stored."""
     w, qs, layout = _work(refs)
-    a = nb.carray(_address(refs[DDQ_ADDRESS]), refs[NV], np.float64)
+    a = nb.carray(address(refs[DDQ_ADDRESS]), refs[NV], np.float64)
     return stage(k, w[W_STEP, 0], a, qs, w, layout)

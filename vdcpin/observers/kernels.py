@@ -38,8 +38,8 @@ import math
 
 import numba as nb
 import numpy as np
-from numba.core import cgutils, types
-from numba.extending import intrinsic
+
+from ..addresses import address
 
 DIRECT, INDIRECT = 0, 1
 
@@ -566,24 +566,14 @@ def update(
     return correct(kind, y, vec, mat, qs, layout)
 
 
-@intrinsic
-def _address(typingctx, address):
-    """The ``void *`` of an integer address."""
-
-    def codegen(context, builder, signature, args):
-        return builder.inttoptr(args[0], cgutils.voidptr_t)
-
-    return types.voidptr(types.int64), codegen
-
-
 @nb.njit(cache=True, error_model="numpy")
 def _matrix(refs, entry, rows, cols):
-    return nb.carray(_address(refs[entry]), (rows, cols), np.float64)
+    return nb.carray(address(refs[entry]), (rows, cols), np.float64)
 
 
 @nb.njit(cache=True, error_model="numpy")
 def _vector(refs, entry, size):
-    return nb.carray(_address(refs[entry]), size, np.float64)
+    return nb.carray(address(refs[entry]), size, np.float64)
 
 
 @nb.njit(cache=True, error_model="numpy")
@@ -592,7 +582,7 @@ def _work(refs):
     nv = refs[NV]
     vec = _matrix(refs, VEC, VEC_ROWS, nv)
     qs = _matrix(refs, QS, 2, refs[NQ])
-    layout = nb.carray(_address(refs[LAYOUT]), (2, nv), np.int64)
+    layout = nb.carray(address(refs[LAYOUT]), (2, nv), np.int64)
     return nv, vec, qs, layout
 
 

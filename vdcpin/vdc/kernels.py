@@ -1,8 +1,9 @@
 r"""Numba kernels of :mod:`vdcpin.vdc`: every per-link and per-joint loop of a control tick.
 
-All compiled code of the package lives in this one module on purpose: numba's on-disk cache
-(``cache=True``) is invalidated by the source file of each function only, so a kernel compiled
-from a callee in another file would survive an edit of that callee. The Python classes
+All compiled code of :mod:`vdcpin.vdc` lives in this one module on purpose (the only outside
+piece is the address cast of :mod:`vdcpin.addresses`): numba's on-disk cache (``cache=True``)
+is invalidated by the source file of each function only, so a kernel compiled from a callee in
+another file would survive an edit of that callee. The Python classes
 (:class:`~vdcpin.vdc.RigidLinkChain`, :class:`~vdcpin.vdc.kinematics.ChainKinematics`,
 :class:`~vdcpin.vdc.joints.FlexibleJoints`, :class:`~vdcpin.vdc.derivatives.ModelDerivatives`,
 :class:`~vdcpin.vdc.controller.VDCController`) allocate the arrays once, fill the constant parts
@@ -83,9 +84,9 @@ import math
 
 import numba as nb
 import numpy as np
-from numba import njit, types, vectorize
-from numba.core import cgutils
-from numba.extending import intrinsic
+from numba import njit, vectorize
+
+from ..addresses import address
 
 #: Joint kinds of ``table[:, TABLE_KIND]``.
 REVOLUTE, CONTINUOUS, PRISMATIC = 0, 1, 2
@@ -1415,19 +1416,9 @@ def tick(
         _advance_joint(law, ts, rates, k, dt)
 
 
-@intrinsic
-def _address(typingctx, address):
-    """The ``void *`` of an integer address."""
-
-    def codegen(context, builder, signature, args):
-        return builder.inttoptr(args[0], cgutils.voidptr_t)
-
-    return types.voidptr(types.int64), codegen
-
-
 @njit(**_INLINE)
 def _matrix(refs, entry, rows, cols):
-    return nb.carray(_address(refs[entry]), (rows, cols), np.float64)
+    return nb.carray(address(refs[entry]), (rows, cols), np.float64)
 
 
 @njit(**_JIT)
@@ -1437,12 +1428,12 @@ def fast_tick(refs, q, v, phi, dphi, tau, dtau, q_d, dq_d, ddq_d, dddq_d, ddddq_
     checks the type of each argument, about 50 ns an array)."""
     n, nv = refs[REF_N], refs[REF_NV]
     tick(
-        nb.carray(_address(refs[REF_TABLE]), (n, 3), np.int64),
+        nb.carray(address(refs[REF_TABLE]), (n, 3), np.int64),
         _matrix(refs, REF_KIN, n, KIN_WIDTH),
         _matrix(refs, REF_LINKS, n + 1, LINK_WIDTH),
         _matrix(refs, REF_DYN, n + 1, DYN_WIDTH),
         _matrix(refs, REF_LAW, nv, LAW_WIDTH),
-        nb.carray(_address(refs[REF_TS]), nv, np.float64),
+        nb.carray(address(refs[REF_TS]), nv, np.float64),
         _matrix(refs, REF_OUT, OUT_ROWS, nv),
         _matrix(refs, REF_RATES, RATE_ROWS, nv),
         q,
