@@ -265,7 +265,7 @@ def _signals(
     """The first ``ticks`` rows of the logs, with the signals derived from them for all ticks
     at once: the tracking error ``e``, the estimation error ``e_hat`` and the net power flows."""
     q = logs["q"][:ticks]
-    q_d = references.q[:ticks].reshape(ticks, model.nv)  # also a scalar-valued trajectory's
+    q_d = references.q[:ticks]  # (ticks, nv): _check_references saw to it
     e = _differences(model, q, _configurations(model, q_d))
     signals = {"t": times[:ticks], "q": q, "q_d": q_d, "e": e}
     for row, name in enumerate(("v", "phi", "dphi", "tau")):
