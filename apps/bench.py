@@ -16,6 +16,7 @@ from vdcpin.benchmarks import (
     format_table,
     real_time_factor,
 )
+from vdcpin.exceptions import DefaultElasticityWarning
 from vdcpin.robot import load_robot
 
 
@@ -55,7 +56,8 @@ def run(args: argparse.Namespace) -> int:
     first = first_call_seconds()
     print(f"first calls (numba kernels loaded from the disk cache, or compiled): {first:.2f} s")
     with warnings.catch_warnings():
-        warnings.simplefilter("ignore")  # chains have no sidecar: default elasticity is fine
+        # a robot without a sidecar is measured with the default elasticity: fine for speed
+        warnings.simplefilter("ignore", DefaultElasticityWarning)
         robots = [chain_robot(int(n)) for n in args.chains.split(",") if n]
         robots += [load_robot(name) for name in args.robots.split(",") if name]
     rows = [bench_robot(robot, parts, budget=args.budget) for robot in robots]

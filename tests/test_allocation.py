@@ -10,7 +10,6 @@ update returns one estimate whose arrays it overwrites.
 from __future__ import annotations
 
 import tracemalloc
-import warnings
 
 import numpy as np
 import pinocchio as pin
@@ -46,16 +45,14 @@ def allocation(call, warm_up: int = 3000, calls: int = 1000) -> tuple[int, int]:
 def blocks():
     """Per chain length: a plant near rest, a VDC controller, a state and a reference."""
     out = {}
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")  # chains have no sidecar
-        for n in SIZES:
-            robot = chain_robot(n)
-            plant = FlexibleJointPlant(robot)
-            plant.reset(q=pin.neutral(robot.model), v=np.full(n, 0.1))
-            state = JointState(plant.q, plant.v, plant.phi, plant.dphi, plant.tau, np.zeros(n))
-            ones = np.ones(n)
-            reference = Sinusoid(0 * ones, 0.1 * ones, ones, 0 * ones)(0.1)
-            out[n] = robot, plant, state, reference
+    for n in SIZES:
+        robot = chain_robot(n)
+        plant = FlexibleJointPlant(robot)
+        plant.reset(q=pin.neutral(robot.model), v=np.full(n, 0.1))
+        state = JointState(plant.q, plant.v, plant.phi, plant.dphi, plant.tau, np.zeros(n))
+        ones = np.ones(n)
+        reference = Sinusoid(0 * ones, 0.1 * ones, ones, 0 * ones)(0.1)
+        out[n] = robot, plant, state, reference
     return out
 
 
@@ -85,16 +82,14 @@ def test_plant_step_allocates_only_pinocchios_returned_vectors(blocks):
 @pytest.mark.parametrize("kind", [IndirectEKF, DirectEKF])
 def test_ekf_update_allocates_nothing_that_grows_with_the_robot(kind):
     measured = {}
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        for n in (4, 16):  # the update is O(n^3): small chains keep the test quick
-            robot = chain_robot(n)
-            plant = FlexibleJointPlant(robot)
-            plant.reset(q=pin.neutral(robot.model))
-            y, u = np.concatenate([plant.phi, plant.dphi]), np.zeros(n)
-            observer = kind(robot, dt=1e-3)
-            observer.update(None, y)
-            measured[n] = allocation(lambda o=observer, u=u, y=y: o.update(u, y))
+    for n in (4, 16):  # the update is O(n^3): small chains keep the test quick
+        robot = chain_robot(n)
+        plant = FlexibleJointPlant(robot)
+        plant.reset(q=pin.neutral(robot.model))
+        y, u = np.concatenate([plant.phi, plant.dphi]), np.zeros(n)
+        observer = kind(robot, dt=1e-3)
+        observer.update(None, y)
+        measured[n] = allocation(lambda o=observer, u=u, y=y: o.update(u, y))
     (peak_small, kept_small), (peak_big, kept_big) = measured[4], measured[16]
     assert peak_big == peak_small  # not even a temporary vector or matrix
     assert peak_big < 4096

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import warnings
-
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -25,21 +23,15 @@ from vdcpin.state import JointState
 from vdcpin.trajectories import Sinusoid, paper_trajectory
 
 
-def load(name, **kwargs):
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        return vdcpin.load_robot(name, **kwargs)
-
-
 def test_paper_gains_are_read_from_the_baselines_file():
-    gains = load_baseline_gains(load("paper_2dof"), "ct-pd")
+    gains = load_baseline_gains(vdcpin.load_robot("paper_2dof"), "ct-pd")
     np.testing.assert_array_equal(gains.K_p, [1900, 500])
     np.testing.assert_array_equal(gains.K_v, [500, 150])
     np.testing.assert_array_equal(gains.K_d, [110, 110])
 
 
 def test_literal_ct_pd_satisfies_eq_60_with_the_true_accelerations():
-    robot = load("paper_2dof", gravity=[0.0, -9.81, 0.0])
+    robot = vdcpin.load_robot("paper_2dof", gravity=[0.0, -9.81, 0.0])
     controller = ComputedTorquePD(robot, dt=1e-3)
     plant = FlexibleJointPlant(robot)
     plant.reset(q=np.array([0.3, -0.4]), v=np.array([0.5, 1.0]), phi=np.array([0.31, -0.41]))
@@ -62,7 +54,7 @@ def test_literal_ct_pd_satisfies_eq_60_with_the_true_accelerations():
 
 
 def test_literal_ct_pd_is_unstable_and_diverges_on_the_paper_case():
-    robot = load("paper_2dof")
+    robot = vdcpin.load_robot("paper_2dof")
     controller = ComputedTorquePD(robot, dt=1e-3)
     assert closed_loop_eigenvalues(robot, controller, np.zeros(2))[0].real > 1.0
     with pytest.raises(vdcpin.SimulationDiverged) as info:
@@ -74,7 +66,7 @@ def test_literal_ct_pd_is_unstable_and_diverges_on_the_paper_case():
 
 @pytest.mark.parametrize("kind", [StabilisedComputedTorquePD, RigidComputedTorque, PDGravity])
 def test_stable_baselines_have_stable_linearisations_and_run(kind):
-    robot = load("paper_2dof")
+    robot = vdcpin.load_robot("paper_2dof")
     controller = kind(robot, dt=1e-3)
     assert closed_loop_eigenvalues(robot, controller, np.array([0.2, 0.5]))[0].real < 0.0
     result = simulate(robot, controller, paper_trajectory(), duration=2.0)
@@ -84,7 +76,7 @@ def test_stable_baselines_have_stable_linearisations_and_run(kind):
 
 def test_closed_loop_jacobian_matches_the_linear_model_of_pd_on_the_motors():
     """Horizontal plane, at rest at 0: the linearised closed loop in closed form."""
-    robot = load("paper_2dof")
+    robot = vdcpin.load_robot("paper_2dof")
     gains = BaselineGains(np.array([300.0, 100.0]), np.array([40.0, 10.0]), np.zeros(2))
     A = closed_loop_jacobian(robot, PDGravity(robot, gains, dt=1e-3), np.zeros(2))
     model = robot.model
@@ -105,7 +97,7 @@ def test_closed_loop_jacobian_matches_the_linear_model_of_pd_on_the_motors():
 
 
 def test_desired_torque_rates_match_finite_differences_of_the_trajectory():
-    robot = load("ur5")
+    robot = vdcpin.load_robot("ur5")
     controller = StabilisedComputedTorquePD(robot, dt=1e-3)
     ones = np.ones(6)
     trajectory = Sinusoid(0.3 * ones, 0.4 * ones, 0.7 * ones, np.arange(6.0))
@@ -123,7 +115,7 @@ def test_desired_torque_rates_match_finite_differences_of_the_trajectory():
 
 
 def test_unknown_reading_and_baseline_are_config_errors():
-    robot = load("paper_2dof")
+    robot = vdcpin.load_robot("paper_2dof")
     with pytest.raises(vdcpin.ConfigError, match="reading"):
         ComputedTorquePD(robot, dt=1e-3, reading="guess")
     with pytest.raises(vdcpin.ConfigError, match="unknown baseline"):

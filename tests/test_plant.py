@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import dataclasses
-import warnings
 
 import numpy as np
 import pinocchio as pin
@@ -11,12 +10,6 @@ import pytest
 
 import vdcpin
 from vdcpin.plant import FlexibleJointPlant
-
-
-def load(name: str, **kwargs) -> vdcpin.Robot:
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")  # robots without a sidecar get the defaults
-        return vdcpin.load_robot(name, **kwargs)
 
 
 def with_elasticity(robot: vdcpin.Robot, **changes) -> vdcpin.Robot:
@@ -40,7 +33,7 @@ def random_state(robot: vdcpin.Robot, rng: np.random.Generator, deflection: floa
 @pytest.mark.parametrize("dt", [1e-4, 5e-4])  # 5e-4 s: the reproduction's default plant step
 @pytest.mark.parametrize("name", ["paper_2dof", "ur5", "double_pendulum_continuous"])
 def test_energy_is_conserved_without_friction_or_input(name, dt):
-    robot = with_elasticity(load(name), motor_friction=0.0, link_damping=0.0)
+    robot = with_elasticity(vdcpin.load_robot(name), motor_friction=0.0, link_damping=0.0)
     if name == "paper_2dof":  # vertical plane, so that gravity does work
         robot.model.gravity = pin.Motion(np.array([0.0, -9.81, 0.0]), np.zeros(3))
     plant = FlexibleJointPlant(robot)
@@ -65,7 +58,7 @@ def test_energy_is_conserved_without_friction_or_input(name, dt):
 
 
 def test_continuous_joints_stay_on_the_manifold_and_springs_wrap():
-    robot = load("double_pendulum_continuous")
+    robot = vdcpin.load_robot("double_pendulum_continuous")
     plant = FlexibleJointPlant(robot)
     q = pin.neutral(robot.model)
     plant.reset(q=q, phi=np.array([2 * np.pi, -2 * np.pi]))  # a full motor turn: no deflection
@@ -100,7 +93,7 @@ def rigid_rk4(model, q, v, u, friction, dt, steps):
 
 
 def test_stiff_springs_approach_rigid_aba_with_armature():
-    base = load("paper_2dof", gravity=[0.0, -9.81, 0.0])
+    base = vdcpin.load_robot("paper_2dof", gravity=[0.0, -9.81, 0.0])
     q0 = np.array([0.3, -0.5])
     u = np.array([40.0, 10.0])
     dt, steps = 1e-4, 3000
@@ -122,7 +115,7 @@ def test_stiff_springs_approach_rigid_aba_with_armature():
 
 @pytest.mark.parametrize("name", ["paper_2dof", "ur5", "z1"])
 def test_gravity_held_by_motor_torque_keeps_the_robot_still(name):
-    robot = load(name, gravity=[0.0, -9.81, 0.0] if name == "paper_2dof" else None)
+    robot = vdcpin.load_robot(name, gravity=[0.0, -9.81, 0.0] if name == "paper_2dof" else None)
     model = robot.model
     q0 = pin.neutral(model) + 0.3
     g = pin.computeGeneralizedGravity(model, model.createData(), q0)
@@ -137,8 +130,8 @@ def test_gravity_held_by_motor_torque_keeps_the_robot_still(name):
 
 
 def test_torque_limit_clips_the_motor_torque():
-    limited = with_elasticity(load("paper_2dof"), torque_limit=[3.0, 1.0])
-    free = load("paper_2dof")
+    limited = with_elasticity(vdcpin.load_robot("paper_2dof"), torque_limit=[3.0, 1.0])
+    free = vdcpin.load_robot("paper_2dof")
     a, b = FlexibleJointPlant(limited), FlexibleJointPlant(free)
     for _ in range(100):
         a.step(np.array([50.0, -50.0]), 1e-4)
@@ -147,7 +140,7 @@ def test_torque_limit_clips_the_motor_torque():
 
 
 def test_disturbance_adds_to_the_motor_torque():
-    robot = load("paper_2dof")
+    robot = vdcpin.load_robot("paper_2dof")
     a, b = FlexibleJointPlant(robot), FlexibleJointPlant(robot)
     for _ in range(100):
         a.step(np.array([1.0, 2.0]), 1e-4, u_d=np.array([0.5, -1.0]))
@@ -156,7 +149,7 @@ def test_disturbance_adds_to_the_motor_torque():
 
 
 def test_divergence_raises_with_time_joint_and_value():
-    robot = with_elasticity(load("paper_2dof"), stiffness=1e8)
+    robot = with_elasticity(vdcpin.load_robot("paper_2dof"), stiffness=1e8)
     plant = FlexibleJointPlant(robot)
     plant.reset(phi=np.array([0.0, 1e-3]))
     with pytest.raises(vdcpin.SimulationDiverged) as info:
@@ -170,7 +163,7 @@ def test_divergence_raises_with_time_joint_and_value():
 
 
 def test_bad_inputs_name_the_field_and_joint():
-    plant = FlexibleJointPlant(load("paper_2dof"))
+    plant = FlexibleJointPlant(vdcpin.load_robot("paper_2dof"))
     with pytest.raises(vdcpin.ConfigError, match="joint 'joint2'.*key 'u'.*not finite"):
         plant.step(np.array([0.0, np.nan]), 1e-4)
     with pytest.raises(vdcpin.ConfigError, match="key 'v'.*2 entries, got 3"):
@@ -180,14 +173,14 @@ def test_bad_inputs_name_the_field_and_joint():
 
 
 def test_state_reads_are_copies():
-    plant = FlexibleJointPlant(load("paper_2dof"))
+    plant = FlexibleJointPlant(vdcpin.load_robot("paper_2dof"))
     q = plant.q
     q[:] = 5.0
     assert np.all(plant.q == 0.0)
 
 
 def test_link_acceleration_is_the_dynamics_link_half():
-    robot = load("double_pendulum_continuous")
+    robot = vdcpin.load_robot("double_pendulum_continuous")
     q, v, phi, dphi = random_state(robot, np.random.default_rng(2), deflection=0.05)
     plant = FlexibleJointPlant(robot)
     plant.reset(q=q, v=v, phi=phi, dphi=dphi)
@@ -197,7 +190,7 @@ def test_link_acceleration_is_the_dynamics_link_half():
 
 
 def test_several_steps_in_one_call_are_the_steps_one_by_one():
-    robot = load("double_pendulum_continuous")
+    robot = vdcpin.load_robot("double_pendulum_continuous")
     q, v, phi, dphi = random_state(robot, np.random.default_rng(3), deflection=0.05)
     one, many = FlexibleJointPlant(robot), FlexibleJointPlant(robot)
     for plant in (one, many):
@@ -239,7 +232,7 @@ def flexible_rk4(robot, q, v, phi, dphi, u, u_d, dt, steps):
 
 @pytest.mark.parametrize("name", ["paper_2dof", "ur5", "double_pendulum_continuous"])
 def test_step_is_rk4_of_the_plant_equations(name):
-    robot = load(name)
+    robot = vdcpin.load_robot(name)
     q, v, phi, dphi = random_state(robot, np.random.default_rng(5), deflection=0.01)
     plant = FlexibleJointPlant(robot)
     plant.reset(q=q, v=v, phi=phi, dphi=dphi)
@@ -255,7 +248,7 @@ def test_step_is_rk4_of_the_plant_equations(name):
 
 
 def test_bad_input_leaves_the_state_unchanged():
-    robot = load("paper_2dof")
+    robot = vdcpin.load_robot("paper_2dof")
     plant = FlexibleJointPlant(robot)
     plant.reset(v=np.array([0.1, -0.2]))
     plant.step(np.array([1.0, 2.0]), 1e-4)
@@ -268,7 +261,7 @@ def test_bad_input_leaves_the_state_unchanged():
 
 
 def test_bounds_set_after_construction_are_the_ones_checked():
-    plant = FlexibleJointPlant(load("paper_2dof"))
+    plant = FlexibleJointPlant(vdcpin.load_robot("paper_2dof"))
     plant.reset(v=np.array([1.0, 1.0]))
     plant.max_speed = 0.5  # the compiled stages read the bound the plant holds now
     with pytest.raises(vdcpin.SimulationDiverged, match="v") as info:

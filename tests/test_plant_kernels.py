@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import warnings
-
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -12,15 +10,9 @@ import vdcpin
 from vdcpin import plant_kernels as kernels
 
 
-def load(name):
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        return vdcpin.load_robot(name)
-
-
 @pytest.mark.parametrize("name", ["ur5", "kinova", "double_pendulum_continuous"])
 def test_integrate_and_deflections_match_pinocchio(name):
-    robot = load(name)
+    robot = vdcpin.load_robot(name)
     plant = vdcpin.FlexibleJointPlant(robot)
     model = robot.model
     rng = np.random.default_rng(4)

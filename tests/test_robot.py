@@ -69,15 +69,9 @@ def direct_model(urdf_path: Path, chain: list[str] | None) -> pin.Model:
     return pin.buildReducedModel(full, locked, pin.neutral(full))
 
 
-def quietly(source, **kwargs) -> vdcpin.Robot:
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", UserWarning)  # robots without a sidecar
-        return vdcpin.load_robot(source, **kwargs)
-
-
 @pytest.fixture(scope="module")
 def robots() -> dict[str, vdcpin.Robot]:
-    return {name: quietly(name, tip=tip) for name, (tip, _, _, _) in ROBOTS.items()}
+    return {name: vdcpin.load_robot(name, tip=tip) for name, (tip, _, _, _) in ROBOTS.items()}
 
 
 @pytest.mark.parametrize("name", list(ROBOTS))
@@ -126,14 +120,14 @@ def test_locked_joints_are_the_ones_off_the_chain(robots):
 
 
 def test_baxter_left_hand_link_ends_the_same_arm(robots):
-    assert quietly("baxter", tip="left_hand_link").joint_names == BAXTER_LEFT_ARM
+    assert vdcpin.load_robot("baxter", tip="left_hand_link").joint_names == BAXTER_LEFT_ARM
     assert robots["baxter"].joint_names == BAXTER_LEFT_ARM
 
 
 def test_urdf_file_path_loads_like_the_name(robots, tmp_path):
     copy = tmp_path / "my_ur5.urdf"
     shutil.copy(robots["ur5"].urdf_path, copy)
-    with pytest.warns(UserWarning, match="my_ur5: no elasticity sidecar"):
+    with pytest.warns(vdcpin.DefaultElasticityWarning, match="my_ur5: no elasticity sidecar"):
         robot = vdcpin.load_robot(str(copy))
     assert robot.name == "my_ur5"
     assert robot.urdf_path == copy.resolve()
@@ -177,7 +171,7 @@ def test_robot_without_meshes_has_an_empty_visual_model(robots):
 
 def test_branching_robot_without_tip_lists_candidate_tips():
     with pytest.raises(vdcpin.RobotModelError) as info:
-        quietly("baxter")
+        vdcpin.load_robot("baxter")
     message = str(info.value)
     assert "the kinematic tree branches" in message
     assert "candidate tips:" in message
@@ -194,8 +188,8 @@ def test_branching_urdf_without_tip_lists_candidate_tips(tmp_path):
         + joint_xml("jb", "revolute", "body", "arm_b"),
     )
     with pytest.raises(vdcpin.RobotModelError, match="candidate tips: arm_a, arm_b$"):
-        quietly(path)
-    robot = quietly(path, tip="arm_b")
+        vdcpin.load_robot(path)
+    robot = vdcpin.load_robot(path, tip="arm_b")
     assert robot.joint_names == ["j0", "jb"]
     assert robot.locked_joints == ("ja",)
     reference = direct_model(path, ["j0", "jb"])
@@ -208,7 +202,7 @@ def test_branching_urdf_without_tip_lists_candidate_tips(tmp_path):
 
 def test_unknown_tip_lists_candidate_tips():
     with pytest.raises(vdcpin.RobotModelError) as info:
-        quietly("panda", tip="panda_gripper")
+        vdcpin.load_robot("panda", tip="panda_gripper")
     message = str(info.value)
     assert "tip link 'panda_gripper' is not in the URDF" in message
     assert "panda_leftfinger" in message and "panda_hand_tcp" in message
@@ -231,7 +225,7 @@ def test_prismatic_joint_is_an_elastic_joint(tmp_path):
 
 
 def test_tip_on_a_serial_urdf_locks_the_joints_after_it(robots):
-    z1 = quietly("z1", tip="link06")
+    z1 = vdcpin.load_robot("z1", tip="link06")
     assert z1.joint_names == [f"joint{i}" for i in range(1, 7)]
     assert z1.locked_joints == ("jointGripper",)
     reference = direct_model(z1.urdf_path, z1.joint_names)

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import warnings
-
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -111,9 +109,7 @@ def test_a_diverging_run_raises_with_the_signals_so_far():
 
 
 def test_logged_errors_are_pinocchio_differences_also_on_continuous_joints():
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")  # no sidecar: default elasticity
-        robot = vdcpin.load_robot("double_pendulum_continuous")
+    robot = vdcpin.load_robot("double_pendulum_continuous")
     model = robot.model
     result = simulate(robot, ConstantTorque([0.5, -0.2], 1e-3), paper_trajectory(), duration=0.2)
     assert result["q"].shape == (200, model.nq) and result["e"].shape == (200, model.nv)

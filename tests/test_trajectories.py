@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import warnings
 
 import numpy as np
 import pytest
@@ -102,15 +101,9 @@ def test_move_errors_name_the_field():
         QuinticMove(Q0, Q1[:2], 0.0, 1.0)
 
 
-def _load(name):
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")  # robots without a sidecar get default elasticity
-        return load_robot(name)
-
-
 @pytest.fixture(scope="module", params=["ur5", "panda", "z1", "kinova"])
 def excited(request):
-    robot = _load(request.param)
+    robot = load_robot(request.param)
     excitation = default_excitation(robot)
     times = np.linspace(-1.0, excitation.duration + 1.0, 6001)
     references = [excitation(t) for t in times]
@@ -145,24 +138,24 @@ def test_default_excitation_starts_and_ends_at_rest_and_moves_every_joint(excite
 
 
 def test_default_excitation_start_posture():
-    panda = default_excitation(_load("panda"))
-    lower, upper = joint_limits(_load("panda").model)
+    panda = default_excitation(load_robot("panda"))
+    lower, upper = joint_limits(load_robot("panda").model)
     np.testing.assert_allclose(panda.start[3], upper[3] - (upper[3] - lower[3]) / 4)  # 0 outside
     np.testing.assert_array_equal(panda.start[[0, 1, 2, 4, 6]], 0.0)  # 0 in the middle half
-    kinova = _load("kinova")
+    kinova = load_robot("kinova")
     _, upper = joint_limits(kinova.model)
     assert np.all(np.isinf(upper[[0, 3, 5]]))  # continuous joints (nq = 2, nv = 1)
     np.testing.assert_array_equal(default_excitation(kinova).start[[0, 3, 5]], 0.0)
 
 
 def test_default_excitation_derivatives_match_finite_differences():
-    excitation = default_excitation(_load("ur5"), duration=6.0, ramp=1.5)
+    excitation = default_excitation(load_robot("ur5"), duration=6.0, ramp=1.5)
     _assert_derivatives(excitation, (-0.5, 0.3, 1.0, 2.2, 3.0, 4.6, 5.5, 6.5))
     _assert_derivatives(excitation, (0.0, 1.5, 4.5, 6.0), **JOIN)  # the window's joins
 
 
 def test_default_excitation_errors_name_the_field():
-    robot = _load("paper_2dof")
+    robot = load_robot("paper_2dof")
     with pytest.raises(ConfigError, match="'ramp'"):
         default_excitation(robot, duration=2.0, ramp=1.5)
     with pytest.raises(ConfigError, match="'amplitude_fraction'"):

@@ -1,7 +1,14 @@
 """vdcpin: Virtual Decomposition Control of flexible-joint robot arms, on top of Pinocchio."""
 
 from .elastic import JointElasticity
-from .exceptions import ConfigError, RobotModelError, SimulationDiverged, VdcpinError, ViewerError
+from .exceptions import (
+    ConfigError,
+    DefaultElasticityWarning,
+    RobotModelError,
+    SimulationDiverged,
+    VdcpinError,
+    ViewerError,
+)
 from .plant import FlexibleJointPlant
 from .result import Result
 from .robot import Robot, load_robot
@@ -10,6 +17,7 @@ from .vdc.controller import VDCController
 
 __all__ = [
     "ConfigError",
+    "DefaultElasticityWarning",
     "FlexibleJointPlant",
     "JointElasticity",
     "Result",

@@ -1,4 +1,4 @@
-"""Exceptions raised by vdcpin.
+"""Exceptions and warnings raised by vdcpin.
 
 Every error a user can cause names what to fix: the file, the joint and the field.
 """
@@ -80,3 +80,9 @@ class SimulationDiverged(VdcpinError, FloatingPointError):
 
 class ViewerError(VdcpinError, RuntimeError):
     """The meshcat viewer's server could not be started."""
+
+
+class DefaultElasticityWarning(UserWarning):
+    """A robot was loaded without an elasticity sidecar: vdcpin's default springs, motors and
+    friction stand in for the real ones (silence it with
+    ``warnings.simplefilter("ignore", vdcpin.DefaultElasticityWarning)``)."""

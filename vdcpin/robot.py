@@ -12,7 +12,7 @@ import numpy as np
 import pinocchio as pin
 
 from .elastic import JointElasticity, default_elasticity, load_elasticity, parse_elasticity
-from .exceptions import ConfigError, RobotModelError
+from .exceptions import ConfigError, DefaultElasticityWarning, RobotModelError
 from .robot_sources import RobotSource, bundled_robots_dir, resolve_source
 from .urdf_tree import inspect_urdf
 
@@ -238,6 +238,7 @@ def load_robot(
             warnings.warn(
                 f"{robot_source.name}: no elasticity sidecar found; using vdcpin's defaults "
                 f"(write one with `vdcpin init-elastic {source}{tip_option}`)",
+                DefaultElasticityWarning,
                 stacklevel=2,
             )
         else:

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import warnings
-
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -18,12 +16,6 @@ from vdcpin.trajectories import paper_trajectory
 from vdcpin.vdc.controller import VDCController
 
 OBSERVERS = [IndirectEKF, DirectEKF]
-
-
-def load(name):
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        return vdcpin.load_robot(name)
 
 
 def at_rest(robot, offset=0.2):
@@ -46,7 +38,7 @@ def prior(cls, robot, sigma_q, sigma_v, sigma_phi, sigma_dphi):
 @pytest.mark.parametrize("cls", OBSERVERS)
 @pytest.mark.parametrize("name", ["paper_2dof", "ur5"])
 def test_wrong_initial_estimate_converges_a_hundredfold_within_0_2_s(cls, name):
-    robot = load(name)
+    robot = vdcpin.load_robot(name)
     plant, g = at_rest(robot)
     dq, dv = 0.05, 0.3
     observer = cls(
@@ -68,7 +60,7 @@ def test_wrong_initial_estimate_converges_a_hundredfold_within_0_2_s(cls, name):
 @pytest.mark.parametrize("name", ["paper_2dof", "ur5"])
 def test_nees_stays_in_its_95_percent_band_with_noise(cls, name):
     """Monte Carlo: the filter's covariance describes its actual errors."""
-    robot = load(name)
+    robot = vdcpin.load_robot(name)
     nv = robot.nv
     s_phi, s_dphi, s_u = 1e-4, 1e-3, 0.1
     runs, ticks = 10, 300
@@ -113,7 +105,7 @@ def test_nees_stays_in_its_95_percent_band_with_noise(cls, name):
 
 @pytest.mark.parametrize("cls", OBSERVERS)
 def test_covariance_stays_symmetric_positive_definite(cls):
-    robot = load("panda")
+    robot = vdcpin.load_robot("panda")
     plant, g = at_rest(robot, offset=0.1)
     observer = cls(robot, dt=1e-3)  # the paper's Q = 4 I, R = 0.1 I, P0 = I
     u = None
@@ -128,7 +120,7 @@ def test_covariance_stays_symmetric_positive_definite(cls):
 
 
 def test_paper_noise_is_discretised_consistently():
-    robot = load("paper_2dof")
+    robot = vdcpin.load_robot("paper_2dof")
     observer = IndirectEKF(robot, dt=2e-3)
     np.testing.assert_allclose(observer.Q_d, 4.0 * 2e-3 * np.eye(8))
     np.testing.assert_allclose(observer.R_d, 0.1 / 2e-3 * np.eye(4))
@@ -136,7 +128,7 @@ def test_paper_noise_is_discretised_consistently():
 
 
 def test_bad_measurements_and_settings_are_config_errors():
-    robot = load("paper_2dof")
+    robot = vdcpin.load_robot("paper_2dof")
     observer = IndirectEKF(robot, dt=1e-3)
     with pytest.raises(vdcpin.ConfigError, match="key 'y'"):
         observer.update(None, np.array([0.0, np.nan, 0.0, 0.0]))
@@ -157,7 +149,7 @@ class NaNLinkSensors(Sensors):
 
 @pytest.mark.parametrize("cls", OBSERVERS)
 def test_vdc_with_ekf_tracks_the_paper_trajectory_from_motor_sensors_only(cls):
-    robot = load("paper_2dof")
+    robot = vdcpin.load_robot("paper_2dof")
     result = simulate(
         robot,
         VDCController(robot, dt=1e-3),
@@ -174,7 +166,7 @@ def test_vdc_with_ekf_tracks_the_paper_trajectory_from_motor_sensors_only(cls):
 
 def test_without_observer_nan_link_sensors_reach_the_controller():
     """The converse: the full-state loop does read the link channels, so NaN shows up."""
-    robot = load("paper_2dof")
+    robot = vdcpin.load_robot("paper_2dof")
     with pytest.raises(vdcpin.ConfigError):
         simulate(
             robot,
@@ -189,7 +181,7 @@ def test_without_observer_nan_link_sensors_reach_the_controller():
 @pytest.mark.parametrize("substeps", [1, 2])
 def test_an_update_is_the_dense_kalman_filter_on_the_discrete_map(cls, substeps):
     """The factored covariance algebra equals the textbook dense formulas on (F, G)."""
-    robot = load("ur5")
+    robot = vdcpin.load_robot("ur5")
     nv, n = robot.nv, 4 * robot.nv
     rng = np.random.default_rng(11)
     A = rng.standard_normal((2 * nv, 2 * nv))
@@ -218,7 +210,7 @@ def test_an_update_is_the_dense_kalman_filter_on_the_discrete_map(cls, substeps)
 
 @pytest.mark.parametrize("cls", OBSERVERS)
 def test_update_returns_views_overwritten_by_the_next_and_estimate_copies(cls):
-    robot = load("paper_2dof")
+    robot = vdcpin.load_robot("paper_2dof")
     plant, g = at_rest(robot)
     observer = cls(robot, dt=1e-3)
     y = Sensors().measure(plant).y
@@ -237,7 +229,7 @@ def test_update_returns_views_overwritten_by_the_next_and_estimate_copies(cls):
 @pytest.mark.parametrize("cls", OBSERVERS)
 def test_the_short_compiled_calls_equal_the_general_ones(cls):
     """Pinocchio's outputs by address (the common case) against passing them as arrays."""
-    robot = load("ur5")
+    robot = vdcpin.load_robot("ur5")
     plant, g = at_rest(robot)
     y = Sensors().measure(plant).y
     fast, general = (cls(robot, dt=1e-3, torque_noise_std=0.1) for _ in range(2))

@@ -2,20 +2,12 @@
 
 from __future__ import annotations
 
-import warnings
-
 import numpy as np
 import pytest
 
 import vdcpin
 from vdcpin.observers import DirectModel, IndirectModel
 from vdcpin.observers.discretization import NystromModel
-
-
-def load(name):
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        return vdcpin.load_robot(name)
 
 
 def random_state(model, rng):
@@ -31,7 +23,7 @@ def random_state(model, rng):
 @pytest.mark.parametrize("name", ["paper_2dof", "ur5", "panda", "kinova"])
 @pytest.mark.parametrize("substeps", [1, 3])
 def test_discrete_jacobians_match_central_differences(kind, name, substeps):
-    robot = load(name)
+    robot = vdcpin.load_robot(name)
     model = kind(robot)
     rng = np.random.default_rng(7)
     x = random_state(model, rng)
@@ -61,7 +53,7 @@ def test_discrete_jacobians_match_central_differences(kind, name, substeps):
 @pytest.mark.parametrize("kind", [DirectModel, IndirectModel])
 def test_models_describe_the_same_motion(kind):
     """Both state choices give the plant's accelerations (eq. 24-25)."""
-    robot = load("ur5")
+    robot = vdcpin.load_robot("ur5")
     model = kind(robot)
     rng = np.random.default_rng(2)
     x = random_state(model, rng)
@@ -84,7 +76,7 @@ def test_models_describe_the_same_motion(kind):
 @pytest.mark.parametrize("kind", [DirectModel, IndirectModel])
 @pytest.mark.parametrize("name", ["paper_2dof", "kinova"])
 def test_continuous_jacobian_matches_central_differences(kind, name):
-    robot = load(name)
+    robot = vdcpin.load_robot(name)
     model = kind(robot)
     rng = np.random.default_rng(3)
     x = random_state(model, rng)
@@ -102,7 +94,7 @@ def test_continuous_jacobian_matches_central_differences(kind, name):
 @pytest.mark.parametrize("kind", [DirectModel, IndirectModel])
 def test_the_step_is_third_order_for_the_spring_mode(kind):
     """Halving the step divides the error over a fixed time by about 2^3 (Nyström's order)."""
-    robot = load("paper_2dof")
+    robot = vdcpin.load_robot("paper_2dof")
     model = kind(robot)
     rng = np.random.default_rng(5)
     x0 = random_state(model, rng)

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import warnings
-
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -16,12 +14,6 @@ from vdcpin.vdc import RigidLinkChain
 from vdcpin.vdc.controller import VDCController
 from vdcpin.vdc.derivatives import ModelDerivatives
 from vdcpin.vdc.joints import FlexibleJoints
-
-
-def load(name):
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        return vdcpin.load_robot(name)
 
 
 def full_state(plant: FlexibleJointPlant) -> JointState:
@@ -50,7 +42,7 @@ def run(plant, controller, trajectory, duration, plant_steps=10):
 
 @pytest.mark.parametrize("scale", [1.0, 0.6, 1.8])
 def test_paper_arm_tracks_with_exact_and_wrong_initial_parameters(scale):
-    robot = load("paper_2dof")
+    robot = vdcpin.load_robot("paper_2dof")
     nominal = VDCController(robot, dt=1e-3).links.theta_nominal
     controller = VDCController(robot, dt=1e-3, theta_init=scale * nominal)
     plant = FlexibleJointPlant(robot)
@@ -68,7 +60,7 @@ def test_paper_arm_tracks_with_exact_and_wrong_initial_parameters(scale):
 
 
 def test_model_based_torque_rates_match_the_closed_loop_motion():
-    robot = load("paper_2dof")
+    robot = vdcpin.load_robot("paper_2dof")
     controller = VDCController(robot, dt=1e-4)
     plant = FlexibleJointPlant(robot)
     log = run(plant, controller, paper_trajectory(), duration=0.4, plant_steps=1)
@@ -84,7 +76,7 @@ def test_model_based_torque_rates_match_the_closed_loop_motion():
 
 @pytest.mark.parametrize("name", ["ur5", "double_pendulum_continuous"])
 def test_default_gains_track_on_other_robots(name):
-    robot = load(name)
+    robot = vdcpin.load_robot(name)
     plant = FlexibleJointPlant(robot)
     neutral = pin.neutral(robot.model)
     q0 = plant.joint_positions(neutral) + 0.3
@@ -98,7 +90,7 @@ def test_default_gains_track_on_other_robots(name):
 
 
 def test_reset_restores_estimates_and_integral():
-    robot = load("paper_2dof")
+    robot = vdcpin.load_robot("paper_2dof")
     controller = VDCController(robot, dt=1e-3)
     initial = controller.theta_hat
     run(FlexibleJointPlant(robot), controller, paper_trajectory(), duration=0.05)
@@ -112,7 +104,7 @@ def test_reset_restores_estimates_and_integral():
 
 def test_unknown_derivative_method_is_a_config_error():
     with pytest.raises(vdcpin.ConfigError, match="derivatives"):
-        VDCController(load("paper_2dof"), dt=1e-3, derivatives="spline")
+        VDCController(vdcpin.load_robot("paper_2dof"), dt=1e-3, derivatives="spline")
 
 
 def test_paper_filtered_differentiation_option_tracks_with_a_wide_filter():
@@ -120,7 +112,7 @@ def test_paper_filtered_differentiation_option_tracks_with_a_wide_filter():
 
     (With cut-offs of 200 Hz and below it diverges at the paper's gains: see the README.)
     """
-    robot = load("paper_2dof")
+    robot = vdcpin.load_robot("paper_2dof")
     controller = VDCController(robot, dt=1e-3, derivatives="filtered", cutoff_hz=1000.0)
     log = run(FlexibleJointPlant(robot), controller, paper_trajectory(), duration=1.5)
     assert np.sqrt(np.mean(log["e"][1000:] ** 2, axis=0)).max() < 3e-4
@@ -130,7 +122,7 @@ def test_paper_filtered_differentiation_option_tracks_with_a_wide_filter():
 def test_one_kernel_tick_equals_its_parts(name):
     """The compiled tick (dynamics passes fused with the link recursion) against the public
     pieces: link motion, the recursion with its rates, the joint law, the P-function steps."""
-    robot = load(name)
+    robot = vdcpin.load_robot(name)
     model = robot.model
     rng = np.random.default_rng(9)
     controller = VDCController(robot, dt=1e-3)
@@ -201,7 +193,7 @@ def test_one_kernel_tick_equals_its_parts(name):
 def test_tick_by_address_follows_reset_and_new_estimates():
     """The tick holds its arrays by address: reset(), assigning theta_hat and resetting t_s
     write into them, so the next tick equals that of a fresh controller in the same state."""
-    robot = load("paper_2dof")
+    robot = vdcpin.load_robot("paper_2dof")
     model = robot.model
     rng = np.random.default_rng(3)
     q = pin.randomConfiguration(model, -np.ones(model.nq), np.ones(model.nq))

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import warnings
-
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -12,15 +10,9 @@ import vdcpin
 from vdcpin.vdc.derivatives import FilteredDerivatives, ModelDerivatives
 
 
-def load(name):
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        return vdcpin.load_robot(name)
-
-
 @pytest.mark.parametrize("name", ["paper_2dof", "ur5", "kinova"])
 def test_link_jerk_is_the_derivative_of_aba_along_the_flow(name):
-    robot = load(name)
+    robot = vdcpin.load_robot(name)
     model, data = robot.model, robot.model.createData()
     rng = np.random.default_rng(3)
     q = pin.randomConfiguration(model, -np.ones(model.nq), np.ones(model.nq))
@@ -40,7 +32,7 @@ def test_link_jerk_is_the_derivative_of_aba_along_the_flow(name):
 
 
 def test_torque_rates_are_exact_on_a_quadratic_path():
-    derivatives = ModelDerivatives(load("paper_2dof").model, np.zeros(2))
+    derivatives = ModelDerivatives(vdcpin.load_robot("paper_2dof").model, np.zeros(2))
     a, b, c = np.array([1.0, 2.0]), np.array([-3.0, 0.5]), np.array([4.0, -1.0])
 
     def path(h):
@@ -74,7 +66,7 @@ def test_bad_settings_are_config_errors():
     with pytest.raises(vdcpin.ConfigError, match="cutoff"):
         FilteredDerivatives(cutoff_hz=0.0, dt=1e-3)
     with pytest.raises(vdcpin.ConfigError, match="step"):
-        ModelDerivatives(load("paper_2dof").model, np.zeros(2), step=0.0)
+        ModelDerivatives(vdcpin.load_robot("paper_2dof").model, np.zeros(2), step=0.0)
 
 
 def _tree_model_with_armature() -> pin.Model:

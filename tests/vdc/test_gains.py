@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import warnings
-
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -14,14 +12,8 @@ from vdcpin.robot_sources import bundled_robots_dir
 from vdcpin.vdc.gains import default_gains, link_names, load_gains, parse_gains
 
 
-def load(name):
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        return vdcpin.load_robot(name)
-
-
 def test_paper_gains_file_holds_table_3():
-    robot = load("paper_2dof")
+    robot = vdcpin.load_robot("paper_2dof")
     gains = load_gains(bundled_robots_dir() / "paper_2dof.gains.yaml", robot)
     j = gains.joints
     table = {  # Table 3 of the paper, joint 1 and joint 2
@@ -44,7 +36,7 @@ def test_paper_gains_file_holds_table_3():
 
 
 def test_defaults_follow_the_documented_rules():
-    robot = load("ur5")
+    robot = vdcpin.load_robot("ur5")
     gains = default_gains(robot)
     model = robot.model
     mass = pin.crba(model, model.createData(), pin.neutral(model))
@@ -57,7 +49,7 @@ def test_defaults_follow_the_documented_rules():
 
 
 def test_link_names_are_the_urdf_links():
-    assert link_names(load("paper_2dof").model) == ["link1", "link2"]
+    assert link_names(vdcpin.load_robot("paper_2dof").model) == ["link1", "link2"]
 
 
 @pytest.mark.parametrize(
@@ -77,12 +69,12 @@ def test_bad_gains_name_the_file_joint_and_key(tmp_path, document, message):
     path = tmp_path / "bad.gains.yaml"
     path.write_text(yaml.safe_dump(document))
     with pytest.raises(vdcpin.ConfigError, match=message) as info:
-        load_gains(path, load("paper_2dof"))
+        load_gains(path, vdcpin.load_robot("paper_2dof"))
     assert str(path) in str(info.value)
 
 
 def test_listed_gains_override_defaults_and_the_rest_stay():
-    robot = load("paper_2dof")
+    robot = vdcpin.load_robot("paper_2dof")
     gains = parse_gains({"joints": {"joint2": {"k_p": 123.0}}}, robot)
     base = default_gains(robot)
     assert gains.joints.k_p[1] == 123.0

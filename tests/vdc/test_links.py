@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import warnings
 from functools import cache
 
 import numpy as np
@@ -71,10 +70,8 @@ PRISMATIC_URDF = """<?xml version="1.0"?>
 
 @cache
 def arm(name: str) -> pin.Model:
-    """Model of an arm, without the missing-sidecar warning."""
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", UserWarning)
-        return vdcpin.load_robot(name).model
+    """Model of an arm, loaded once."""
+    return vdcpin.load_robot(name).model
 
 
 def mixed_model(tree: bool = False) -> pin.Model:
@@ -111,9 +108,7 @@ def prismatic_robot(tmp_path) -> pin.Model:
     """The URDF above, through vdcpin.load_robot."""
     path = tmp_path / "slider.urdf"
     path.write_text(PRISMATIC_URDF)
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", UserWarning)
-        return vdcpin.load_robot(path).model
+    return vdcpin.load_robot(path).model
 
 
 def all_models(tmp_path) -> dict[str, pin.Model]:

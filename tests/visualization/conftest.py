@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import functools
-import warnings
 from collections.abc import Callable
 from pathlib import Path
 
@@ -21,11 +20,7 @@ FPS = 30.0
 """Animation rate of the exports, 1/s."""
 
 
-@functools.cache
-def _load_quietly(name: str) -> vdcpin.Robot:
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")  # no sidecar: the default elasticity is fine here
-        return vdcpin.load_robot(name)
+_load_once = functools.cache(vdcpin.load_robot)
 
 
 def _synthetic_run(robot: vdcpin.Robot, gain: float) -> Result:
@@ -36,8 +31,8 @@ def _synthetic_run(robot: vdcpin.Robot, gain: float) -> Result:
 
 @pytest.fixture(scope="session")
 def robot_named() -> Callable[[str], vdcpin.Robot]:
-    """load_robot by name, without the missing-sidecar warning, each robot loaded once."""
-    return _load_quietly
+    """load_robot by name, each robot loaded once."""
+    return _load_once
 
 
 @pytest.fixture(scope="session")
@@ -48,12 +43,12 @@ def synthetic_run() -> Callable[[vdcpin.Robot, float], Result]:
 
 @pytest.fixture(scope="session")
 def paper_2dof() -> vdcpin.Robot:
-    return _load_quietly("paper_2dof")
+    return _load_once("paper_2dof")
 
 
 @pytest.fixture(scope="session")
 def ur5() -> vdcpin.Robot:
-    return _load_quietly("ur5")
+    return _load_once("ur5")
 
 
 @pytest.fixture(scope="session")
