@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 import pytest
+from builders import mixed_model
 
 import vdcpin
 from vdcpin.vdc.derivatives import FilteredDerivatives, ModelDerivatives
@@ -69,33 +70,10 @@ def test_bad_settings_are_config_errors():
         ModelDerivatives(vdcpin.load_robot("paper_2dof").model, np.zeros(2), step=0.0)
 
 
-def _tree_model_with_armature() -> pin.Model:
-    """Every supported joint type, a branch (the last joint hangs from the second) and armature."""
-    rng = np.random.default_rng(11)
-    model = pin.Model()
-    model.gravity = pin.Motion(np.array([0.3, -2.0, -9.5]), np.zeros(3))
-    axes = rng.normal(size=(2, 3))
-    axes /= np.linalg.norm(axes, axis=1, keepdims=True)
-    joints = [
-        pin.JointModelRevoluteUnaligned(axes[0]),
-        pin.JointModelPrismaticUnaligned(axes[1]),
-        pin.JointModelRY(),
-        pin.JointModelRUBZ(),
-        pin.JointModelRX(),
-    ]
-    parent = 0
-    for k, joint in enumerate(joints):
-        parent = 2 if k == len(joints) - 1 else parent
-        parent = model.addJoint(parent, joint, pin.SE3.Random(), f"joint{k}")
-        model.appendBodyToJoint(parent, pin.Inertia.Random(), pin.SE3.Identity())
-    model.armature = rng.uniform(0.1, 1.0, model.nv)
-    return model
-
-
 def test_link_motion_on_a_tree_with_armature_is_aba_and_its_rate():
     """The compiled articulated-body passes: branches, every joint type, armature (in M, not in
     the bracket)."""
-    model = _tree_model_with_armature()
+    model = mixed_model(tree=True, armature=True)
     data = model.createData()
     rng = np.random.default_rng(12)
     damping = rng.uniform(0.0, 0.5, model.nv)

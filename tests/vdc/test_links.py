@@ -7,6 +7,7 @@ from functools import cache
 import numpy as np
 import pinocchio as pin
 import pytest
+from builders import mixed_model
 
 import vdcpin
 from vdcpin.exceptions import ConfigError, RobotModelError
@@ -72,36 +73,6 @@ PRISMATIC_URDF = """<?xml version="1.0"?>
 def arm(name: str) -> pin.Model:
     """Model of an arm, loaded once."""
     return vdcpin.load_robot(name).model
-
-
-def mixed_model(tree: bool = False) -> pin.Model:
-    """A model built with Pinocchio: every supported joint type, random axes and inertias.
-
-    With ``tree``, the last two joints both hang from the second one.
-    """
-    rng = np.random.default_rng(7)
-    model = pin.Model()
-    model.gravity = pin.Motion(np.array([0.3, -2.0, -9.5]), np.zeros(3))
-    axes = rng.normal(size=(2, 3))
-    axes /= np.linalg.norm(axes, axis=1, keepdims=True)
-    joints = [
-        pin.JointModelRevoluteUnaligned(axes[0]),
-        pin.JointModelPrismaticUnaligned(axes[1]),
-        pin.JointModelPY(),
-        pin.JointModelRUBX(),
-        pin.JointModelRevoluteUnboundedUnaligned(),  # axis x: the binding cannot set it
-        pin.JointModelPZ(),
-        pin.JointModelRX(),
-    ]
-    parent = 0
-    for k, joint in enumerate(joints):
-        if tree and k == len(joints) - 1:
-            parent = 2
-        placement = pin.SE3.Random()
-        joint_id = model.addJoint(parent, joint, placement, f"joint{k}")
-        model.appendBodyToJoint(joint_id, pin.Inertia.Random(), pin.SE3.Identity())
-        parent = joint_id
-    return model
 
 
 def prismatic_robot(tmp_path) -> pin.Model:

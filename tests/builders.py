@@ -1,0 +1,40 @@
+"""Test models that several test modules build (``pythonpath`` in pyproject puts this folder
+on the import path)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+
+
+def mixed_model(tree: bool = False, armature: bool = False) -> pin.Model:
+    """A model built with Pinocchio: every supported joint type, random axes, placements and
+    inertias, and a gravity off every axis.
+
+    Args:
+        tree: The last joint hangs from the second one instead of the one before it.
+        armature: Random armature, 0.1 to 1 (kg·m² or kg), on every joint.
+    """
+    rng = np.random.default_rng(7)
+    model = pin.Model()
+    model.gravity = pin.Motion(np.array([0.3, -2.0, -9.5]), np.zeros(3))
+    axes = rng.normal(size=(2, 3))
+    axes /= np.linalg.norm(axes, axis=1, keepdims=True)
+    joints = [
+        pin.JointModelRevoluteUnaligned(axes[0]),
+        pin.JointModelPrismaticUnaligned(axes[1]),
+        pin.JointModelPY(),
+        pin.JointModelRUBX(),
+        pin.JointModelRevoluteUnboundedUnaligned(),  # axis x: the binding cannot set it
+        pin.JointModelPZ(),
+        pin.JointModelRX(),
+    ]
+    parent = 0
+    for k, joint in enumerate(joints):
+        if tree and k == len(joints) - 1:
+            parent = 2
+        parent = model.addJoint(parent, joint, pin.SE3.Random(), f"joint{k}")
+        model.appendBodyToJoint(parent, pin.Inertia.Random(), pin.SE3.Identity())
+    if armature:
+        model.armature = rng.uniform(0.1, 1.0, model.nv)
+    return model
