@@ -32,18 +32,6 @@ def test_link_jerk_is_the_derivative_of_aba_along_the_flow(name):
     np.testing.assert_allclose(dddq, numeric, rtol=1e-5, atol=1e-6 * np.abs(numeric).max())
 
 
-def test_torque_rates_are_exact_on_a_quadratic_path():
-    derivatives = ModelDerivatives(vdcpin.load_robot("paper_2dof").model, np.zeros(2))
-    a, b, c = np.array([1.0, 2.0]), np.array([-3.0, 0.5]), np.array([4.0, -1.0])
-
-    def path(h):
-        return a + b * h + c * h * h
-
-    rate, second = derivatives.torque_rates(path, path(0.0))
-    np.testing.assert_allclose(rate, b, rtol=1e-9)
-    np.testing.assert_allclose(second, 2 * c, rtol=1e-6)
-
-
 def test_filtered_differentiation_follows_a_slow_sinusoid_with_first_order_lag():
     dt, f, fc = 1e-3, 1.0, 50.0
     filtered = FilteredDerivatives(cutoff_hz=fc, dt=dt)
@@ -66,8 +54,6 @@ def test_filtered_differentiation_follows_a_slow_sinusoid_with_first_order_lag()
 def test_bad_settings_are_config_errors():
     with pytest.raises(vdcpin.ConfigError, match="cutoff"):
         FilteredDerivatives(cutoff_hz=0.0, dt=1e-3)
-    with pytest.raises(vdcpin.ConfigError, match="step"):
-        ModelDerivatives(vdcpin.load_robot("paper_2dof").model, np.zeros(2), step=0.0)
 
 
 def test_link_motion_on_a_tree_with_armature_is_aba_and_its_rate():

@@ -326,3 +326,43 @@ def test_rejects_joints_with_several_dofs():
     model.addJoint(0, pin.JointModelHX(), pin.SE3.Identity(), "screw")
     with pytest.raises(RobotModelError, match="not supported"):
         RigidLinkChain(model)
+
+
+@pytest.mark.parametrize("name", ["panda", "kinova", "mixed", "tree"])
+def test_rates_of_tau_od_are_its_derivatives_along_the_motion(name, tmp_path):
+    """The forward-mode rates against central differences of tau_od along a motion with the
+    given rates: q(t) = q ⊕ (v t + a t²/2 + j t³/6), q̇_r(t) likewise, θ̂ at its rate ρκs."""
+    model = all_models(tmp_path)[name]
+    rng = np.random.default_rng(21)
+    nominal = RigidLinkChain(model).theta_nominal
+    chain = RigidLinkChain(
+        model,
+        gain=rng.uniform(1.0, 5.0, (model.nv, 6)),
+        adaptation_rate=0.1,
+        theta_init=nominal,
+        theta_lower=nominal - 10.0,
+        theta_upper=nominal + 10.0,
+    )
+    q0, v, v_r, a = random_state(model, rng)
+    j, a_r, j_r, snap_r = rng.normal(scale=2.0, size=(4, model.nv))
+    chain.update(q0, v, v_r, a_r, a=a, j_r=j_r, j=j, snap_r=snap_r)
+    rate, second = chain.dtau_od.copy(), chain.ddtau_od.copy()
+    theta_rate = chain.theta_rate.copy()
+    assert np.abs(theta_rate).max() > 1e-2  # the moving estimates take part
+
+    def tau_od(t):
+        chain.reset(nominal + t * theta_rate)
+        q = pin.integrate(model, q0, v * t + a * t**2 / 2 + j * t**3 / 6)
+        return chain.update(
+            q,
+            v + a * t + j * t**2 / 2,
+            v_r + a_r * t + j_r * t**2 / 2 + snap_r * t**3 / 6,
+            a_r + j_r * t + snap_r * t**2 / 2,
+        ).copy()
+
+    h = 1e-4
+    numeric = (tau_od(h) - tau_od(-h)) / (2 * h)
+    np.testing.assert_allclose(rate, numeric, rtol=0, atol=1e-6 * np.abs(rate).max())
+    h = 1e-3
+    numeric = (tau_od(h) - 2 * tau_od(0.0) + tau_od(-h)) / h**2
+    np.testing.assert_allclose(second, numeric, rtol=0, atol=1e-4 * np.abs(second).max())

@@ -25,9 +25,6 @@ derivatives of the torque the links demand, :math:`\tau_{od}`. Two ways to get t
   link recursion (:meth:`vdcpin.vdc.RigidLinkChain.update` with the rates): forward-mode
   derivatives along the same flow, the estimates moving at their current rate; its tick runs
   the passes and the recursion in one compiled call (:func:`vdcpin.vdc.kernels.tick`).
-  :meth:`ModelDerivatives.torque_rates` gives the central-difference approximation along the
-  flow instead (:math:`h` = ``step``, 10⁻⁴ s by default: truncation :math:`O(h^2)`), which the
-  tests check the exact rates against.
 - :class:`FilteredDerivatives` (the paper's): backward differences of :math:`\dot q` and
   :math:`\tau_{od}` at the control rate, each through a first-order low-pass filter of cut-off
   ``cutoff_hz``; second derivatives by differentiating the filtered first derivatives again.
@@ -39,7 +36,6 @@ loop at the paper's gains and the model-based derivatives keeping it stable, hen
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
 
 import numpy as np
 import pinocchio as pin
@@ -56,7 +52,6 @@ class ModelDerivatives:
     Args:
         model: The controller's model of the links (its inertias, armature and gravity).
         link_damping: Viscous link-side friction :math:`D`, N·m·s/rad, size ``nv``.
-        step: Half-width :math:`h` of :meth:`torque_rates`' central differences, s.
 
     Attributes:
         kinematics: The joint kinematics the passes use.
@@ -64,12 +59,9 @@ class ModelDerivatives:
             ``(n + 1, DYN_WIDTH)`` (columns ``DYN_*``; row ``n`` is the fixed base).
     """
 
-    def __init__(self, model: pin.Model, link_damping: np.ndarray, step: float = 1e-4) -> None:
-        if not step > 0.0:
-            raise ConfigError(f"derivative step must be > 0 s, got {step}", key="step")
+    def __init__(self, model: pin.Model, link_damping: np.ndarray) -> None:
         self.model = model
         self.damping = np.asarray(link_damping, dtype=float)
-        self.step = float(step)
         self.kinematics = ChainKinematics(model)
         n = self.kinematics.n
         self._buffer = np.zeros((n + 1, kernels.DYN_WIDTH))
@@ -100,20 +92,6 @@ class ModelDerivatives:
             self.kinematics.table, self.kinematics.buffer, self.buffer, *arrays, ddq, dddq
         )
         return ddq, dddq
-
-    def torque_rates(
-        self, tau_od_at: Callable[[float], np.ndarray], tau_od: np.ndarray
-    ) -> tuple[np.ndarray, np.ndarray]:
-        """First and second time derivatives of a function along the flow, by central
-        differences (the check of the exact rates).
-
-        Args:
-            tau_od_at: The function at a time offset (s) along the flow.
-            tau_od: Its value at the current time.
-        """
-        h = self.step
-        plus, minus = tau_od_at(h), tau_od_at(-h)
-        return (plus - minus) / (2.0 * h), (plus - 2.0 * tau_od + minus) / h**2
 
 
 class _FilteredDifference:
