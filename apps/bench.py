@@ -73,7 +73,8 @@ def run(args: argparse.Namespace) -> int:
         print(
             f"paper's case, VDC + indirect EKF, {rtf['simulated_s']:g} s simulated "
             f"(control {rtf['control_dt']:g} s, plant {rtf['plant_dt']:g} s): "
-            f"{rtf['wall_s']:.2f} s wall clock, {rtf['real_time_factor']:.1f}x real time"
+            f"{rtf['wall_s']:.2f} s wall clock (fastest of {rtf['runs']} runs), "
+            f"{rtf['real_time_factor']:.1f}x real time"
         )
     if args.json:
         args.json.parent.mkdir(parents=True, exist_ok=True)

@@ -45,6 +45,7 @@ def test_bench_prints_one_table_and_writes_its_figures(tmp_path, capsys):
     assert case["simulated_s"] == 0.05
     assert case["real_time_factor"] == pytest.approx(0.05 / case["wall_s"])
     assert f"{case['real_time_factor']:.1f}x real time" in out
+    assert f"fastest of {case['runs']} runs" in out
     assert report["first_call_s"] > 0
 
 

@@ -191,19 +191,24 @@ def first_call_seconds() -> float:
     return timeit.default_timer() - started
 
 
-def real_time_factor(duration: float = 10.0) -> dict[str, float]:
+def real_time_factor(duration: float = 10.0, repeat: int = 3) -> dict[str, float]:
     """Simulated over wall-clock seconds of the paper's case with VDC + indirect EKF at the
-    reproduction's default rates (:class:`~vdcpin.reproduction.ReproductionSettings`)."""
+    reproduction's default rates (:class:`~vdcpin.reproduction.ReproductionSettings`), from the
+    fastest of ``repeat`` runs (as :func:`cost`: the run least disturbed by the machine)."""
     settings = ReproductionSettings(
         duration=duration, controllers=("vdc-ekf",), after=min(1.0, duration / 2)
     )
-    started = timeit.default_timer()
-    reproduce(settings)
-    wall = timeit.default_timer() - started
+    walls = []
+    for _ in range(repeat):
+        started = timeit.default_timer()
+        reproduce(settings)
+        walls.append(timeit.default_timer() - started)
+    wall = min(walls)
     return {
         "simulated_s": duration,
         "wall_s": wall,
         "real_time_factor": duration / wall,
+        "runs": repeat,
         "control_dt": settings.control_dt,
         "plant_dt": settings.plant_dt,
     }
