@@ -30,6 +30,12 @@ def register(commands: argparse._SubParsersAction) -> None:
     parser.add_argument("--duration", type=float, default=defaults.duration, help="s")
     parser.add_argument("--control-dt", type=float, default=defaults.control_dt, help="s")
     parser.add_argument("--plant-dt", type=float, default=defaults.plant_dt, help="s")
+    parser.add_argument(
+        "--after",
+        type=float,
+        default=defaults.after,
+        help="start of the after-transient window, s (default: 1, or half a run of 2 s or less)",
+    )
     parser.add_argument("--phi-noise", type=float, default=0.0, help="encoder noise, rad")
     parser.add_argument("--dphi-noise", type=float, default=0.0, help="velocity noise, rad/s")
     parser.add_argument("--out", default="out/compare", help="directory of the results")
@@ -49,6 +55,7 @@ def run(args: argparse.Namespace) -> int:
         duration=args.duration,
         control_dt=args.control_dt,
         plant_dt=args.plant_dt,
+        after=args.after,
         phi_noise=args.phi_noise,
         dphi_noise=args.dphi_noise,
     )

@@ -8,6 +8,9 @@ from pathlib import Path
 
 from vdcpin.reproduction import ReproductionSettings, reproduce, write_outputs
 
+#: What a setting whose default is ``None`` becomes in each run.
+PER_RUN_DEFAULTS = {"after": "1, or half a run of 2 s or less"}
+
 
 def register(commands: argparse._SubParsersAction) -> None:
     """Add the ``reproduce`` sub-command, one option per open choice of the paper."""
@@ -19,8 +22,12 @@ def register(commands: argparse._SubParsersAction) -> None:
         if item.name in ("controllers", "choices_fixed_elsewhere"):
             continue
         value = getattr(defaults, item.name)
+        if value is None:  # chosen per run
+            kind, text = float, PER_RUN_DEFAULTS[item.name]
+        else:
+            kind, text = type(value), f"{value}"
         parser.add_argument(
-            f"--{item.name.replace('_', '-')}", type=type(value), default=value, help=f"{value}"
+            f"--{item.name.replace('_', '-')}", type=kind, default=value, help=text
         )
     parser.add_argument(
         "--controllers", default=",".join(defaults.controllers), help="comma-separated names"

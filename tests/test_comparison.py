@@ -52,6 +52,7 @@ def test_compare_writes_table_json_plots_and_runs(tmp_path, capsys, robot, contr
         assert isinstance(entry["diverged"], bool)
         if not entry["diverged"]:
             assert len(entry["rms"]) == (2 if robot == "paper_2dof" else 6)
+            assert entry["after"] == pytest.approx(0.6)  # by default half a run under 2 s
     for topic in ("e", "u", "e_hat", "theta_hat", "p_link"):
         for extension in ("png", "svg"):
             assert (out / f"{topic}.{extension}").stat().st_size > 5_000

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from vdcpin import ConfigError, load_robot
-from vdcpin.metrics import compute_metrics
+from vdcpin.metrics import compute_metrics, transient_end
 from vdcpin.result import Result
 from vdcpin.simulation import simulate
 from vdcpin.trajectories import paper_trajectory
@@ -106,6 +106,17 @@ def test_max_motor_speed_is_per_joint_absolute():
     dphi[10, 0], dphi[50, 1] = -7.0, 2.0
     metrics = compute_metrics(_result(np.zeros((100, 2)), dphi=dphi), after=0.05)
     np.testing.assert_array_equal(metrics.max_motor_speed, [7.0, 2.0])
+
+
+def test_the_default_window_starts_at_1_s_or_half_a_short_run():
+    assert transient_end(3.0) == 1.0 and transient_end(2.0) == 1.0
+    assert transient_end(1.2) == pytest.approx(0.6) and transient_end(3.0, after=2.5) == 2.5
+    t = _times(1.0)
+    e = np.where(t < 0.5, 0.7, 0.01)
+    metrics = compute_metrics(_result(e))  # a run of 1 s: the window starts at 0.5 s
+    assert metrics.after == pytest.approx(0.5)
+    np.testing.assert_allclose(metrics.rms_after, [0.01], rtol=1e-12)
+    assert compute_metrics(_result(e), after=0.25).rms_after[0] > 0.3
 
 
 def test_errors_name_the_field():

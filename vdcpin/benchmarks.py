@@ -195,9 +195,7 @@ def real_time_factor(duration: float = 10.0, repeat: int = 3) -> dict[str, float
     """Simulated over wall-clock seconds of the paper's case with VDC + indirect EKF at the
     reproduction's default rates (:class:`~vdcpin.reproduction.ReproductionSettings`), from the
     fastest of ``repeat`` runs (as :func:`cost`: the run least disturbed by the machine)."""
-    settings = ReproductionSettings(
-        duration=duration, controllers=("vdc-ekf",), after=min(1.0, duration / 2)
-    )
+    settings = ReproductionSettings(duration=duration, controllers=("vdc-ekf",))
     walls = []
     for _ in range(repeat):
         started = timeit.default_timer()

@@ -17,7 +17,7 @@ import pinocchio as pin
 
 from .controllers import CONTROLLER_NAMES, make_controller
 from .exceptions import ConfigError, SimulationDiverged
-from .metrics import report_entry
+from .metrics import report_entry, transient_end
 from .plots import plot_topic
 from .result import Result
 from .robot import Robot
@@ -43,7 +43,8 @@ class ComparisonSettings:
         control_dt: Control and observer period, s.
         plant_dt: Plant step, s.
         band: Settling band, rad.
-        after: Start of the after-transient window, s.
+        after: Start of the after-transient window, s; ``None``: 1 s, or half a run of 2 s
+            or less (:func:`vdcpin.metrics.transient_end`).
         phi_noise: Motor encoder noise, rad (standard deviation).
         dphi_noise: Motor velocity noise, rad/s.
     """
@@ -54,7 +55,7 @@ class ComparisonSettings:
     control_dt: float = 1e-3
     plant_dt: float = 1e-4
     band: float = 1.15e-3
-    after: float = 1.0
+    after: float | None = None
     phi_noise: float = 0.0
     dphi_noise: float = 0.0
 
@@ -172,7 +173,7 @@ def write_comparison(comparison: Comparison, out: Path) -> list[Path]:
     report.write_text(json.dumps(comparison.report, indent=2))
     written += [table, report]
     joints, links = robot.joint_names, link_names(robot.model)
-    after = comparison.settings.after
+    after = transient_end(comparison.settings.duration, comparison.settings.after)
     for signal, panels, start in (
         ("e", joints, 0.0),
         ("u", joints, min(0.1, after)),

@@ -58,7 +58,15 @@ class Metrics:
         return {item.name: _finite_or_none(getattr(self, item.name)) for item in fields(self)}
 
 
-def compute_metrics(result: Result, *, band: float = 1.15e-3, after: float = 1.0) -> Metrics:
+def transient_end(duration: float, after: float | None = None) -> float:
+    """Start of the after-transient window of a run of ``duration`` s: ``after``, or by
+    default 1 s, or half the run for runs of 2 s or less, s."""
+    return min(1.0, 0.5 * duration) if after is None else float(after)
+
+
+def compute_metrics(
+    result: Result, *, band: float = 1.15e-3, after: float | None = None
+) -> Metrics:
     """The paper's metrics (eq. 61-62) and more, from the logged ``t``, ``e``, ``u``, ``dphi``.
 
     .. math::
@@ -73,7 +81,8 @@ def compute_metrics(result: Result, *, band: float = 1.15e-3, after: float = 1.0
         band: Settling band :math:`\\pm` ``band`` on each joint's error, rad (the paper's
             1.15e-3 rad).
         after: Start of the steady-state window of ``rms_after`` and ``max_torque_after``, s
-            from the first tick (the first tick within half a tick of it counts).
+            from the first tick (the first tick within half a tick of it counts); by default
+            :func:`transient_end` of the run.
 
     Returns:
         The metrics.
@@ -96,6 +105,7 @@ def compute_metrics(result: Result, *, band: float = 1.15e-3, after: float = 1.0
         raise ConfigError(f"must be a positive angle in rad, got {band}", key="band")
     dt = np.diff(t, append=2.0 * t[-1] - t[-2])
     duration = float(dt.sum())
+    after = transient_end(duration, after)
     steady = t - t[0] > after - 0.5 * dt
     if not (after >= 0.0 and steady.any()):
         raise ConfigError(f"{after} s is not within the run's {duration:.6g} s", key="after")
@@ -136,8 +146,9 @@ def _finite_or_none(value: float | np.ndarray) -> float | list[float | None] | N
     return value if math.isfinite(value) else None
 
 
-def report_entry(result: Result, *, band: float = 1.15e-3, after: float = 1.0) -> dict:
-    """A run's entry in the JSON reports (RMS in rad, times in s, torques in N·m).
+def report_entry(result: Result, *, band: float = 1.15e-3, after: float | None = None) -> dict:
+    """A run's entry in the JSON reports (RMS in rad, times in s, torques in N·m; ``after``
+    as in :func:`compute_metrics`, the window's start recorded).
 
     A diverged run has ``"diverged": true`` with the time; its metrics are ``null``.
     """
@@ -160,6 +171,7 @@ def report_entry(result: Result, *, band: float = 1.15e-3, after: float = 1.0) -
         "max_torque": metrics["max_torque"],
         "max_torque_after": metrics["max_torque_after"],
         "rms_after": metrics["rms_after"],
+        "after": metrics["after"],
         "control_energy": metrics["control_energy"],
         "max_motor_speed": metrics["max_motor_speed"],
         "diverged": False,

@@ -55,7 +55,8 @@ class ReproductionSettings:
         plane: ``"horizontal"`` (gravity along the joint axes, the evidence's reading) or
             ``"vertical"``.
         band: Settling band, rad (paper: 1.15e-3).
-        after: Start of the window of the after-transient peak torques, s.
+        after: Start of the window of the after-transient peak torques, s; ``None``: 1 s, or
+            half a run of 2 s or less (:func:`vdcpin.metrics.transient_end`).
         derivatives: How VDC gets the derivatives it cannot measure: ``"model"`` or
             ``"filtered"`` (the paper's).
         cutoff_hz: Cut-off of the paper's filters when ``derivatives="filtered"``, Hz.
@@ -69,7 +70,7 @@ class ReproductionSettings:
     plant_dt: float = 5e-4
     plane: str = "horizontal"
     band: float = 1.15e-3
-    after: float = 1.0
+    after: float | None = None
     derivatives: str = "model"
     cutoff_hz: float = 50.0
     ct_pd_reading: str = "actual"
