@@ -65,13 +65,16 @@ def test_compare_writes_table_json_plots_and_runs(tmp_path, capsys, robot, contr
         (["--robot", "paper_2dof", "--controllers", "vdc,lqr"], "unknown controller 'lqr'"),
         (["--robot", "/nonexistent/arm.urdf"], "no such URDF file"),
         (["--robot", "panda", "--elastic", "ROBOTS/ur5.elastic.yaml"], "another robot"),
+        (["--robot", "paper_2dof", "--duration", "-1"], "key 'duration': must be a positive"),
+        (["--robot", "paper_2dof", "--duration", "0.001"], "1 control periods of 0.001 s"),
+        (["--robot", "paper_2dof", "--plant-dt", "0"], "key 'plant_dt': must be a positive"),
     ],
 )
 def test_bad_input_exits_nonzero_with_one_line(tmp_path, capsys, arguments, message):
     from vdcpin.robot_sources import bundled_robots_dir
 
     arguments = [a.replace("ROBOTS", str(bundled_robots_dir())) for a in arguments]
-    code = main(["compare", *arguments, "--duration", "0.01", "--out", str(tmp_path)])
+    code = main(["compare", "--duration", "0.01", *arguments, "--out", str(tmp_path)])
     err = capsys.readouterr().err
     assert code == 2
     assert message in err

@@ -71,12 +71,22 @@ def test_disturbance_reaches_the_plant():
     assert pushed["phi"][-1][0] > 1e-3
 
 
-def test_plant_step_must_divide_the_control_period():
+@pytest.mark.parametrize(
+    ("times", "message"),
+    [
+        ({"plant_dt": 3e-4}, "'plant_dt': plant_dt .* must divide control_dt"),
+        ({"plant_dt": 0.0}, "'plant_dt': must be a positive number of seconds, got 0.0"),
+        ({"control_dt": -1e-3}, "'control_dt': must be a positive number of seconds"),
+        ({"duration": -1.0}, "'duration': must be a positive number of seconds, got -1.0"),
+        ({"duration": float("nan")}, "'duration': must be a positive number of seconds"),
+        ({"duration": 4e-4}, "'duration': 0.0004 s holds 0 control periods"),
+    ],
+)
+def test_bad_times_are_config_errors_naming_the_field(times, message):
     robot = vdcpin.load_robot("paper_2dof")
-    with pytest.raises(vdcpin.ConfigError, match="plant_dt"):
-        simulate(
-            robot, ConstantTorque([0, 0], 1e-3), paper_trajectory(), duration=0.01, plant_dt=3e-4
-        )
+    run = {"duration": 0.01, "plant_dt": 1e-4, **times}
+    with pytest.raises(vdcpin.ConfigError, match=message):
+        simulate(robot, ConstantTorque([0, 0], 1e-3), paper_trajectory(), **run)
 
 
 def test_a_trajectory_of_the_wrong_size_or_with_nan_is_a_config_error():

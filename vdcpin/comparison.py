@@ -22,7 +22,7 @@ from .plots import plot_topic
 from .result import Result
 from .robot import Robot
 from .sensors import Sensors
-from .simulation import simulate
+from .simulation import control_ticks, simulate
 from .trajectories import default_excitation, paper_trajectory
 from .vdc.gains import link_names
 
@@ -73,6 +73,7 @@ class Comparison:
 def compare(robot: Robot, settings: ComparisonSettings | None = None) -> Comparison:
     """Run every controller of ``settings`` on ``robot``; diverged runs are reported as such."""
     settings = settings or ComparisonSettings()
+    control_ticks(settings.duration, settings.control_dt, settings.plant_dt, least=2)
     for name in settings.controllers:
         make_controller(name, robot, dt=settings.control_dt)  # every name checked before runs
     if settings.trajectory not in TRAJECTORIES:

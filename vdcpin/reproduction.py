@@ -20,7 +20,7 @@ from .metrics import report_entry
 from .plots import plot_joint_signal
 from .result import Result
 from .robot import load_robot
-from .simulation import simulate
+from .simulation import control_ticks, simulate
 from .trajectories import paper_trajectory
 
 #: Table 4 as printed; RMS read as 10⁻³ rad (the print gives no unit), times in s, N·m.
@@ -102,6 +102,7 @@ class Reproduction:
 def reproduce(settings: ReproductionSettings | None = None) -> Reproduction:
     """Run the paper's case; a diverging controller is reported as such, the others go on."""
     settings = settings or ReproductionSettings()
+    control_ticks(settings.duration, settings.control_dt, settings.plant_dt, least=2)
     robot = load_robot("paper_2dof", gravity=PLANES[settings.plane])
     results, entries = {}, {}
     for name in settings.controllers:

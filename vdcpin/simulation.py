@@ -17,6 +17,7 @@ written into arrays preallocated for the run, and the signals that follow from l
 
 from __future__ import annotations
 
+import math
 import sys
 import time
 from collections.abc import Callable
@@ -55,6 +56,38 @@ class Observer(Protocol):
 
     def update(self, u: np.ndarray | None, y: np.ndarray) -> JointState:
         """Estimate after the torque ``u`` of the last period and the measurement ``y``."""
+
+
+def control_ticks(duration: float, control_dt: float, plant_dt: float, *, least: int = 1) -> int:
+    """The number of control ticks of a run, its times checked.
+
+    Args:
+        duration: Simulated time, s.
+        control_dt: Control period, s.
+        plant_dt: Plant step, s: a divisor of ``control_dt``.
+        least: The fewest ticks the caller can use (the metrics need two).
+
+    Raises:
+        ConfigError: A time is not a positive number of seconds, ``plant_dt`` does not divide
+            ``control_dt``, or ``duration`` holds fewer than ``least`` control periods
+            (``key`` names the field).
+    """
+    for key, value in (("duration", duration), ("control_dt", control_dt), ("plant_dt", plant_dt)):
+        if not (math.isfinite(value) and value > 0.0):
+            raise ConfigError(f"must be a positive number of seconds, got {value}", key=key)
+    substeps = round(control_dt / plant_dt)
+    if substeps < 1 or abs(substeps * plant_dt - control_dt) > 1e-9 * control_dt:
+        raise ConfigError(
+            f"plant_dt ({plant_dt} s) must divide control_dt ({control_dt} s)", key="plant_dt"
+        )
+    steps = round(duration / control_dt)
+    if steps < least:
+        raise ConfigError(
+            f"{duration} s holds {steps} control periods of {control_dt} s; at least {least} "
+            "needed",
+            key="duration",
+        )
+    return steps
 
 
 def _progress(fraction: float, started: float) -> None:
@@ -107,11 +140,8 @@ def simulate(
         holds the :class:`Result` up to the divergence.
     """
     control_dt = float(controller.dt if control_dt is None else control_dt)
-    substeps = int(round(control_dt / plant_dt))
-    if substeps < 1 or abs(substeps * plant_dt - control_dt) > 1e-9 * control_dt:
-        raise ConfigError(
-            f"plant_dt ({plant_dt} s) must divide control_dt ({control_dt} s)", key="plant_dt"
-        )
+    steps = control_ticks(duration, control_dt, plant_dt)
+    substeps = round(control_dt / plant_dt)
     model = robot.model
     if plant is None:
         plant = FlexibleJointPlant(robot)
@@ -132,7 +162,6 @@ def simulate(
     if observer is not None:
         observer.reset()
     sensors.reset()
-    steps = int(round(duration / control_dt))
     show = progress if progress is not None else (sys.stderr.isatty() and steps > 2000)
     every = max(1, steps // 100) if show else steps + 1  # ticks between progress updates
     # the loop's clock: the controller's sampling instants, whose references are known up front
