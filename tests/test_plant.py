@@ -30,8 +30,15 @@ def random_state(robot: vdcpin.Robot, rng: np.random.Generator, deflection: floa
     return q, v, phi, dphi
 
 
-@pytest.mark.parametrize("dt", [1e-4, 5e-4])  # 5e-4 s: the reproduction's default plant step
-@pytest.mark.parametrize("name", ["paper_2dof", "ur5", "double_pendulum_continuous"])
+@pytest.mark.parametrize(
+    ("name", "dt"),
+    [
+        ("paper_2dof", 1e-4),
+        ("paper_2dof", 5e-4),  # the reproduction's plant step (not a default for other robots)
+        ("ur5", 1e-4),
+        ("double_pendulum_continuous", 1e-4),
+    ],
+)
 def test_energy_is_conserved_without_friction_or_input(name, dt):
     robot = with_elasticity(vdcpin.load_robot(name), motor_friction=0.0, link_damping=0.0)
     if name == "paper_2dof":  # vertical plane, so that gravity does work

@@ -16,7 +16,9 @@ does (exact to fourth order for the one-degree-of-freedom joints vdcpin accepts,
 commute). Pinocchio's ABA gives the link accelerations; the rest of each stage runs in the
 compiled kernels of :mod:`vdcpin.plant_kernels`, over arrays allocated once. At
 ``dt = 1e-4 s`` it keeps the energy of the paper's arm (``k = 10⁴ N·m/rad``) to about 10⁻¹¹
-relative over 2 s, and to 5×10⁻⁸ at ``dt = 5e-4 s``.
+relative over 2 s, and to below 10⁻⁶ at ``dt = 5e-4 s`` (the worst of 60 random states
+8.6×10⁻⁷). A stiffer robot needs the smaller step: ur5 keeps 10⁻⁸ at 10⁻⁴ s but drifts up to
+3.5×10⁻⁵ at 5×10⁻⁴ s.
 """
 
 from __future__ import annotations
