@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -120,3 +122,18 @@ def test_unknown_reading_and_baseline_are_config_errors():
         ComputedTorquePD(robot, dt=1e-3, reading="guess")
     with pytest.raises(vdcpin.ConfigError, match="unknown baseline"):
         load_baseline_gains(robot, "lqr")
+
+
+@pytest.mark.parametrize(
+    "kind", [ComputedTorquePD, StabilisedComputedTorquePD, RigidComputedTorque, PDGravity]
+)
+def test_a_state_that_is_not_finite_is_named_not_turned_into_torques(kind):
+    robot = vdcpin.load_robot("paper_2dof")
+    baseline = kind(robot, dt=1e-3)
+    state = JointState(*(np.zeros(2) for _ in range(6)))
+    reference = paper_trajectory()(0.2)
+    assert np.all(np.isfinite(baseline.update(0.2, reference, state)))
+    with pytest.raises(vdcpin.ConfigError, match=r"joint 'joint2'.*'state.phi': nan"):
+        baseline.update(0.2, reference, replace(state, phi=np.array([0.0, np.nan])))
+    with pytest.raises(vdcpin.ConfigError, match=r"'reference.q': has shape \(3,\)"):
+        baseline.update(0.2, replace(reference, q=np.zeros(3)), state)

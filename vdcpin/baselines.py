@@ -57,6 +57,7 @@ from .robot import Robot
 from .robot_sources import bundled_robots_dir
 from .state import JointState
 from .trajectories import Reference
+from .vdc.kernels import require_inputs
 
 #: Names of the baselines in ``robots/<robot>.baselines.yaml`` and on the command line.
 BASELINES = ("ct-pd", "ct-pd-stable", "ct", "pd-gravity")
@@ -153,6 +154,19 @@ class _Baseline:
     def reset(self) -> None:
         """The baselines keep no state between ticks."""
 
+    def update(self, t: float, reference: Reference, state: JointState) -> np.ndarray:
+        """Motor torques for the coming control period, N·m (N), size ``nv``.
+
+        Raises:
+            ConfigError: An input is not a vector of the model's size or holds a value that is
+                not finite (``key`` names it, ``joint`` the joint).
+        """
+        require_inputs(self.model, state, reference)
+        return self._torques(t, reference, state)
+
+    def _torques(self, t: float, reference: Reference, state: JointState) -> np.ndarray:
+        raise NotImplementedError
+
     def _error(self, q: np.ndarray, q_d: np.ndarray) -> np.ndarray:
         if self.model.nq == self.model.nv:
             return q_d - q
@@ -188,7 +202,7 @@ class ComputedTorquePD(_Baseline):
         super().__init__(robot, gains, dt=dt)
         self.reading = reading
 
-    def update(self, t: float, reference: Reference, state: JointState) -> np.ndarray:
+    def _torques(self, t: float, reference: Reference, state: JointState) -> np.ndarray:
         """Motor torques of eq. (60), N·m."""
         g = self.gains
         q, v, tau = state.q, state.v, state.tau
@@ -233,7 +247,7 @@ class StabilisedComputedTorquePD(_Baseline):
 
     name = "ct-pd-stable"
 
-    def update(self, t: float, reference: Reference, state: JointState) -> np.ndarray:
+    def _torques(self, t: float, reference: Reference, state: JointState) -> np.ndarray:
         """Motor torques, N·m."""
         g = self.gains
         tau_d, dtau_d, ddtau_d = desired_torque(self, reference)
@@ -268,7 +282,7 @@ class RigidComputedTorque(_Baseline):
         self.rigid.armature = robot.motor_inertia.copy()
         self.rigid_data = self.rigid.createData()
 
-    def update(self, t: float, reference: Reference, state: JointState) -> np.ndarray:
+    def _torques(self, t: float, reference: Reference, state: JointState) -> np.ndarray:
         """Motor torques, N·m."""
         g = self.gains
         q = self._configuration(state.phi)  # a rigid controller sees the motor encoders
@@ -292,7 +306,7 @@ class PDGravity(_Baseline):
 
     name = "pd-gravity"
 
-    def update(self, t: float, reference: Reference, state: JointState) -> np.ndarray:
+    def _torques(self, t: float, reference: Reference, state: JointState) -> np.ndarray:
         """Motor torques, N·m."""
         g = self.gains
         q_d = self._configuration(reference.q)

@@ -3,8 +3,32 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
+import pinocchio as pin
+
+from .exceptions import ConfigError
+
+if TYPE_CHECKING:
+    from .trajectories import Reference
+
+#: A controller's input vectors, in the order of the status codes of
+#: :func:`vdcpin.vdc.kernels.check_inputs`: the fields of :class:`JointState`, then those of
+#: :class:`~vdcpin.trajectories.Reference`.
+CONTROLLER_INPUTS = (
+    "state.q",
+    "state.v",
+    "state.phi",
+    "state.dphi",
+    "state.tau",
+    "state.dtau",
+    "reference.q",
+    "reference.dq",
+    "reference.ddq",
+    "reference.dddq",
+    "reference.ddddq",
+)
 
 
 @dataclass(frozen=True)
@@ -26,3 +50,35 @@ class JointState:
     dphi: np.ndarray
     tau: np.ndarray
     dtau: np.ndarray
+
+
+def input_error(
+    status: int, model: pin.Model, state: JointState, reference: Reference
+) -> ConfigError:
+    """The error of a nonzero status of :func:`vdcpin.vdc.kernels.check_inputs`, naming the
+    input (:data:`CONTROLLER_INPUTS`) and, for a value that is not finite, its joint.
+
+    Args:
+        status: The status code.
+        model: The controller's model (joint names and configuration indices).
+        state: The state checked.
+        reference: The reference checked.
+    """
+    count = len(CONTROLLER_INPUTS)
+    field = (abs(status) - 1) % count
+    key = CONTROLLER_INPUTS[field]
+    block, name = key.split(".")
+    value = getattr(state if block == "state" else reference, name)
+    if status < 0:
+        size = model.nq if field == 0 else model.nv
+        return ConfigError(f"has shape {np.shape(value)}, expected ({size},)", key=key)
+    index = (status - 1) // count
+    joints = range(1, model.njoints)
+    if field == 0:  # a configuration entry: the joint whose coordinates hold it
+        first = model.idx_qs
+        joint = next(j for j in joints if first[j] <= index < first[j] + model.nqs[j])
+    else:
+        joint = next(j for j in joints if model.idx_vs[j] == index)
+    return ConfigError(
+        f"{value[index]} (entry {index}) is not a finite number", joint=model.names[joint], key=key
+    )

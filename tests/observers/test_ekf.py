@@ -241,3 +241,25 @@ def test_the_short_compiled_calls_equal_the_general_ones(cls):
     np.testing.assert_array_equal(fast.x, general.x)
     np.testing.assert_array_equal(fast.P, general.P)
     np.testing.assert_array_equal(fast.estimate().a, estimate.a)
+
+
+@pytest.mark.parametrize("substeps", [1, 3])
+@pytest.mark.parametrize("cls", OBSERVERS)
+def test_a_torque_that_is_not_finite_or_of_the_wrong_size_leaves_the_estimate(cls, substeps):
+    robot = vdcpin.load_robot("paper_2dof")
+    plant, g = at_rest(robot)
+    y = Sensors().measure(plant).y
+    observer, twin = (cls(robot, dt=1e-3, substeps=substeps) for _ in range(2))
+    for o in (observer, twin):
+        o.update(None, y)
+        o.update(g + 0.5, y + 1e-4)
+    for u, message in (
+        (np.array([0.0, np.nan]), r"joint 'joint2'.*'u': u must be finite"),
+        (np.array([np.inf, 0.0]), r"joint 'joint1'.*'u': u must be finite"),
+        (np.zeros(3), r"'u': u must be 2 finite motor torques, got shape \(3,\)"),
+    ):
+        with pytest.raises(vdcpin.ConfigError, match=message):
+            observer.update(u, y)
+        np.testing.assert_array_equal(observer.x, twin.x)
+        np.testing.assert_array_equal(observer.P, twin.P)
+    np.testing.assert_array_equal(observer.update(g, y).x, twin.update(g, y).x)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import fields, replace
+
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -232,3 +234,49 @@ def test_tick_by_address_follows_reset_and_new_estimates():
     ):
         with pytest.raises(AttributeError):
             setattr(owner, name, None)
+
+
+@pytest.mark.parametrize("derivatives", ["model", "filtered"])
+def test_bad_inputs_are_named_and_leave_the_controller_as_it_was(derivatives):
+    """NaN, inf, a wrong size or a non-array never reach the estimates: a ConfigError names
+    the input and the joint (a configuration entry of a continuous joint included)."""
+    robot = vdcpin.load_robot("double_pendulum_continuous")
+    model = robot.model
+    rng = np.random.default_rng(4)
+    q = pin.randomConfiguration(model, -np.ones(model.nq), np.ones(model.nq))
+    state = JointState(q, *(rng.standard_normal(model.nv) for _ in range(5)))
+    reference = Reference(*(rng.standard_normal(model.nv) for _ in range(5)))
+    controller = VDCController(robot, dt=1e-3, derivatives=derivatives)
+    twin = VDCController(robot, dt=1e-3, derivatives=derivatives)
+    for c in (controller, twin):
+        c.update(0.0, reference, state)
+    bad_q = q.copy()
+    bad_q[3] = np.nan  # the sine of joint 2
+    bad_snap = reference.ddddq.copy()
+    bad_snap[0] = np.inf
+    cases = [
+        (replace(state, q=bad_q), reference, r"joint 'joint2'.*'state.q': nan \(entry 3\)"),
+        (state, replace(reference, ddddq=bad_snap), r"joint 'joint1'.*'reference.ddddq': inf"),
+        (replace(state, dtau=np.zeros(3)), reference, r"'state.dtau': has shape \(3,\)"),
+        (replace(state, q=q[:2]), reference, r"'state.q': has shape \(2,\), expected \(4,\)"),
+        (replace(state, v=[0.0, 0.0]), reference, "must be 1-D arrays of floats"),
+    ]
+    for bad_state, bad_reference, message in cases:
+        with pytest.raises(vdcpin.ConfigError, match=message):
+            controller.update(1e-3, bad_reference, bad_state)
+    np.testing.assert_array_equal(controller.theta_hat, twin.theta_hat)
+    np.testing.assert_array_equal(controller.joints.t_s.value, twin.joints.t_s.value)
+    np.testing.assert_array_equal(
+        controller.update(1e-3, reference, state), twin.update(1e-3, reference, state)
+    )
+
+
+def test_the_kernels_check_every_input_the_state_module_names():
+    from vdcpin.state import CONTROLLER_INPUTS
+    from vdcpin.vdc import kernels
+
+    assert len(CONTROLLER_INPUTS) == kernels.N_INPUTS
+    assert [name.split(".")[1] for name in CONTROLLER_INPUTS] == [
+        *(f.name for f in fields(JointState)),
+        *(f.name for f in fields(Reference)),
+    ]

@@ -164,6 +164,7 @@ class FlexibleJointEKF:
         if d.refs is not None:
             d.refs[kernels.TORQUE_NOISE] = self._torque_noise
         self._measurement_shape = (2 * nv,)
+        self._torque_shape = (nv,)
         # what update() returns: views of the work arrays, built once
         self._estimate = Estimate(
             q=d.qs[0],
@@ -234,16 +235,21 @@ class FlexibleJointEKF:
                 f"y must be {self._measurement_shape[0]} finite numbers [phi; dphi], got {y}",
                 key="y",
             )
+        if u is not None:
+            u = np.asarray(u, dtype=float)
+            if u.shape != self._torque_shape:
+                raise ConfigError(
+                    f"u must be {self.model.nv} finite motor torques, got shape {u.shape}",
+                    key="u",
+                )
         if u is None or not self._initialised or self.substeps > 1:
             status = self._update_slowly(u, y)
         elif self._refs is not None:  # the common case: two ABA derivatives, two short calls
-            u = np.asarray(u, dtype=float)
             kernels.fast_stage(u, self._refs)
             self._derivatives(*self._stage_inputs)
             status = kernels.fast_update(u, y, self._refs)
         else:
             d = self._discrete
-            u = np.asarray(u, dtype=float)
             kernels.stage(self.model.kind, d.h, u, d.acceleration, *self._stage_arrays)
             self._derivatives(*self._stage_inputs)
             status = kernels.update(
@@ -253,14 +259,21 @@ class FlexibleJointEKF:
         # prediction's first stage (also after a failed correction, which leaves the prediction)
         self._derivatives(*self._state_inputs)
         if status:
-            self._fail(status, y)
+            self._fail(status, u, y)
         return self._estimate
 
-    def _fail(self, status: int, y: np.ndarray) -> None:
+    def _fail(self, status: int, u: np.ndarray | None, y: np.ndarray) -> None:
         if status == kernels.NOT_FINITE:
             raise ConfigError(
                 f"y must be {self._measurement_shape[0]} finite numbers [phi; dphi], got {y}",
                 key="y",
+            )
+        if status == kernels.TORQUE_NOT_FINITE:
+            joint = int(np.flatnonzero(~np.isfinite(u))[0])
+            raise ConfigError(
+                f"u must be finite motor torques, got {u}",
+                joint=self.model.model.names[1 + joint],
+                key="u",
             )
         raise ConfigError("the innovation covariance is not positive definite", key="R")
 
@@ -268,11 +281,12 @@ class FlexibleJointEKF:
         """:meth:`update` at the first measurement, without a torque, or with substeps."""
         if not kernels.finite(y):  # before the state changes
             return kernels.NOT_FINITE
+        if u is not None and not kernels.finite(u):
+            return kernels.TORQUE_NOT_FINITE
         nv, d = self.model.nv, self._discrete
         if not self._initialised:
             self._start(self.model.state(y[:nv], y[nv:], y[:nv], y[nv:]))
         elif u is not None:
-            u = np.asarray(u, dtype=float)
             for substep in range(self.substeps):
                 d.stage(u, substep)
                 if substep < self.substeps - 1:

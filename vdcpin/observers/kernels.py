@@ -88,8 +88,9 @@ SIN, CHOL, RD, CY = 35, 37, 39, 41  # S, its Cholesky factor C, R_d, D P D^T
 MAT_UNITS = 43
 
 FAST = {"reassoc", "contract", "nsz", "arcp"}  # vectorised sums; no finite-math assumptions
-# status of an update: done, a measurement not finite, S not positive definite
-OK, NOT_FINITE, NOT_POSITIVE = 0, 1, 2
+# status of an update: done, a measurement not finite, S not positive definite, a torque not
+# finite
+OK, NOT_FINITE, NOT_POSITIVE, TORQUE_NOT_FINITE = 0, 1, 2, 3
 
 
 @nb.njit(cache=True, error_model="numpy")
@@ -557,10 +558,13 @@ def update(
     kind, h, first, torque_noise, u, y, vec, mat, qs, layout, dq1, dv1, minv1, a2, dq2, dv2, minv2
 ) -> int:
     """The last substep of the prediction, the process noise and the correction: the rest of
-    one filter update after the stages (ABA's outputs as in :func:`advance`). Checks ``y``
-    first: :data:`NOT_FINITE` leaves the state as it was."""
+    one filter update after the stages (ABA's outputs as in :func:`advance`). Checks ``y`` and
+    ``u`` first: :data:`NOT_FINITE` or :data:`TORQUE_NOT_FINITE` leaves the state as it was
+    (the stages wrote only their own work rows)."""
     if not finite(y):
         return NOT_FINITE
+    if not finite(u):
+        return TORQUE_NOT_FINITE
     advance(kind, h, first, u, vec, mat, qs, layout, dq1, dv1, minv1, a2, dq2, dv2, minv2)
     add_noise(vec, mat, torque_noise)
     return correct(kind, y, vec, mat, qs, layout)

@@ -30,11 +30,12 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+from numba.core.errors import NumbaError
 
 from ..exceptions import ConfigError
 from ..robot import Robot
 from ..robot_sources import bundled_robots_dir
-from ..state import JointState
+from ..state import JointState, input_error
 from ..trajectories import Reference
 from . import kernels
 from .derivatives import FilteredDerivatives, ModelDerivatives
@@ -147,7 +148,15 @@ class VDCController:
         law, ts = self.joints.law, self.joints.t_s.value
         if self._exact_rates:
             self._refs = kernels.tick_refs(
-                table, kin, links, self.derivatives.buffer, law, ts, self._joint_out, self._rates
+                model.nq,
+                table,
+                kin,
+                links,
+                self.derivatives.buffer,
+                law,
+                ts,
+                self._joint_out,
+                self._rates,
             )
         self._tick_args = (table, kin, links, law, ts, self._joint_out, self._rates)
         self._u = self._joint_out[kernels.OUT_U]
@@ -212,25 +221,26 @@ class VDCController:
         Returns:
             The motor torques :math:`u`, N·m (N), size ``nv``: a view of an internal array,
             overwritten by the next call.
+
+        Raises:
+            ConfigError: An input is not a vector of the model's size or holds a value that is
+                not finite (``key`` names it, ``joint`` the joint); the controller is left as
+                it was.
         """
-        if self._exact_rates:
-            kernels.fast_tick(
-                self._refs,
-                state.q,
-                state.v,
-                state.phi,
-                state.dphi,
-                state.tau,
-                state.dtau,
-                reference.q,
-                reference.dq,
-                reference.ddq,
-                reference.dddq,
-                reference.ddddq,
-                self.dt,
-            )
+        if self._exact_rates:  # one kernel call, the inputs checked first
+            r = reference
+            try:
+                status = kernels.fast_tick(
+                    self._refs, state.q, state.v, state.phi, state.dphi, state.tau, state.dtau,
+                    r.q, r.dq, r.ddq, r.dddq, r.ddddq, self.dt,
+                )  # fmt: skip
+            except NumbaError as error:
+                raise ConfigError(kernels.NOT_ARRAYS, key="state") from error
+            if status:
+                raise input_error(status, self.robot.model, state, reference)
             self._last = t
             return self._u
+        kernels.require_inputs(self.robot.model, state, reference)
         table, kin, links, law, ts, out, rates = self._tick_args
         q, v = state.q, state.v
         rates[kernels.RATE_A], rates[kernels.RATE_J] = self.derivatives.link_motion(

@@ -85,8 +85,11 @@ import math
 import numba as nb
 import numpy as np
 from numba import njit, vectorize
+from numba.core.errors import NumbaError
 
 from ..addresses import address
+from ..exceptions import ConfigError
+from ..state import input_error
 
 #: Joint kinds of ``table[:, TABLE_KIND]``.
 REVOLUTE, CONTINUOUS, PRISMATIC = 0, 1, 2
@@ -157,13 +160,17 @@ OUT_ROWS = 8
 RATE_E, RATE_VR, RATE_AR, RATE_JR, RATE_SR, RATE_S, RATE_DS, RATE_DDS, RATE_A, RATE_J = range(10)
 RATE_ROWS = 10
 
-#: Entries of ``refs``, the integers :func:`fast_tick` takes: the number of links ``n`` and
-#: ``nv``, then the addresses of the controller's arrays (C-ordered; int64 ``table``, the rest
-#: float64) ``table``, ``kin``, ``links``, ``dyn``, ``law``, ``ts``, ``joint_out``, ``rates``.
-REF_N, REF_NV, REF_TABLE, REF_KIN, REF_LINKS, REF_DYN, REF_LAW, REF_TS, REF_OUT, REF_RATES = range(
-    10
-)
-REFS = 10
+#: Entries of ``refs``, the integers :func:`fast_tick` takes: the number of links ``n``,
+#: ``nv`` and ``nq``, then the addresses of the controller's arrays (C-ordered; int64
+#: ``table``, the rest float64) ``table``, ``kin``, ``links``, ``dyn``, ``law``, ``ts``,
+#: ``joint_out``, ``rates``.
+REF_N, REF_NV, REF_NQ, REF_TABLE, REF_KIN, REF_LINKS, REF_DYN, REF_LAW, REF_TS = range(9)
+REF_OUT, REF_RATES = 9, 10
+REFS = 11
+
+#: Number of a controller's input vectors :func:`check_inputs` checks, in the order of
+#: :data:`vdcpin.state.CONTROLLER_INPUTS`.
+N_INPUTS = 11
 
 #: Compiler options of every kernel: see the module docstring.
 _JIT = {"cache": True, "fastmath": {"contract"}}
@@ -1164,6 +1171,43 @@ def power_flows(table, kin, links, F, parent_side, link_side):
 
 
 @njit(**_INLINE)
+def _input_status(x, size, field):
+    """0 if ``x`` holds ``size`` finite numbers; else ``-(1 + field)`` for a wrong size, or
+    ``1 + field + N_INPUTS * i`` for its first entry ``i`` that is not finite."""
+    if x.shape[0] != size:
+        return -(1 + field)
+    for i in range(size):
+        if not math.isfinite(x[i]):
+            return 1 + field + N_INPUTS * i
+    return 0
+
+
+@njit(**_INLINE)
+def _inputs_status(nq, nv, q, v, phi, dphi, tau, dtau, q_d, dq_d, ddq_d, dddq_d, ddddq_d):
+    # one call per input: they may differ in layout, so a tuple of them could not be iterated
+    status = _input_status(q, nq, 0)
+    status = status or _input_status(v, nv, 1)
+    status = status or _input_status(phi, nv, 2)
+    status = status or _input_status(dphi, nv, 3)
+    status = status or _input_status(tau, nv, 4)
+    status = status or _input_status(dtau, nv, 5)
+    status = status or _input_status(q_d, nv, 6)
+    status = status or _input_status(dq_d, nv, 7)
+    status = status or _input_status(ddq_d, nv, 8)
+    status = status or _input_status(dddq_d, nv, 9)
+    return status or _input_status(ddddq_d, nv, 10)
+
+
+@njit(**_JIT)
+def check_inputs(nq, nv, q, v, phi, dphi, tau, dtau, q_d, dq_d, ddq_d, dddq_d, ddddq_d):
+    """A controller's inputs checked before they reach any state: the first wrong size or
+    non-finite entry as a status code (0: all well; decoded by
+    :func:`vdcpin.state.input_error`), in the order of :data:`vdcpin.state.CONTROLLER_INPUTS`.
+    """
+    return _inputs_status(nq, nv, q, v, phi, dphi, tau, dtau, q_d, dq_d, ddq_d, dddq_d, ddddq_d)
+
+
+@njit(**_INLINE)
 def _joint_law(
     law, i, out, ts, s, ds, dds, tau_od, dtau_od, ddtau_od, dq, ddq, phi, dphi, tau, dtau
 ):
@@ -1325,6 +1369,7 @@ def tick(
     ts,
     out,
     rates,
+    nq,
     q,
     v,
     phi,
@@ -1354,7 +1399,15 @@ def tick(
        motion (19), the rigid-link recursion with the twist and its rate of the dynamics'
        passes, and the link's estimates advance once its wrench is formed;
     4. tip to base, per joint: the force recursion, law (18)-(23), the integral term (21).
+
+    Returns 0, or without touching any array the status of :func:`check_inputs` for inputs of
+    a wrong size (``q`` of size ``nq``) or not finite.
     """
+    status = _inputs_status(
+        nq, ts.shape[0], q, v, phi, dphi, tau, dtau, q_d, dq_d, ddq_d, dddq_d, ddddq_d
+    )
+    if status != 0:
+        return status
     n = kin.shape[0]
     for k in range(n):  # the calls out (sin, cos) in a loop of their own
         _joint_placement(table, kin, k, q)
@@ -1414,6 +1467,7 @@ def tick(
             dtau[k],
         )
         _advance_joint(law, ts, rates, k, dt)
+    return 0
 
 
 @njit(**_INLINE)
@@ -1425,9 +1479,9 @@ def _matrix(refs, entry, rows, cols):
 def fast_tick(refs, q, v, phi, dphi, tau, dtau, q_d, dq_d, ddq_d, dddq_d, ddddq_d, dt):
     """:func:`tick` with the controller's arrays from ``refs`` (by address, entries ``REF_*``:
     the caller keeps them alive and in place): eight arguments fewer, a cheaper call (numba
-    checks the type of each argument, about 50 ns an array)."""
+    checks the type of each argument, about 50 ns an array). Returns :func:`tick`'s status."""
     n, nv = refs[REF_N], refs[REF_NV]
-    tick(
+    return tick(
         nb.carray(address(refs[REF_TABLE]), (n, 3), np.int64),
         _matrix(refs, REF_KIN, n, KIN_WIDTH),
         _matrix(refs, REF_LINKS, n + 1, LINK_WIDTH),
@@ -1436,6 +1490,7 @@ def fast_tick(refs, q, v, phi, dphi, tau, dtau, q_d, dq_d, ddq_d, dddq_d, ddddq_
         nb.carray(address(refs[REF_TS]), nv, np.float64),
         _matrix(refs, REF_OUT, OUT_ROWS, nv),
         _matrix(refs, REF_RATES, RATE_ROWS, nv),
+        refs[REF_NQ],
         q,
         v,
         phi,
@@ -1451,7 +1506,28 @@ def fast_tick(refs, q, v, phi, dphi, tau, dtau, q_d, dq_d, ddq_d, dddq_d, ddddq_
     )
 
 
+#: The error for inputs that are not arrays of numbers (no kernel version types them).
+NOT_ARRAYS = "the state and the reference must be 1-D arrays of floats"
+
+
+def require_inputs(model, state, reference) -> None:
+    """:func:`check_inputs` for a controller of ``model``: raises the
+    :class:`~vdcpin.exceptions.ConfigError` of :func:`vdcpin.state.input_error` (or, for
+    inputs that are not arrays of numbers, one with key ``state``)."""
+    r = reference
+    try:
+        status = check_inputs(
+            model.nq, model.nv, state.q, state.v, state.phi, state.dphi, state.tau, state.dtau,
+            r.q, r.dq, r.ddq, r.dddq, r.ddddq,
+        )  # fmt: skip
+    except NumbaError as error:
+        raise ConfigError(NOT_ARRAYS, key="state") from error
+    if status:
+        raise input_error(status, model, state, reference)
+
+
 def tick_refs(
+    nq: int,
     table: np.ndarray,
     kin: np.ndarray,
     links: np.ndarray,
@@ -1478,4 +1554,4 @@ def tick_refs(
     for array, shape, dtype in shapes:
         if array.shape != shape or array.dtype != dtype or not array.flags.c_contiguous:
             raise ValueError(f"tick array of shape {shape} and dtype {dtype} expected")
-    return np.array([n, nv] + [a.ctypes.data for a, _, _ in shapes], dtype=np.int64)
+    return np.array([n, nv, nq] + [a.ctypes.data for a, _, _ in shapes], dtype=np.int64)
