@@ -18,6 +18,13 @@ from vdcpin.vdc.derivatives import ModelDerivatives
 from vdcpin.vdc.joints import FlexibleJoints
 
 
+def random_inputs(model: pin.Model, rng: np.random.Generator) -> tuple[JointState, Reference]:
+    """A state (configuration within ±1 rad, normal rates and torques) and a reference."""
+    q = pin.randomConfiguration(model, -np.ones(model.nq), np.ones(model.nq))
+    state = JointState(q, *(rng.standard_normal(model.nv) for _ in range(5)))
+    return state, Reference(*(rng.standard_normal(model.nv) for _ in range(5)))
+
+
 def full_state(plant: FlexibleJointPlant) -> JointState:
     K = plant.robot.stiffness
     return JointState(
@@ -198,9 +205,7 @@ def test_tick_by_address_follows_reset_and_new_estimates():
     robot = vdcpin.load_robot("paper_2dof")
     model = robot.model
     rng = np.random.default_rng(3)
-    q = pin.randomConfiguration(model, -np.ones(model.nq), np.ones(model.nq))
-    state = JointState(q, *(rng.standard_normal(model.nv) for _ in range(5)))
-    reference = Reference(*(rng.standard_normal(model.nv) for _ in range(5)))
+    state, reference = random_inputs(model, rng)
     controller = VDCController(robot, dt=1e-3)
     first = controller.update(0.0, reference, state).copy()
     for k in range(20):
@@ -243,13 +248,12 @@ def test_bad_inputs_are_named_and_leave_the_controller_as_it_was(derivatives):
     robot = vdcpin.load_robot("double_pendulum_continuous")
     model = robot.model
     rng = np.random.default_rng(4)
-    q = pin.randomConfiguration(model, -np.ones(model.nq), np.ones(model.nq))
-    state = JointState(q, *(rng.standard_normal(model.nv) for _ in range(5)))
-    reference = Reference(*(rng.standard_normal(model.nv) for _ in range(5)))
+    state, reference = random_inputs(model, rng)
     controller = VDCController(robot, dt=1e-3, derivatives=derivatives)
     twin = VDCController(robot, dt=1e-3, derivatives=derivatives)
     for c in (controller, twin):
         c.update(0.0, reference, state)
+    q = state.q
     bad_q = q.copy()
     bad_q[3] = np.nan  # the sine of joint 2
     bad_snap = reference.ddddq.copy()
