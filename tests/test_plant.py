@@ -177,6 +177,14 @@ def test_bad_inputs_name_the_field_and_joint():
         plant.reset(v=np.zeros(3))
     with pytest.raises(vdcpin.ConfigError, match="joint 'joint1'.*key 'phi'"):
         plant.reset(phi=np.array([np.inf, 0.0]))
+    with pytest.raises(vdcpin.ConfigError, match="key 'u_d'.*2 entries, got 1"):
+        plant.step(np.zeros(2), 1e-4, np.zeros(1))
+    with pytest.raises(vdcpin.ConfigError, match="joint 'joint2'.*key 'u_d'.*not finite"):
+        plant.step(np.zeros(2), 1e-4, np.array([0.0, np.nan]))
+    for dt in (0.0, -1e-4, np.nan, np.inf):
+        with pytest.raises(vdcpin.ConfigError, match="key 'dt'.*positive number of seconds"):
+            plant.step(np.zeros(2), dt)
+    assert plant.t == 0.0
 
 
 def test_state_reads_are_copies():

@@ -23,6 +23,7 @@ relative over 2 s, and to below 10⁻⁶ at ``dt = 5e-4 s`` (the worst of 60 ran
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -297,8 +298,10 @@ class FlexibleJointPlant:
         u = np.asarray(u, dtype=float)
         if u.shape != (self._nv,):
             u = self._vector("u", u, self._nv)  # raises naming the size
-        disturbance = self._no_disturbance if u_d is None else np.asarray(u_d, dtype=float)
+        disturbance = self._no_disturbance if u_d is None else self._vector("u_d", u_d, self._nv)
         h = float(dt)
+        if not (0.0 < h < math.inf):
+            raise ConfigError(f"the step must be a positive number of seconds, got {dt}", key="dt")
         model, data, refs, joint_torque = self.model, self._data, self._refs, self._joint_torque
         begin, next_stage, aba = kernels.begin, kernels.next_stage, pin.aba
         (q1, v1), (q2, v2) = self._stage_inputs  # stages 1 and 3, stage 2
