@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -92,17 +94,18 @@ def test_bad_times_are_config_errors_naming_the_field(times, message):
 def test_a_trajectory_of_the_wrong_size_or_with_nan_is_a_config_error():
     """Caught before the first tick, naming the field (and the joint and time for a NaN)."""
     robot = vdcpin.load_robot("paper_2dof")
-    ones = np.ones(2)
 
     def half_scalar(t):  # a user's trajectory whose velocity came out as a scalar
-        reference = paper_trajectory()(t)
-        return vdcpin.trajectories.Reference(
-            reference.q, 1.0, reference.ddq, reference.dddq, reference.ddddq
-        )
+        return replace(paper_trajectory()(t), dq=1.0)
 
     with pytest.raises(vdcpin.ConfigError, match=r"dq of shape \(\) per instant.*\(2,\)"):
         simulate(robot, ConstantTorque([0, 0], 1e-3), half_scalar, duration=0.01)
-    broken = vdcpin.trajectories.Sinusoid(ones * 0, ones, np.array([1.0, np.nan]), ones * 0)
+
+    def broken(t):  # a user's trajectory with a NaN in joint 2's position
+        reference = paper_trajectory()(t)
+        q = np.array([reference.q[0], np.nan])
+        return replace(reference, q=q)
+
     with pytest.raises(vdcpin.ConfigError, match=r"joint 'joint2'.*q = nan at t = 0 s") as info:
         simulate(robot, ConstantTorque([0, 0], 1e-3), broken, duration=0.01)
     assert info.value.joint == "joint2" and info.value.key == "q"

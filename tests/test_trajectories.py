@@ -101,6 +101,16 @@ def test_move_errors_name_the_field():
         QuinticMove(Q0, Q1[:2], 0.0, 1.0)
 
 
+def test_sinusoid_errors_name_the_field():
+    ones = np.ones(2)
+    with pytest.raises(ConfigError, match=r"'frequency'.*do not match.*frequency \(3,\)"):
+        Sinusoid(0 * ones, ones, np.ones(3), 0 * ones)
+    with pytest.raises(ConfigError, match="'phase': entry 1 is nan"):
+        Sinusoid(0 * ones, ones, ones, np.array([0.0, np.nan]))
+    wave = Sinusoid(0.0, np.ones((2, 3)), np.ones((2, 3)), np.zeros((2, 3)))  # broadcasts
+    assert wave(0.25).q.shape == (2, 3)
+
+
 @pytest.fixture(scope="module", params=["ur5", "panda", "z1", "kinova"])
 def excited(request):
     robot = load_robot(request.param)

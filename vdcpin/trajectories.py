@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from typing import ClassVar, Protocol
 
 import numpy as np
@@ -81,9 +81,29 @@ class Sinusoid:
     frequency: np.ndarray
     phase: np.ndarray
 
+    def __post_init__(self) -> None:
+        shapes = {}
+        for item in fields(self):
+            value = np.asarray(getattr(self, item.name), dtype=float)
+            bad = np.flatnonzero(~np.isfinite(value))
+            if bad.size:
+                raise ConfigError(
+                    f"entry {int(bad[0])} is {value.flat[bad[0]]}, not a finite number",
+                    key=item.name,
+                )
+            object.__setattr__(self, item.name, value)
+            shapes[item.name] = value.shape
+        common: tuple[int, ...] = ()
+        for name, shape in shapes.items():  # the first field that does not fit the ones before
+            try:
+                common = np.broadcast_shapes(common, shape)
+            except ValueError:
+                detail = ", ".join(f"{n} {s}" for n, s in shapes.items())
+                raise ConfigError(f"the shapes do not match: {detail}", key=name) from None
+
     def __call__(self, t: float | np.ndarray) -> Reference:
         """The reference at time ``t`` (s); a column of times ``(N, 1)`` gives rows ``(N, nv)``."""
-        w = 2.0 * math.pi * np.asarray(self.frequency, dtype=float)
+        w = 2.0 * math.pi * self.frequency
         angle = w * t + self.phase
         s, c = self.amplitude * np.sin(angle), self.amplitude * np.cos(angle)
         return Reference(self.offset + s, w * c, -(w**2) * s, -(w**3) * c, w**4 * s)
