@@ -161,7 +161,7 @@ class _Baseline:
             ConfigError: An input is not a vector of the model's size or holds a value that is
                 not finite (``key`` names it, ``joint`` the joint).
         """
-        require_inputs(self.model, state, reference)
+        state, reference = require_inputs(self.model, state, reference)
         return self._torques(t, reference, state)
 
     def _torques(self, t: float, reference: Reference, state: JointState) -> np.ndarray:

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, fields, replace
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -82,3 +82,28 @@ def input_error(
     return ConfigError(
         f"{value[index]} (entry {index}) is not a finite number", joint=model.names[joint], key=key
     )
+
+
+def as_vectors(state: JointState, reference: Reference) -> tuple[JointState, Reference]:
+    """The state and the reference with every field a C-ordered 1-D float array (converted
+    only where needed), as the controllers' compiled checks take them.
+
+    Raises:
+        ConfigError: A field is not a vector of numbers (``key`` names it).
+    """
+    blocks = []
+    for block, value in (("state", state), ("reference", reference)):
+        converted = {}
+        for item in fields(value):
+            x = getattr(value, item.name)
+            try:
+                array = np.ascontiguousarray(x, dtype=float)
+            except (TypeError, ValueError):
+                array = None
+            if array is None or array.ndim != 1:
+                raise ConfigError(
+                    f"must be a vector of numbers, got {x!r}", key=f"{block}.{item.name}"
+                )
+            converted[item.name] = array
+        blocks.append(replace(value, **converted))
+    return blocks[0], blocks[1]

@@ -263,15 +263,19 @@ def test_bad_inputs_are_named_and_leave_the_controller_as_it_was(derivatives):
         (state, replace(reference, ddddq=bad_snap), r"joint 'joint1'.*'reference.ddddq': inf"),
         (replace(state, dtau=np.zeros(3)), reference, r"'state.dtau': has shape \(3,\)"),
         (replace(state, q=q[:2]), reference, r"'state.q': has shape \(2,\), expected \(4,\)"),
-        (replace(state, v=[0.0, 0.0]), reference, "must be 1-D arrays of floats"),
+        (replace(state, v="fast"), reference, r"'state.v': must be a vector of numbers"),
+        (replace(state, tau=np.zeros((2, 1))), reference, "'state.tau': must be a vector"),
     ]
     for bad_state, bad_reference, message in cases:
         with pytest.raises(vdcpin.ConfigError, match=message):
             controller.update(1e-3, bad_reference, bad_state)
     np.testing.assert_array_equal(controller.theta_hat, twin.theta_hat)
     np.testing.assert_array_equal(controller.joints.t_s.value, twin.joints.t_s.value)
+    # lists, integers and strided views are converted: the same torques as from arrays
+    as_lists = replace(state, v=list(state.v), phi=np.zeros(2 * model.nv)[::2])
     np.testing.assert_array_equal(
-        controller.update(1e-3, reference, state), twin.update(1e-3, reference, state)
+        controller.update(1e-3, replace(reference, q=reference.q.tolist()), as_lists),
+        twin.update(1e-3, reference, replace(state, phi=np.zeros(model.nv))),
     )
 
 

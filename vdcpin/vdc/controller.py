@@ -30,12 +30,11 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from numba.core.errors import NumbaError
 
 from ..exceptions import ConfigError
 from ..robot import Robot
 from ..robot_sources import bundled_robots_dir
-from ..state import JointState, input_error
+from ..state import JointState, as_vectors, input_error
 from ..trajectories import Reference
 from . import kernels
 from .derivatives import FilteredDerivatives, ModelDerivatives
@@ -210,6 +209,13 @@ class VDCController:
         self.derivatives.reset()
         self._last = None
 
+    def _tick(self, state: JointState, reference: Reference) -> int:
+        r = reference
+        return kernels.fast_tick(
+            self._refs, state.q, state.v, state.phi, state.dphi, state.tau, state.dtau,
+            r.q, r.dq, r.ddq, r.dddq, r.ddddq, self.dt,
+        )  # fmt: skip
+
     def update(self, t: float, reference: Reference, state: JointState) -> np.ndarray:
         """Motor torques for the coming control period.
 
@@ -228,19 +234,16 @@ class VDCController:
                 it was.
         """
         if self._exact_rates:  # one kernel call, the inputs checked first
-            r = reference
             try:
-                status = kernels.fast_tick(
-                    self._refs, state.q, state.v, state.phi, state.dphi, state.tau, state.dtau,
-                    r.q, r.dq, r.ddq, r.dddq, r.ddddq, self.dt,
-                )  # fmt: skip
-            except NumbaError as error:
-                raise ConfigError(kernels.NOT_ARRAYS, key="state") from error
+                status = self._tick(state, reference)
+            except TypeError:  # not C-ordered float vectors
+                state, reference = as_vectors(state, reference)
+                status = self._tick(state, reference)
             if status:
                 raise input_error(status, self.robot.model, state, reference)
             self._last = t
             return self._u
-        kernels.require_inputs(self.robot.model, state, reference)
+        state, reference = kernels.require_inputs(self.robot.model, state, reference)
         table, kin, links, law, ts, out, rates = self._tick_args
         q, v = state.q, state.v
         rates[kernels.RATE_A], rates[kernels.RATE_J] = self.derivatives.link_motion(

@@ -85,11 +85,9 @@ import math
 import numba as nb
 import numpy as np
 from numba import njit, vectorize
-from numba.core.errors import NumbaError
 
 from ..addresses import address
-from ..exceptions import ConfigError
-from ..state import input_error
+from ..state import as_vectors, input_error
 
 #: Joint kinds of ``table[:, TABLE_KIND]``.
 REVOLUTE, CONTINUOUS, PRISMATIC = 0, 1, 2
@@ -1198,7 +1196,13 @@ def _inputs_status(nq, nv, q, v, phi, dphi, tau, dtau, q_d, dq_d, ddq_d, dddq_d,
     return status or _input_status(ddddq_d, nv, 10)
 
 
-@njit(**_JIT)
+#: The types of the inputs the checked kernels take (C-ordered float vectors): declared, so
+#: that anything else is a quick ``TypeError`` (:func:`vdcpin.state.as_vectors` converts), not
+#: a new compilation, or a failing one that takes as long.
+_INPUT_TYPES = ", ".join(["float64[::1]"] * N_INPUTS)
+
+
+@njit(f"int64(int64, int64, {_INPUT_TYPES})", **_JIT)
 def check_inputs(nq, nv, q, v, phi, dphi, tau, dtau, q_d, dq_d, ddq_d, dddq_d, ddddq_d):
     """A controller's inputs checked before they reach any state: the first wrong size or
     non-finite entry as a status code (0: all well; decoded by
@@ -1475,7 +1479,7 @@ def _matrix(refs, entry, rows, cols):
     return nb.carray(address(refs[entry]), (rows, cols), np.float64)
 
 
-@njit(**_JIT)
+@njit(f"int64(int64[::1], {_INPUT_TYPES}, float64)", **_JIT)
 def fast_tick(refs, q, v, phi, dphi, tau, dtau, q_d, dq_d, ddq_d, dddq_d, ddddq_d, dt):
     """:func:`tick` with the controller's arrays from ``refs`` (by address, entries ``REF_*``:
     the caller keeps them alive and in place): eight arguments fewer, a cheaper call (numba
@@ -1506,24 +1510,27 @@ def fast_tick(refs, q, v, phi, dphi, tau, dtau, q_d, dq_d, ddq_d, dddq_d, ddddq_
     )
 
 
-#: The error for inputs that are not arrays of numbers (no kernel version types them).
-NOT_ARRAYS = "the state and the reference must be 1-D arrays of floats"
-
-
-def require_inputs(model, state, reference) -> None:
-    """:func:`check_inputs` for a controller of ``model``: raises the
-    :class:`~vdcpin.exceptions.ConfigError` of :func:`vdcpin.state.input_error` (or, for
-    inputs that are not arrays of numbers, one with key ``state``)."""
+def _inputs_status_of(model, state, reference) -> int:
     r = reference
+    return check_inputs(
+        model.nq, model.nv, state.q, state.v, state.phi, state.dphi, state.tau, state.dtau,
+        r.q, r.dq, r.ddq, r.dddq, r.ddddq,
+    )  # fmt: skip
+
+
+def require_inputs(model, state, reference):
+    """:func:`check_inputs` for a controller of ``model``, inputs of other types converted by
+    :func:`vdcpin.state.as_vectors`: raises the :class:`~vdcpin.exceptions.ConfigError` of
+    :func:`vdcpin.state.input_error`, else returns ``(state, reference)`` (converted if
+    needed)."""
     try:
-        status = check_inputs(
-            model.nq, model.nv, state.q, state.v, state.phi, state.dphi, state.tau, state.dtau,
-            r.q, r.dq, r.ddq, r.dddq, r.ddddq,
-        )  # fmt: skip
-    except NumbaError as error:
-        raise ConfigError(NOT_ARRAYS, key="state") from error
+        status = _inputs_status_of(model, state, reference)
+    except TypeError:  # not C-ordered float vectors
+        state, reference = as_vectors(state, reference)
+        status = _inputs_status_of(model, state, reference)
     if status:
         raise input_error(status, model, state, reference)
+    return state, reference
 
 
 def tick_refs(
