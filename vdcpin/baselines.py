@@ -57,7 +57,7 @@ from .robot import Robot
 from .robot_sources import bundled_robots_dir
 from .state import JointState
 from .trajectories import Reference
-from .vdc.kernels import require_inputs
+from .vdc.kernels import declare_input_types, require_inputs
 
 #: Names of the baselines in ``robots/<robot>.baselines.yaml`` and on the command line.
 BASELINES = ("ct-pd", "ct-pd-stable", "ct", "pd-gravity")
@@ -142,6 +142,7 @@ class _Baseline:
     name = "ct-pd"
 
     def __init__(self, robot: Robot, gains: BaselineGains | None = None, *, dt: float) -> None:
+        declare_input_types()
         self.robot = robot
         self.model = robot.model
         self.data = robot.model.createData()

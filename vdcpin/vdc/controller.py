@@ -102,6 +102,7 @@ class VDCController:
         cutoff_hz: float = 50.0,
         theta_init: np.ndarray | None = None,
     ) -> None:
+        kernels.declare_input_types()
         if gains is None:
             gains = find_gains(robot)
         elif not isinstance(gains, VDCGains):

@@ -80,6 +80,7 @@ the crosses are taken with the link's own twists.) The estimates move at the rat
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numba as nb
@@ -1196,13 +1197,7 @@ def _inputs_status(nq, nv, q, v, phi, dphi, tau, dtau, q_d, dq_d, ddq_d, dddq_d,
     return status or _input_status(ddddq_d, nv, 10)
 
 
-#: The types of the inputs the checked kernels take (C-ordered float vectors): declared, so
-#: that anything else is a quick ``TypeError`` (:func:`vdcpin.state.as_vectors` converts), not
-#: a new compilation, or a failing one that takes as long.
-_INPUT_TYPES = ", ".join(["float64[::1]"] * N_INPUTS)
-
-
-@njit(f"int64(int64, int64, {_INPUT_TYPES})", **_JIT)
+@njit(**_JIT)
 def check_inputs(nq, nv, q, v, phi, dphi, tau, dtau, q_d, dq_d, ddq_d, dddq_d, ddddq_d):
     """A controller's inputs checked before they reach any state: the first wrong size or
     non-finite entry as a status code (0: all well; decoded by
@@ -1479,7 +1474,7 @@ def _matrix(refs, entry, rows, cols):
     return nb.carray(address(refs[entry]), (rows, cols), np.float64)
 
 
-@njit(f"int64(int64[::1], {_INPUT_TYPES}, float64)", **_JIT)
+@njit(**_JIT)
 def fast_tick(refs, q, v, phi, dphi, tau, dtau, q_d, dq_d, ddq_d, dddq_d, ddddq_d, dt):
     """:func:`tick` with the controller's arrays from ``refs`` (by address, entries ``REF_*``:
     the caller keeps them alive and in place): eight arguments fewer, a cheaper call (numba
@@ -1508,6 +1503,24 @@ def fast_tick(refs, q, v, phi, dphi, tau, dtau, q_d, dq_d, ddq_d, dddq_d, ddddq_
         ddddq_d,
         dt,
     )
+
+
+_INPUT_TYPES = ", ".join(["float64[::1]"] * N_INPUTS)  # C-ordered float vectors
+
+
+@functools.cache
+def declare_input_types() -> None:
+    """Compile (or load from the disk cache) :func:`check_inputs` and :func:`fast_tick` for
+    C-ordered float vectors, and no other version: other inputs raise a quick ``TypeError``
+    (the controllers then convert them with :func:`vdcpin.state.as_vectors`) instead of
+    compiling the whole tick anew, or failing to after as long. The controllers call it when
+    they are built, so that importing vdcpin compiles nothing."""
+    for kernel, signature in (
+        (check_inputs, f"int64(int64, int64, {_INPUT_TYPES})"),
+        (fast_tick, f"int64(int64[::1], {_INPUT_TYPES}, float64)"),
+    ):
+        kernel.compile(signature)
+        kernel.disable_compile()
 
 
 def _inputs_status_of(model, state, reference) -> int:
