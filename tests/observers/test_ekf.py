@@ -263,3 +263,23 @@ def test_a_torque_that_is_not_finite_or_of_the_wrong_size_leaves_the_estimate(cl
         np.testing.assert_array_equal(observer.x, twin.x)
         np.testing.assert_array_equal(observer.P, twin.P)
     np.testing.assert_array_equal(observer.update(g, y).x, twin.update(g, y).x)
+
+
+@pytest.mark.parametrize("cls", OBSERVERS)
+@pytest.mark.parametrize("name", ["panda", "kinova", "double_pendulum_continuous", "paper_2dof"])
+def test_the_first_measurement_puts_the_links_at_rest_on_the_springs(cls, name):
+    """A robot at rest under gravity (phi = q + K^-1 g(q)) is estimated exactly from its first
+    measurement; relaxed springs (q = phi) were off by K^-1 g and took seconds to recover."""
+    robot = vdcpin.load_robot(name)
+    model = robot.model
+    plant = FlexibleJointPlant(robot)
+    q0 = pin.integrate(model, pin.neutral(model), np.full(robot.nv, 0.3))
+    g = pin.computeGeneralizedGravity(model, model.createData(), q0)
+    plant.reset(q=q0, phi=plant.joint_positions(q0) + g / robot.stiffness)
+    estimate = cls(robot, dt=1e-3).update(None, Sensors().measure(plant).y)
+    error = pin.difference(model, plant.q, estimate.q)
+    assert np.abs(error).max() < 1e-9
+    scale = 1e-9 * np.abs(g).max() + 1e-12
+    np.testing.assert_allclose(estimate.tau, plant.tau, rtol=0, atol=scale)
+    if name != "paper_2dof":  # the check is not vacuous: gravity loads the springs
+        assert np.abs(g / robot.stiffness).max() > 1e-4

@@ -193,8 +193,9 @@ class FlexibleJointEKF:
     ) -> None:
         """Set the initial estimate, or (all ``None``) take it from the first measurement.
 
-        From the first measurement the springs are taken relaxed: :math:`q = \\phi`,
-        :math:`\\dot q = \\dot\\phi`.
+        From the first measurement the links are taken at rest on the springs: :math:`q` with
+        :math:`q + K^{-1} g(q) = \\phi` (the springs relaxed when no gravity acts on the
+        joints), :math:`\\dot q = \\dot\\phi`.
 
         Args:
             q: Link configuration, size ``nq``.
@@ -285,7 +286,8 @@ class FlexibleJointEKF:
             return kernels.TORQUE_NOT_FINITE
         nv, d = self.model.nv, self._discrete
         if not self._initialised:
-            self._start(self.model.state(y[:nv], y[nv:], y[:nv], y[nv:]))
+            theta = self.model.resting_coordinates(y[:nv])
+            self._start(self.model.state(theta, y[nv:], y[:nv], y[nv:]))
         elif u is not None:
             for substep in range(self.substeps):
                 d.stage(u, substep)

@@ -90,6 +90,29 @@ class FlexibleJointModel:
         """Pinocchio configuration of joint coordinates :math:`\\theta`, size ``nq``."""
         return pin.integrate(self.model, self._neutral, theta) if self._wraps else theta
 
+    def resting_coordinates(self, phi: np.ndarray) -> np.ndarray:
+        """Joint coordinates :math:`\\theta` (rad) of the links at rest with the motors at
+        ``phi``: the springs hold gravity, :math:`\\theta + K^{-1} g(\\theta) = \\phi`.
+
+        Newton's method on that equation with Pinocchio's gravity and its derivative; where it
+        does not converge (springs too weak to hold the arm there) the springs relaxed,
+        :math:`\\theta = \\phi`.
+        """
+        phi = np.asarray(phi, dtype=float)
+        theta = phi.copy()
+        for _ in range(20):
+            q = self.configuration(theta)
+            residual = theta + pin.computeGeneralizedGravity(self.model, self.data, q) / self.K
+            residual -= phi
+            if np.max(np.abs(residual)) <= 1e-12 * (1.0 + np.max(np.abs(phi))):
+                return theta
+            slope = pin.computeGeneralizedGravityDerivatives(self.model, self.data, q)
+            jacobian = np.eye(self.nv) + slope / self.K[:, None]
+            theta = theta - np.linalg.solve(jacobian, residual)
+            if not np.all(np.isfinite(theta)):
+                break
+        return phi.copy()
+
     def joint_coordinates(self, q: np.ndarray, near: np.ndarray) -> np.ndarray:
         """Joint coordinates of configuration ``q`` on the branch closest to ``near`` (rad)."""
         if not self._wraps:
