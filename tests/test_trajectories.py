@@ -173,9 +173,21 @@ def test_default_excitation_errors_name_the_field():
     with pytest.raises(ConfigError, match="'margin'"):
         default_excitation(robot, margin=0.3)
     model = robot.model.copy()
-    model.upperPositionLimit[1] = model.lowerPositionLimit[1]
-    with pytest.raises(ConfigError, match="joint 'joint2'"):
+    model.upperPositionLimit[1] = model.lowerPositionLimit[1] - 0.1
+    with pytest.raises(ConfigError, match="joint 'joint2'.*'limit': lower limit .* above"):
         default_excitation(dataclasses.replace(robot, model=model))
+
+
+def test_equal_limits_read_as_no_limits():
+    """URDF exporters write lower = upper = 0 for limits never set (example-robot-data's
+    double_pendulum): the excitation then swings the joint as if it had none."""
+    robot = load_robot("double_pendulum")
+    assert np.all(robot.model.lowerPositionLimit == robot.model.upperPositionLimit)
+    lower, upper = joint_limits(robot.model)
+    assert np.all(lower == -np.inf) and np.all(upper == np.inf)
+    excitation = default_excitation(robot, max_half_range=1.0)
+    swing = np.array([excitation(t).q for t in np.linspace(0.0, excitation.duration, 401)])
+    assert 0.1 < np.abs(swing).max() <= 1.0
 
 
 def test_sampling_gives_the_references_at_each_instant_row_by_row():

@@ -265,7 +265,9 @@ def joint_limits(model: pin.Model) -> tuple[np.ndarray, np.ndarray]:
     Returns:
         Lower and upper limits, rad (m), size ``nv``: the URDF's limits minus the neutral
         value for revolute and prismatic joints, :math:`\\mp\\infty` for continuous joints
-        (``nq != nv``) and joints without finite limits.
+        (``nq != nv``), joints without finite limits and joints whose two limits are equal
+        (URDF exporters write ``lower="0" upper="0"`` for a joint whose limits were never
+        set).
     """
     lower, upper = np.full(model.nv, -np.inf), np.full(model.nv, np.inf)
     neutral = pin.neutral(model)
@@ -276,7 +278,7 @@ def joint_limits(model: pin.Model) -> tuple[np.ndarray, np.ndarray]:
         v = slice(joint.idx_v, joint.idx_v + joint.nv)
         lower[v] = model.lowerPositionLimit[q] - neutral[q]
         upper[v] = model.upperPositionLimit[q] - neutral[q]
-    unlimited = ~np.isfinite(upper - lower)  # ±max double reads as no limit
+    unlimited = ~np.isfinite(upper - lower) | (upper == lower)  # ±max double, or 0 / 0
     lower[unlimited], upper[unlimited] = -np.inf, np.inf
     return lower, upper
 
@@ -337,7 +339,9 @@ def default_excitation(
     lower, upper = joint_limits(model)
     for name, low, high in zip(robot.joint_names, lower, upper, strict=True):
         if not low < high:
-            raise ConfigError(f"empty position range [{low}, {high}]", joint=name, key="limit")
+            raise ConfigError(
+                f"lower limit {low} is above the upper limit {high}", joint=name, key="limit"
+            )
     limited = np.isfinite(upper - lower)
     span = np.where(limited, upper - lower, 0.0)
     start = np.where(limited, np.clip(0.0, lower + span / 4, upper - span / 4), 0.0)

@@ -36,6 +36,14 @@ def test_home_is_inside_the_limits(robot_named):
     assert np.all(home[[0, 1, 2, 4, 5, 6]] == 0.0)
 
 
+def test_joints_whose_limits_were_never_set_turn_by_plus_and_minus_pi(robot_named):
+    robot = robot_named("double_pendulum")  # its URDF: lower="0" upper="0"
+    np.testing.assert_array_equal(joint_ranges(robot), np.tile([-np.pi, np.pi], (2, 1)))
+    q = joint_sweep(robot, duration=2.0, rate=1000.0)["q"]
+    np.testing.assert_allclose(q.min(axis=0), -np.pi, atol=1e-3)
+    np.testing.assert_allclose(q.max(axis=0), np.pi, atol=1e-3)
+
+
 def test_continuous_joints_turn_by_plus_and_minus_pi(robot_named):
     robot = robot_named("kinova")  # joints 1, 4 and 6 continuous: (cos, sin) in q
     q = joint_sweep(robot, duration=6.0, rate=200.0)["q"]

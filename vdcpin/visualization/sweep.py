@@ -8,21 +8,18 @@ import pinocchio as pin
 from ..exceptions import ConfigError
 from ..result import Result
 from ..robot import Robot
+from ..trajectories import joint_limits
 
 
 def joint_ranges(robot: Robot) -> np.ndarray:
     """Lower and upper value of each joint, shape (nv, 2), rad (m for a prismatic joint).
 
-    The URDF limits; ±π for a continuous joint (or one whose limits are not finite).
+    The URDF limits (:func:`vdcpin.trajectories.joint_limits`); ±π for a continuous joint or
+    one without limits.
     """
-    model = robot.model
-    ranges = np.tile([-np.pi, np.pi], (model.nv, 1))
-    for joint in model.joints[1:]:
-        lower = model.lowerPositionLimit[joint.idx_q]
-        upper = model.upperPositionLimit[joint.idx_q]
-        if joint.nq == joint.nv and np.isfinite(lower) and np.isfinite(upper):
-            ranges[joint.idx_v] = lower, upper
-    return ranges
+    lower, upper = joint_limits(robot.model)
+    limited = np.isfinite(lower)
+    return np.column_stack([np.where(limited, lower, -np.pi), np.where(limited, upper, np.pi)])
 
 
 def _home(ranges: np.ndarray) -> np.ndarray:
