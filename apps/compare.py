@@ -24,6 +24,9 @@ def register(commands: argparse._SubParsersAction) -> None:
     parser.add_argument("--elastic", help="elasticity sidecar (default: found, or defaults)")
     parser.add_argument("--tip", help="end link of the chain, for branching trees")
     parser.add_argument(
+        "--gains", help="VDC gains file (default: <urdf stem>.gains.yaml beside the URDF, or ours)"
+    )
+    parser.add_argument(
         "--controllers", default=",".join(defaults.controllers), help=controller_names()
     )
     parser.add_argument("--trajectory", default=defaults.trajectory, choices=TRAJECTORIES)
@@ -56,6 +59,7 @@ def run(args: argparse.Namespace) -> int:
         control_dt=args.control_dt,
         plant_dt=args.plant_dt,
         after=args.after,
+        gains=args.gains,
         phi_noise=args.phi_noise,
         dphi_noise=args.dphi_noise,
     )

@@ -24,7 +24,7 @@ from .robot import Robot
 from .sensors import Sensors
 from .simulation import control_ticks, simulate
 from .trajectories import default_excitation, paper_trajectory
-from .vdc.gains import link_names
+from .vdc.gains import link_names, load_gains
 
 TRAJECTORIES = ("auto", "paper", "excitation")
 
@@ -47,6 +47,8 @@ class ComparisonSettings:
             or less (:func:`vdcpin.metrics.transient_end`).
         phi_noise: Motor encoder noise, rad (standard deviation).
         dphi_noise: Motor velocity noise, rad/s.
+        gains: A VDC gains file for the VDC controllers; by default
+            :func:`~vdcpin.vdc.controller.find_gains`.
     """
 
     controllers: tuple[str, ...] = ("vdc-ekf", "vdc", "ct-pd", "ct", "pd-gravity")
@@ -58,6 +60,7 @@ class ComparisonSettings:
     after: float | None = None
     phi_noise: float = 0.0
     dphi_noise: float = 0.0
+    gains: str | None = None
 
 
 @dataclass
@@ -74,8 +77,9 @@ def compare(robot: Robot, settings: ComparisonSettings | None = None) -> Compari
     """Run every controller of ``settings`` on ``robot``; diverged runs are reported as such."""
     settings = settings or ComparisonSettings()
     control_ticks(settings.duration, settings.control_dt, settings.plant_dt, least=2)
-    for name in settings.controllers:
-        make_controller(name, robot, dt=settings.control_dt)  # every name checked before runs
+    options = {} if settings.gains is None else {"gains": load_gains(settings.gains, robot)}
+    for name in settings.controllers:  # every name checked before the runs
+        make_controller(name, robot, dt=settings.control_dt, **options)
     if settings.trajectory not in TRAJECTORIES:
         raise ConfigError(
             f"unknown trajectory {settings.trajectory!r}; choose from {', '.join(TRAJECTORIES)}",
@@ -93,7 +97,7 @@ def compare(robot: Robot, settings: ComparisonSettings | None = None) -> Compari
         start = pin.integrate(robot.model, neutral, trajectory.start)
     results, entries = {}, {}
     for name in settings.controllers:
-        setup = make_controller(name, robot, dt=settings.control_dt)
+        setup = make_controller(name, robot, dt=settings.control_dt, **options)
         sensors = Sensors(phi_noise=settings.phi_noise, dphi_noise=settings.dphi_noise)
         try:
             result = simulate(

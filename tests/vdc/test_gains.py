@@ -9,6 +9,7 @@ import yaml
 
 import vdcpin
 from vdcpin.robot_sources import bundled_robots_dir
+from vdcpin.vdc.controller import find_gains
 from vdcpin.vdc.gains import default_gains, link_names, load_gains, parse_gains
 
 
@@ -80,3 +81,39 @@ def test_listed_gains_override_defaults_and_the_rest_stay():
     assert gains.joints.k_p[1] == 123.0
     assert gains.joints.k_p[0] == base.joints.k_p[0]
     np.testing.assert_array_equal(gains.k_B, base.k_B)
+
+
+def test_a_gains_file_beside_the_urdf_is_found_before_the_defaults(tmp_path):
+    robots = bundled_robots_dir()
+    for suffix in (".urdf", ".elastic.yaml"):
+        (tmp_path / f"my_arm{suffix}").write_text((robots / f"paper_2dof{suffix}").read_text())
+    robot = vdcpin.load_robot(tmp_path / "my_arm.urdf")
+    np.testing.assert_array_equal(find_gains(robot).joints.k_p, default_gains(robot).joints.k_p)
+    assert not np.array_equal(default_gains(robot).joints.k_p, [350.0, 200.0])
+    (tmp_path / "my_arm.gains.yaml").write_text((robots / "paper_2dof.gains.yaml").read_text())
+    np.testing.assert_array_equal(find_gains(robot).joints.k_p, [350.0, 200.0])  # Table 3
+
+
+def test_compare_runs_vdc_with_the_gains_file_given(tmp_path, capsys):
+    from vdcpin.apps.cli import main
+
+    document = yaml.safe_load((bundled_robots_dir() / "paper_2dof.gains.yaml").read_text())
+    document["joints"]["joint1"]["k_pee"] = 1.0
+    bad = tmp_path / "typo.gains.yaml"
+    bad.write_text(yaml.safe_dump(document))
+    arguments = ["compare", "--robot", "paper_2dof", "--controllers", "vdc", "--duration", "0.6"]
+    assert main([*arguments, "--gains", str(bad), "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err
+    assert str(bad) in err and "joint1" in err and "k_pee" in err
+    del document["joints"]["joint1"]["k_pee"]
+    for joint in ("joint1", "joint2"):  # position errors to decay 20 times slower (eq. 19)
+        document["joints"][joint]["lambda"] = 1.0
+    soft = tmp_path / "soft.gains.yaml"
+    soft.write_text(yaml.safe_dump(document))
+    rms = []
+    for extra in ([], ["--gains", str(soft)]):
+        out = tmp_path / f"out{len(extra)}"
+        assert main([*arguments, *extra, "--out", str(out)]) == 0
+        report = yaml.safe_load((out / "metrics.json").read_text())
+        rms.append(report["controllers"]["vdc"]["rms_after"][0])  # from 0.3 s on
+    assert rms[1] > 3.0 * rms[0], rms

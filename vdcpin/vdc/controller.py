@@ -74,9 +74,14 @@ class VDCSignals:
 
 
 def find_gains(robot: Robot) -> VDCGains:
-    """``robots/<name>.gains.yaml`` if vdcpin ships one, :func:`default_gains` otherwise."""
-    path = bundled_robots_dir() / f"{robot.name}.gains.yaml"
-    return load_gains(path, robot) if path.is_file() else default_gains(robot)
+    """The gains file beside the URDF (``<stem>.gains.yaml``), else ``robots/<name>.gains.yaml``
+    if vdcpin ships one, else :func:`default_gains` (the sidecar's search, for gains)."""
+    candidates = [bundled_robots_dir() / f"{robot.name}.gains.yaml"]
+    if robot.urdf_path is not None:
+        urdf = Path(robot.urdf_path)
+        candidates.insert(0, urdf.with_name(f"{urdf.stem}.gains.yaml"))
+    path = next((path for path in candidates if path.is_file()), None)
+    return load_gains(path, robot) if path is not None else default_gains(robot)
 
 
 class VDCController:
