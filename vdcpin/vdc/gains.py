@@ -221,3 +221,40 @@ def parse_gains(data: object, robot: Robot, file: str = "<gains>") -> VDCGains:
 def load_gains(path: str | Path, robot: Robot) -> VDCGains:
     """Read and validate a gains file; see :func:`parse_gains`."""
     return parse_gains(read_yaml(Path(path), "gains file"), robot, file=str(path))
+
+
+def _flow(values: np.ndarray) -> str:
+    """A YAML flow list of exact floats (``repr`` round-trips)."""
+    return "[" + ", ".join(repr(float(x)) for x in values) + "]"
+
+
+def gains_template(robot: Robot, gains: VDCGains) -> str:
+    """A gains file holding ``gains`` for ``robot``, every value written out (exactly: reading
+    it back gives ``gains``), with the units and the rules of the defaults as comments."""
+    lines = [
+        f"# VDC gains of {robot.name} for vdcpin; the rules behind the defaults and how to tune",
+        "# them: vdcpin/vdc/gains.py. Units (revolute / prismatic joints):",
+        "# k_B: N·s/m (3 linear entries), N·m·s/rad (3 angular) per link frame; rho per",
+        "# parameter, in Pinocchio's order m, m c (3), I (6: xx xy yy xz yz zz) about the frame;",
+        "# lambda, lambda_phi: 1/s; k_p, k_phi: N·m·s/rad; k_I: N·m/rad; t_s: N·m;",
+        "# lambda_q: -; lambda_tau: rad/(N·m·s); k_tau: -.",
+        f"robot: {robot.name}",
+        "links:",
+    ]
+    for k, name in enumerate(link_names(robot.model)):
+        lines += [
+            f"  {name}:",
+            f"    k_B: {_flow(gains.k_B[k])}",
+            f"    rho: {_flow(gains.rho[k])}",
+        ]
+    b = gains.bounds
+    lines.append(
+        f"parameter_bounds: {{lower_ratio: {b.lower_ratio!r}, upper_ratio: {b.upper_ratio!r}, "
+        f"zero_band: {b.zero_band!r}}}"
+    )
+    lines.append("joints:")
+    for i, name in enumerate(robot.joint_names):
+        lines.append(f"  {name}:")
+        for key, attribute in JOINT_KEYS.items():
+            lines.append(f"    {key}: {float(getattr(gains.joints, attribute)[i])!r}")
+    return "\n".join(lines) + "\n"

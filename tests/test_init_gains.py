@@ -1,0 +1,43 @@
+"""Tests of ``vdcpin init-gains``: the gains file it writes reads back as the defaults."""
+
+from __future__ import annotations
+
+from dataclasses import fields
+
+import numpy as np
+import pytest
+import yaml
+
+import vdcpin
+from vdcpin.apps.cli import main
+from vdcpin.vdc.gains import default_gains, load_gains
+
+
+@pytest.mark.parametrize("name", ["paper_2dof", "ur5", "kinova"])
+def test_the_written_gains_read_back_as_the_defaults_exactly(tmp_path, capsys, name):
+    output = tmp_path / "gains.yaml"
+    assert main(["init-gains", name, "-o", str(output)]) == 0
+    assert f"wrote {output}" in capsys.readouterr().out
+    robot = vdcpin.load_robot(name)
+    written, expected = load_gains(output, robot), default_gains(robot)
+    np.testing.assert_array_equal(written.k_B, expected.k_B)
+    np.testing.assert_array_equal(written.rho, expected.rho)
+    assert written.bounds == expected.bounds
+    for item in fields(expected.joints):
+        np.testing.assert_array_equal(
+            getattr(written.joints, item.name), getattr(expected.joints, item.name)
+        )
+    document = yaml.safe_load(output.read_text())  # every gain written out, to be tuned
+    assert set(document["joints"]) == set(robot.joint_names)
+    assert all(len(entry) == 10 for entry in document["joints"].values())
+
+
+def test_a_tree_needs_its_tip_and_a_file_is_not_overwritten(tmp_path, capsys):
+    output = tmp_path / "baxter.gains.yaml"
+    assert main(["init-gains", "baxter", "-o", str(output)]) == 2
+    assert "--tip" in capsys.readouterr().err
+    assert main(["init-gains", "baxter", "--tip", "left_gripper", "-o", str(output)]) == 0
+    assert main(["init-gains", "baxter", "--tip", "left_gripper", "-o", str(output)]) == 2
+    assert "exists already; pass --force" in capsys.readouterr().err
+    arguments = ["init-gains", "baxter", "--tip", "left_gripper", "-o", str(output), "--force"]
+    assert main(arguments) == 0
