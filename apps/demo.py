@@ -3,12 +3,11 @@
 from __future__ import annotations
 
 import argparse
-import math
 import time
 
 import numpy as np
 
-from vdcpin.exceptions import ConfigError
+from vdcpin.config_file import positive_time
 from vdcpin.plant import FlexibleJointPlant
 from vdcpin.robot import load_robot
 from vdcpin.simulation import control_ticks
@@ -38,8 +37,7 @@ def run(args: argparse.Namespace) -> int:
             f"  {name:<20} K = {robot.stiffness[i]:10.4g} N·m/rad  J = "
             f"{robot.motor_inertia[i]:8.4g} kg·m²  f = {robot.motor_friction[i]:8.4g} N·m·s/rad"
         )
-    if not 0.0 < args.dt < math.inf:  # named as the option, before the duration's check
-        raise ConfigError(f"must be a positive number of seconds, got {args.dt}", key="dt")
+    positive_time(args.dt, "dt")  # named as the option, before the duration's check
     steps = control_ticks(args.duration, args.dt, args.dt)  # one plant step a tick
     start = time.perf_counter()
     for _ in range(steps):

@@ -9,10 +9,12 @@ import pinocchio as pin
 import pytest
 
 import vdcpin
+from vdcpin.baselines import RigidComputedTorque
 from vdcpin.observers import IndirectEKF
 from vdcpin.plant import FlexibleJointPlant
 from vdcpin.simulation import simulate
 from vdcpin.trajectories import paper_trajectory
+from vdcpin.vdc.controller import VDCController
 
 
 class ConstantTorque:
@@ -89,6 +91,35 @@ def test_bad_times_are_config_errors_naming_the_field(times, message):
     run = {"duration": 0.01, "plant_dt": 1e-4, **times}
     with pytest.raises(vdcpin.ConfigError, match=message):
         simulate(robot, ConstantTorque([0, 0], 1e-3), paper_trajectory(), **run)
+
+
+@pytest.mark.parametrize(
+    ("limit", "message"),
+    [
+        (-1.0, r"joint 'joint1'.*'torque_limit': must be positive, got -1.0"),
+        ([5.0, np.nan], r"joint 'joint2'.*'torque_limit': must be positive, got nan"),
+        ([1.0, 2.0, 3.0], r"'torque_limit': must be a number or 2 numbers"),
+    ],
+)
+def test_a_torque_limit_that_is_not_positive_is_a_config_error(limit, message):
+    robot = vdcpin.load_robot("paper_2dof")
+    with pytest.raises(vdcpin.ConfigError, match=message):
+        simulate(
+            robot,
+            ConstantTorque([1, 1], 1e-3),
+            paper_trajectory(),
+            duration=0.01,
+            torque_limit=limit,
+        )
+
+
+@pytest.mark.parametrize("block", ["vdc", "ct", "ekf"])
+@pytest.mark.parametrize("dt", [0.0, -1e-3, np.nan])
+def test_a_block_with_a_period_that_is_not_positive_is_a_config_error(block, dt):
+    robot = vdcpin.load_robot("paper_2dof")
+    make = {"vdc": VDCController, "ct": RigidComputedTorque, "ekf": IndirectEKF}[block]
+    with pytest.raises(vdcpin.ConfigError, match="'dt': must be a positive number of seconds"):
+        make(robot, dt=dt)
 
 
 def test_a_trajectory_of_the_wrong_size_or_with_nan_is_a_config_error():

@@ -51,7 +51,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-from .config_file import check_keys, number, read_yaml
+from .config_file import check_keys, number, positive_time, read_yaml
 from .exceptions import ConfigError
 from .robot import Robot
 from .robot_sources import bundled_robots_dir
@@ -147,7 +147,7 @@ class _Baseline:
         self.model = robot.model
         self.data = robot.model.createData()
         self.gains = gains if gains is not None else load_baseline_gains(robot, self.name)
-        self.dt = float(dt)
+        self.dt = positive_time(dt, "dt")
         self.K = robot.stiffness
         self.J = robot.motor_inertia
         self.f = robot.motor_friction

@@ -1,5 +1,5 @@
 """Reading and checking vdcpin's YAML files (elasticity sidecars, gains): safe loading, and
-errors that name the file, the joint and the key."""
+errors that name the file, the joint and the key; and the check of a time setting."""
 
 from __future__ import annotations
 
@@ -27,6 +27,15 @@ SafeNumberLoader.add_implicit_resolver(
     re.compile(r"^[-+]?(?:[0-9][0-9_]*(?:\.[0-9_]*)?|\.[0-9_]+)[eE][-+]?[0-9]+$"),
     list("-+.0123456789"),
 )
+
+
+def positive_time(value: float, key: str) -> float:
+    """``value`` as a float of seconds, or a :class:`ConfigError` naming ``key`` if it is not a
+    positive finite number (a period, a step, a duration)."""
+    seconds = float(value)
+    if not 0.0 < seconds < math.inf:
+        raise ConfigError(f"must be a positive number of seconds, got {value}", key=key)
+    return seconds
 
 
 def read_yaml(path: Path, what: str) -> object:

@@ -23,13 +23,13 @@ relative over 2 s, and to below 10⁻⁶ at ``dt = 5e-4 s`` (the worst of 60 ran
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 import pinocchio as pin
 
 from . import plant_kernels as kernels
+from .config_file import positive_time
 from .exceptions import ConfigError, SimulationDiverged
 from .robot import Robot
 
@@ -299,9 +299,7 @@ class FlexibleJointPlant:
         if u.shape != (self._nv,):
             u = self._vector("u", u, self._nv)  # raises naming the size
         disturbance = self._no_disturbance if u_d is None else self._vector("u_d", u_d, self._nv)
-        h = float(dt)
-        if not (0.0 < h < math.inf):
-            raise ConfigError(f"the step must be a positive number of seconds, got {dt}", key="dt")
+        h = positive_time(dt, "dt")
         model, data, refs, joint_torque = self.model, self._data, self._refs, self._joint_torque
         begin, next_stage, aba = kernels.begin, kernels.next_stage, pin.aba
         (q1, v1), (q2, v2) = self._stage_inputs  # stages 1 and 3, stage 2

@@ -17,7 +17,6 @@ written into arrays preallocated for the run, and the signals that follow from l
 
 from __future__ import annotations
 
-import math
 import sys
 import time
 from collections.abc import Callable
@@ -26,6 +25,7 @@ from typing import Protocol
 import numpy as np
 import pinocchio as pin
 
+from .config_file import positive_time
 from .exceptions import ConfigError, SimulationDiverged
 from .plant import FlexibleJointPlant
 from .result import Result
@@ -73,8 +73,7 @@ def control_ticks(duration: float, control_dt: float, plant_dt: float, *, least:
             (``key`` names the field).
     """
     for key, value in (("duration", duration), ("control_dt", control_dt), ("plant_dt", plant_dt)):
-        if not (math.isfinite(value) and value > 0.0):
-            raise ConfigError(f"must be a positive number of seconds, got {value}", key=key)
+        positive_time(value, key)
     substeps = round(control_dt / plant_dt)
     if substeps < 1 or abs(substeps * plant_dt - control_dt) > 1e-9 * control_dt:
         raise ConfigError(
@@ -88,6 +87,26 @@ def control_ticks(duration: float, control_dt: float, plant_dt: float, *, least:
             key="duration",
         )
     return steps
+
+
+def _torque_limit(robot: Robot, torque_limit: float | np.ndarray | None) -> np.ndarray:
+    """The largest ``|u|`` per joint, N·m (N): the robot's, or ``torque_limit`` checked."""
+    if torque_limit is None:
+        return np.broadcast_to(robot.torque_limit, (robot.nv,))
+    try:
+        limit = np.broadcast_to(np.asarray(torque_limit, dtype=float), (robot.nv,))
+    except ValueError:
+        raise ConfigError(
+            f"must be a number or {robot.nv} numbers, got {torque_limit!r}", key="torque_limit"
+        ) from None
+    bad = np.flatnonzero(~(limit > 0.0))  # NaN too; inf is no limit
+    if bad.size:
+        raise ConfigError(
+            f"must be positive, got {limit[bad[0]]}",
+            joint=robot.joint_names[bad[0]],
+            key="torque_limit",
+        )
+    return limit
 
 
 def _progress(fraction: float, started: float) -> None:
@@ -157,7 +176,7 @@ def simulate(
             link_sensors=True,
             seed=sensors.seed,
         )
-    limit = robot.torque_limit if torque_limit is None else np.asarray(torque_limit, float)
+    limit = _torque_limit(robot, torque_limit)
     controller.reset()
     if observer is not None:
         observer.reset()
@@ -194,8 +213,7 @@ def simulate(
         # the joint wrenches in data, as references that each RNEA call updates in place
         forces = [data.f[j] for j in range(1, model.njoints)]
     parents = None  # of the links in the power flows, known after the first tick
-    lower = -np.broadcast_to(limit, (nv,))
-    upper = np.broadcast_to(limit, (nv,))
+    lower, upper = -limit, limit
     q_d, dq_d, ddq_d, dddq_d, ddddq_d = (
         references.q,
         references.dq,

@@ -48,6 +48,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
+from ..config_file import positive_time
 from ..exceptions import ConfigError
 from ..robot import Robot
 from ..state import JointState
@@ -124,8 +125,7 @@ class FlexibleJointEKF:
         torque_noise_std: float | np.ndarray | None = None,
         substeps: int = 1,
     ) -> None:
-        if not dt > 0.0:
-            raise ConfigError(f"must be > 0 s, got {dt}", key="dt")
+        dt = positive_time(dt, "dt")
         if noise not in ("continuous", "discrete"):
             raise ConfigError(f"must be 'continuous' or 'discrete', got {noise!r}", key="noise")
         if int(substeps) < 1:

@@ -31,6 +31,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..config_file import positive_time
 from ..exceptions import ConfigError
 from ..robot import Robot
 from ..robot_sources import bundled_robots_dir
@@ -114,7 +115,7 @@ class VDCController:
             gains = load_gains(gains, robot)
         self.robot = robot
         self.gains = gains
-        self.dt = float(dt)
+        self.dt = positive_time(dt, "dt")
         model = robot.model
         lower, upper = parameter_bounds(
             nominal_parameters(model),
