@@ -142,3 +142,15 @@ def test_no_run_or_bad_fps_is_a_config_error(vis, paper_2dof, synthetic_run):
         build_scene(vis, paper_2dof, {})
     with pytest.raises(ConfigError, match="fps"):
         build_scene(vis, paper_2dof, {"run": synthetic_run(paper_2dof, 1.0)}, fps=0.0)
+
+
+def test_a_diverged_run_says_so_over_its_robot():
+    from vdcpin.visualization.playback import run_label
+
+    t = np.linspace(0.0, 1.0, 5)
+    calm = Result({"t": t, "q": np.zeros((5, 2))})
+    diverged = Result(
+        {"t": t, "q": np.zeros((5, 2))}, info={"diverged": True, "diverged_at": 0.5712}
+    )
+    assert run_label("vdc-ekf", calm) == "vdc-ekf"
+    assert run_label("ct-pd", diverged) == "ct-pd (diverged at 0.571 s)"

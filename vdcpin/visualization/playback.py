@@ -8,7 +8,7 @@ Each run (controller name -> :class:`vdcpin.result.Result`) gets the nodes, unde
 - ``runs/<name>/desired/visuals/<geometry>``: a translucent ghost at ``q_d`` (if logged);
 - ``runs/<name>/traces/actual`` and ``traces/desired``: end-effector paths, lines;
 - ``runs/<name>/tip``: a marker on the actual end effector;
-- ``runs/<name>/label``: the name, upright behind the robot.
+- ``runs/<name>/label``: the name (and when the run diverged), upright behind the robot.
 
 One meshcat animation covers every run, so meshcat's controls (Open Controls, Animations) play,
 pause and scrub them together. It plays in a loop from the moment the page receives it: meshcat
@@ -222,10 +222,18 @@ _TRACE_COLORS = {"q": CAPSULE_COLOR, "q_d": GHOST_COLOR}
 """Colour of the end-effector trace along each signal."""
 
 
+def run_label(name: str, result: Result) -> str:
+    """The text over a run: its name, and when it diverged (its motion stops there)."""
+    if result.diverged:
+        return f"{name} (diverged at {result.info['diverged_at']:.3g} s)"
+    return name
+
+
 def _draw_run(
     vis: meshcat.Visualizer,
     robot: Robot,
     name: str,
+    label: str,
     motion: dict[str, np.ndarray],
     geometry: pin.GeometryModel,
 ) -> dict[str, _Body]:
@@ -237,7 +245,7 @@ def _draw_run(
     base = f"runs/{_node_name(name)}"
     reach = chain_length(robot)
     tip = end_effector_frame(robot)
-    vis[f"{base}/label"].set_object(text_label(name, LABEL_HEIGHT * reach))
+    vis[f"{base}/label"].set_object(text_label(label, LABEL_HEIGHT * reach))
     vis[f"{base}/label"].set_transform(_label_pose(reach))
     vis[f"{base}/tip"].set_object(
         mg.Sphere(TIP_RADIUS * reach), mg.MeshLambertMaterial(color=_rgb_int(TIP_COLOR))
@@ -289,7 +297,7 @@ def build_scene(
         base = f"runs/{_node_name(name)}"
         offset = (position - (len(motions) - 1) / 2.0) * spacing
         vis[base].set_transform(translation_matrix([0.0, offset, 0.0]))
-        bodies = _draw_run(vis, robot, name, motion, geometry)
+        bodies = _draw_run(vis, robot, name, run_label(name, results[name]), motion, geometry)
         for number, row in enumerate(_frame_indices(motion["t"], fps)):
             with animation.at_frame(vis, number) as frame:
                 for key, body in bodies.items():
