@@ -151,6 +151,7 @@ def plot_topic(
     for column, (axes, name) in enumerate(zip(np.atleast_1d(panels), panel_names, strict=True)):
         _draw(axes, results, topic, column, range_from)
         axes.set_title(name, fontsize="medium")
+        axes.ticklabel_format(axis="y", useOffset=False)  # "1e-5 + 8.393" reads badly
     np.atleast_1d(panels)[-1].set_xlabel("time [s]")
     np.atleast_1d(panels)[0].legend(fontsize="small")
     figure.suptitle(topic.title + _off_scale(range_from))
