@@ -93,6 +93,16 @@ def test_bad_times_are_config_errors_naming_the_field(times, message):
         simulate(robot, ConstantTorque([0, 0], 1e-3), paper_trajectory(), **run)
 
 
+@pytest.mark.parametrize("initial_q", [np.zeros(3), np.array([np.nan, 0.0])])
+def test_an_initial_configuration_of_the_wrong_size_or_not_finite_is_a_config_error(initial_q):
+    robot = vdcpin.load_robot("paper_2dof")
+    with pytest.raises(vdcpin.ConfigError, match="'initial_q': must be 2 finite numbers"):
+        simulate(
+            robot, ConstantTorque([0, 0], 1e-3), paper_trajectory(), duration=0.01,
+            initial_q=initial_q,
+        )  # fmt: skip
+
+
 @pytest.mark.parametrize(
     ("limit", "message"),
     [

@@ -165,6 +165,11 @@ def simulate(
     if plant is None:
         plant = FlexibleJointPlant(robot)
         q0 = pin.neutral(model) if initial_q is None else np.asarray(initial_q, dtype=float)
+        if q0.shape != (model.nq,) or not np.all(np.isfinite(q0)):
+            raise ConfigError(
+                f"must be {model.nq} finite numbers (a configuration), got {initial_q!r}",
+                key="initial_q",
+            )
         g = pin.computeGeneralizedGravity(model, model.createData(), q0)
         plant.reset(q=q0, phi=plant.joint_positions(q0) + g / robot.stiffness)
     sensors = noise if noise is not None else Sensors()

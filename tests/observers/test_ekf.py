@@ -283,3 +283,18 @@ def test_the_first_measurement_puts_the_links_at_rest_on_the_springs(cls, name):
     np.testing.assert_allclose(estimate.tau, plant.tau, rtol=0, atol=scale)
     if name != "paper_2dof":  # the check is not vacuous: gravity loads the springs
         assert np.abs(g / robot.stiffness).max() > 1e-4
+
+
+@pytest.mark.parametrize("cls", OBSERVERS)
+def test_a_reset_to_a_bad_state_is_a_config_error_naming_the_field(cls):
+    robot = vdcpin.load_robot("paper_2dof")
+    observer = cls(robot, dt=1e-3)
+    z = np.zeros(2)
+    for args, message in (
+        ((np.zeros(3), z, z, z), r"'q': must have 2 entries, got shape \(3,\)"),
+        ((z, np.zeros(1), z, z), r"'v': must have 2 entries"),
+        ((z, z, np.array([0.0, np.nan]), z), r"joint 'joint2'.*'phi': nan is not finite"),
+    ):
+        with pytest.raises(vdcpin.ConfigError, match=message):
+            observer.reset(*args)
+    assert observer.x is None  # nothing was set

@@ -209,9 +209,29 @@ class FlexibleJointEKF:
             return
         if q is None or v is None or phi is None or dphi is None:
             raise ConfigError("give all of q, v, phi, dphi, or none of them")
-        phi = np.asarray(phi, dtype=float)
+        nq, nv = self.model.model.nq, self.model.nv
+        q, v, phi, dphi = (
+            self._checked(name, value, size)
+            for name, value, size in (
+                ("q", q, nq),
+                ("v", v, nv),
+                ("phi", phi, nv),
+                ("dphi", dphi, nv),
+            )
+        )
         theta = self.model.joint_coordinates(q, near=phi)
-        self._start(self.model.state(theta, np.asarray(v, float), phi, np.asarray(dphi, float)))
+        self._start(self.model.state(theta, v, phi, dphi))
+
+    def _checked(self, name: str, value: np.ndarray, size: int) -> np.ndarray:
+        """``value`` as ``size`` floats, or a ConfigError naming ``name`` (and the joint)."""
+        array = np.asarray(value, dtype=float)
+        if array.shape != (size,):
+            raise ConfigError(f"must have {size} entries, got shape {array.shape}", key=name)
+        bad = np.flatnonzero(~np.isfinite(array))
+        if bad.size:
+            joint = None if name == "q" else self.model.model.names[1 + int(bad[0])]
+            raise ConfigError(f"{array[bad[0]]} is not finite", joint=joint, key=name)
+        return array
 
     def _start(self, x: np.ndarray) -> None:
         self._discrete.set_state(x)
