@@ -185,6 +185,11 @@ def test_bad_inputs_name_the_field_and_joint():
         with pytest.raises(vdcpin.ConfigError, match="key 'dt'.*positive number of seconds"):
             plant.step(np.zeros(2), dt)
     assert plant.t == 0.0
+    pendulum = FlexibleJointPlant(vdcpin.load_robot("double_pendulum_continuous"))
+    q = pin.neutral(pendulum.model)
+    q[3] = np.nan  # the sine of joint 2: the configuration entry is mapped to its joint
+    with pytest.raises(vdcpin.ConfigError, match="joint 'joint2'.*key 'q'.*not finite"):
+        pendulum.reset(q=q)
 
 
 def test_state_reads_are_copies():

@@ -30,8 +30,9 @@ import pinocchio as pin
 
 from . import plant_kernels as kernels
 from .config_file import positive_time
-from .exceptions import ConfigError, SimulationDiverged
+from .exceptions import SimulationDiverged
 from .robot import Robot
+from .state import joint_vector
 
 
 @dataclass(frozen=True)
@@ -205,15 +206,7 @@ class FlexibleJointPlant:
         )
 
     def _vector(self, name: str, value: np.ndarray, size: int) -> np.ndarray:
-        array = np.array(value, dtype=float).reshape(-1)
-        if array.size != size:
-            raise ConfigError(f"{name} must have {size} entries, got {array.size}", key=name)
-        bad = np.flatnonzero(~np.isfinite(array))
-        if bad.size:
-            index = min(int(bad[0]), self.model.nv - 1) if name != "q" else None
-            joint = self.robot.joint_names[index] if index is not None else None
-            raise ConfigError(f"{name} is not finite: {array[bad[0]]}", joint=joint, key=name)
-        return array
+        return joint_vector(name, value, self.model, configuration=size != self._nv)
 
     def _raise_if_beyond(self, field: str, values: np.ndarray, bound: float) -> None:
         bad = np.flatnonzero(~(np.abs(values) <= bound))  # also catches NaN

@@ -73,15 +73,40 @@ def input_error(
         size = model.nq if field == 0 else model.nv
         return ConfigError(f"has shape {np.shape(value)}, expected ({size},)", key=key)
     index = (status - 1) // count
+    return ConfigError(
+        f"{value[index]} (entry {index}) is not a finite number",
+        joint=joint_of_entry(model, index, configuration=field == 0),
+        key=key,
+    )
+
+
+def joint_of_entry(model: pin.Model, index: int, *, configuration: bool = False) -> str:
+    """Name of the joint that entry ``index`` of a joint vector belongs to: of a velocity-space
+    vector (size ``nv``), or of a configuration (size ``nq``: a continuous joint holds two)."""
     joints = range(1, model.njoints)
-    if field == 0:  # a configuration entry: the joint whose coordinates hold it
+    if configuration:
         first = model.idx_qs
         joint = next(j for j in joints if first[j] <= index < first[j] + model.nqs[j])
     else:
         joint = next(j for j in joints if model.idx_vs[j] == index)
-    return ConfigError(
-        f"{value[index]} (entry {index}) is not a finite number", joint=model.names[joint], key=key
-    )
+    return model.names[joint]
+
+
+def joint_vector(
+    name: str, value: np.ndarray, model: pin.Model, *, configuration: bool = False
+) -> np.ndarray:
+    """``value`` as a new float vector of the model's size (``nq`` for a configuration, else
+    ``nv``), or a :class:`ConfigError` naming ``name`` and, for an entry that is not finite,
+    its joint."""
+    size = model.nq if configuration else model.nv
+    array = np.array(value, dtype=float).reshape(-1)
+    if array.size != size:
+        raise ConfigError(f"{name} must have {size} entries, got {array.size}", key=name)
+    bad = np.flatnonzero(~np.isfinite(array))
+    if bad.size:
+        joint = joint_of_entry(model, int(bad[0]), configuration=configuration)
+        raise ConfigError(f"{name} is not finite: {array[bad[0]]}", joint=joint, key=name)
+    return array
 
 
 def as_vectors(state: JointState, reference: Reference) -> tuple[JointState, Reference]:

@@ -291,9 +291,9 @@ def test_a_reset_to_a_bad_state_is_a_config_error_naming_the_field(cls):
     observer = cls(robot, dt=1e-3)
     z = np.zeros(2)
     for args, message in (
-        ((np.zeros(3), z, z, z), r"'q': must have 2 entries, got shape \(3,\)"),
-        ((z, np.zeros(1), z, z), r"'v': must have 2 entries"),
-        ((z, z, np.array([0.0, np.nan]), z), r"joint 'joint2'.*'phi': nan is not finite"),
+        ((np.zeros(3), z, z, z), r"'q': q must have 2 entries, got 3"),
+        ((z, np.zeros(1), z, z), r"'v': v must have 2 entries, got 1"),
+        ((z, z, np.array([0.0, np.nan]), z), r"joint 'joint2'.*'phi': phi is not finite: nan"),
     ):
         with pytest.raises(vdcpin.ConfigError, match=message):
             observer.reset(*args)

@@ -51,7 +51,7 @@ import pinocchio as pin
 from ..config_file import positive_time
 from ..exceptions import ConfigError
 from ..robot import Robot
-from ..state import JointState
+from ..state import JointState, joint_of_entry, joint_vector
 from . import kernels
 from .discretization import NystromModel
 from .models import DirectModel, FlexibleJointModel, IndirectModel
@@ -209,29 +209,13 @@ class FlexibleJointEKF:
             return
         if q is None or v is None or phi is None or dphi is None:
             raise ConfigError("give all of q, v, phi, dphi, or none of them")
-        nq, nv = self.model.model.nq, self.model.nv
-        q, v, phi, dphi = (
-            self._checked(name, value, size)
-            for name, value, size in (
-                ("q", q, nq),
-                ("v", v, nv),
-                ("phi", phi, nv),
-                ("dphi", dphi, nv),
-            )
+        model = self.model.model
+        q = joint_vector("q", q, model, configuration=True)
+        v, phi, dphi = (
+            joint_vector(n, x, model) for n, x in (("v", v), ("phi", phi), ("dphi", dphi))
         )
         theta = self.model.joint_coordinates(q, near=phi)
         self._start(self.model.state(theta, v, phi, dphi))
-
-    def _checked(self, name: str, value: np.ndarray, size: int) -> np.ndarray:
-        """``value`` as ``size`` floats, or a ConfigError naming ``name`` (and the joint)."""
-        array = np.asarray(value, dtype=float)
-        if array.shape != (size,):
-            raise ConfigError(f"must have {size} entries, got shape {array.shape}", key=name)
-        bad = np.flatnonzero(~np.isfinite(array))
-        if bad.size:
-            joint = None if name == "q" else self.model.model.names[1 + int(bad[0])]
-            raise ConfigError(f"{array[bad[0]]} is not finite", joint=joint, key=name)
-        return array
 
     def _start(self, x: np.ndarray) -> None:
         self._discrete.set_state(x)
@@ -290,10 +274,10 @@ class FlexibleJointEKF:
                 key="y",
             )
         if status == kernels.TORQUE_NOT_FINITE:
-            joint = int(np.flatnonzero(~np.isfinite(u))[0])
+            index = int(np.flatnonzero(~np.isfinite(u))[0])
             raise ConfigError(
                 f"u must be finite motor torques, got {u}",
-                joint=self.model.model.names[1 + joint],
+                joint=joint_of_entry(self.model.model, index),
                 key="u",
             )
         raise ConfigError("the innovation covariance is not positive definite", key="R")
