@@ -68,6 +68,7 @@ def test_compare_writes_table_json_plots_and_runs(tmp_path, capsys, robot, contr
         (["--robot", "paper_2dof", "--duration", "-1"], "key 'duration': must be a positive"),
         (["--robot", "paper_2dof", "--duration", "0.001"], "1 control periods of 0.001 s"),
         (["--robot", "paper_2dof", "--plant-dt", "0"], "key 'plant_dt': must be a positive"),
+        (["--robot", "paper_2dof", "--controllers", "vdc,ct,vdc"], "more than once: vdc"),
     ],
 )
 def test_bad_input_exits_nonzero_with_one_line(tmp_path, capsys, arguments, message):

@@ -15,7 +15,7 @@ from pathlib import Path
 
 import pinocchio as pin
 
-from .controllers import CONTROLLER_NAMES, make_controller
+from .controllers import CONTROLLER_NAMES, make_controller, require_distinct
 from .exceptions import ConfigError, SimulationDiverged
 from .metrics import report_entry, transient_end
 from .plots import plot_topic
@@ -77,6 +77,7 @@ def compare(robot: Robot, settings: ComparisonSettings | None = None) -> Compari
     """Run every controller of ``settings`` on ``robot``; diverged runs are reported as such."""
     settings = settings or ComparisonSettings()
     control_ticks(settings.duration, settings.control_dt, settings.plant_dt, least=2)
+    require_distinct(settings.controllers)
     options = {} if settings.gains is None else {"gains": load_gains(settings.gains, robot)}
     for name in settings.controllers:  # every name checked before the runs
         make_controller(name, robot, dt=settings.control_dt, **options)

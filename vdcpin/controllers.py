@@ -49,6 +49,13 @@ class ControlSetup:
     observer: object | None
 
 
+def require_distinct(names: tuple[str, ...]) -> None:
+    """A ConfigError (key ``controllers``) if a name is listed twice: runs are kept by name."""
+    repeated = sorted({name for name in names if names.count(name) > 1})
+    if repeated:
+        raise ConfigError(f"listed more than once: {', '.join(repeated)}", key="controllers")
+
+
 def make_controller(name: str, robot: Robot, *, dt: float, **vdc_options) -> ControlSetup:
     """Build the controller called ``name`` (see the module docstring).
 

@@ -14,7 +14,7 @@ import numpy as np
 
 from .analysis import closed_loop_eigenvalues
 from .baselines import ComputedTorquePD
-from .controllers import make_controller
+from .controllers import make_controller, require_distinct
 from .exceptions import SimulationDiverged
 from .metrics import report_entry
 from .plots import plot_joint_signal
@@ -103,6 +103,7 @@ def reproduce(settings: ReproductionSettings | None = None) -> Reproduction:
     """Run the paper's case; a diverging controller is reported as such, the others go on."""
     settings = settings or ReproductionSettings()
     control_ticks(settings.duration, settings.control_dt, settings.plant_dt, least=2)
+    require_distinct(settings.controllers)
     robot = load_robot("paper_2dof", gravity=PLANES[settings.plane])
     results, entries = {}, {}
     for name in settings.controllers:
