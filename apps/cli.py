@@ -22,6 +22,10 @@ def main(argv: list[str] | None = None) -> int:
     except VdcpinError as error:
         print(f"vdcpin {args.command}: error: {error}", file=sys.stderr)
         return 2
+    except OSError as error:  # an output directory or file that cannot be written
+        where = f"{error.filename}: " if error.filename else ""
+        print(f"vdcpin {args.command}: error: {where}{error.strerror or error}", file=sys.stderr)
+        return 2
 
 
 if __name__ == "__main__":

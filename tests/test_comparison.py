@@ -81,3 +81,13 @@ def test_bad_input_exits_nonzero_with_one_line(tmp_path, capsys, arguments, mess
     assert message in err
     assert len(err.strip().splitlines()) == 1
     assert "Traceback" not in err
+
+
+def test_an_output_directory_that_cannot_be_made_is_one_line(tmp_path, capsys):
+    blocker = tmp_path / "file"
+    blocker.write_text("not a directory")
+    arguments = ["compare", "--robot", "paper_2dof", "--controllers", "vdc", "--duration", "0.01"]
+    assert main([*arguments, "--out", str(blocker / "out")]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"vdcpin compare: error: {blocker / 'out'}: ")
+    assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
