@@ -38,7 +38,7 @@ def run(args: argparse.Namespace) -> int:
             f"{robot.motor_inertia[i]:8.4g} kg·m²  f = {robot.motor_friction[i]:8.4g} N·m·s/rad"
         )
     positive_time(args.dt, "dt")  # named as the option, before the duration's check
-    steps = control_ticks(args.duration, args.dt, args.dt)  # one plant step a tick
+    steps, _ = control_ticks(args.duration, args.dt, args.dt)  # one plant step a tick
     start = time.perf_counter()
     for _ in range(steps):
         plant.step(u, args.dt)

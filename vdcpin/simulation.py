@@ -58,8 +58,10 @@ class Observer(Protocol):
         """Estimate after the torque ``u`` of the last period and the measurement ``y``."""
 
 
-def control_ticks(duration: float, control_dt: float, plant_dt: float, *, least: int = 1) -> int:
-    """The number of control ticks of a run, its times checked.
+def control_ticks(
+    duration: float, control_dt: float, plant_dt: float, *, least: int = 1
+) -> tuple[int, int]:
+    """The number of control ticks of a run and of plant steps per tick, its times checked.
 
     Args:
         duration: Simulated time, s.
@@ -86,7 +88,7 @@ def control_ticks(duration: float, control_dt: float, plant_dt: float, *, least:
             "needed",
             key="duration",
         )
-    return steps
+    return steps, substeps
 
 
 def _torque_limit(robot: Robot, torque_limit: float | np.ndarray | None) -> np.ndarray:
@@ -159,8 +161,7 @@ def simulate(
         holds the :class:`Result` up to the divergence.
     """
     control_dt = float(controller.dt if control_dt is None else control_dt)
-    steps = control_ticks(duration, control_dt, plant_dt)
-    substeps = round(control_dt / plant_dt)
+    steps, substeps = control_ticks(duration, control_dt, plant_dt)
     model = robot.model
     if plant is None:
         plant = FlexibleJointPlant(robot)

@@ -246,9 +246,14 @@ class Excitation:
     duration: float
     ramp: float
 
+    def __post_init__(self) -> None:
+        # the components, checked and built once rather than at every instant
+        wave = Sinusoid(0.0, self.amplitude, self.frequency, self.phase)
+        object.__setattr__(self, "_components", wave)
+
     def __call__(self, t: float) -> Reference:
         """The reference at time ``t`` (s)."""
-        components = Sinusoid(0.0, self.amplitude, self.frequency, self.phase)(t)
+        components = self._components(t)
         wave = [getattr(components, name).sum(axis=1) for name in _DERIVATIVES]
         sign = 1.0 if t <= 0.5 * self.duration else -1.0
         window = _smoothstep(_NONIC, min(t, self.duration - t) / self.ramp)
