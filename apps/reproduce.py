@@ -6,10 +6,19 @@ import argparse
 from dataclasses import fields
 from pathlib import Path
 
-from vdcpin.reproduction import ReproductionSettings, reproduce, write_outputs
+from vdcpin.reproduction import (
+    ReproductionSettings,
+    choice_effects,
+    format_choice_effects,
+    reproduce,
+    write_outputs,
+)
 
 #: What a setting whose default is ``None`` becomes in each run.
-PER_RUN_DEFAULTS = {"after": "1, or half a run of 2 s or less"}
+PER_RUN_DEFAULTS = {
+    "after": "1, or half a run of 2 s or less",
+    "adaptation_rate": "Table 3's: 50 on every parameter",
+}
 
 
 def register(commands: argparse._SubParsersAction) -> None:
@@ -32,6 +41,11 @@ def register(commands: argparse._SubParsersAction) -> None:
     parser.add_argument(
         "--controllers", default=",".join(defaults.controllers), help="comma-separated names"
     )
+    parser.add_argument(
+        "--choices",
+        action="store_true",
+        help="instead: VDC+EKF with each open choice of the paper flipped alone, one row each",
+    )
     parser.set_defaults(run=run)
 
 
@@ -43,6 +57,9 @@ def run(args: argparse.Namespace) -> int:
         if item.name not in ("controllers", "choices_fixed_elsewhere")
     }
     settings = ReproductionSettings(**options, controllers=tuple(args.controllers.split(",")))
+    if args.choices:
+        print(format_choice_effects(choice_effects(settings)))
+        return 0
     reproduction = reproduce(settings)
     print(reproduction.table())
     for name, entry in reproduction.report["explanation"].items():

@@ -59,28 +59,47 @@ def test_rms_after_ignores_the_transient():
 
 
 def test_settling_time_of_a_decaying_exponential():
+    """A monotone decay enters the band once and stays: both definitions agree."""
     e0, tau, band = 0.1, 0.05, 1.15e-3
     t = _times(2.0)
     e = np.column_stack([e0 * np.exp(-t / tau), -e0 * np.exp(-t / (2 * tau))])
-    settling = compute_metrics(_result(e), band=band).settling_time
+    metrics = compute_metrics(_result(e), band=band)
     expected = np.array([tau, 2 * tau]) * math.log(e0 / band)
-    assert np.all(settling >= expected) and np.all(settling < expected + DT)
+    for settling in (metrics.settling_time, metrics.settling_time_stay):
+        assert np.all(settling >= expected) and np.all(settling < expected + DT)
 
 
-def test_settling_time_counts_a_late_excursion():
+def test_settling_time_is_the_first_entry_and_the_stay_time_counts_a_late_excursion():
+    """The paper's definition (the error enters the band) against the usual one (it stays)."""
     t = _times(3.0)
-    e = np.where((t >= 2.0) & (t < 2.5), 0.01, 1e-4)
-    assert compute_metrics(_result(e)).settling_time[0] == pytest.approx(2.5, abs=DT / 2)
+    e = np.where(t < 0.4, 0.01, 1e-4)  # enters at 0.4 s ...
+    e = np.where((t >= 2.0) & (t < 2.5), -0.01, e)  # ... leaves at 2 s, back at 2.5 s
+    metrics = compute_metrics(_result(e))
+    assert metrics.settling_time[0] == pytest.approx(0.4, abs=DT / 2)
+    assert metrics.settling_time_stay[0] == pytest.approx(2.5, abs=DT / 2)
 
 
-def test_settling_time_is_zero_inside_and_inf_when_never_settled():
+def test_an_overshooting_oscillation_enters_the_band_before_it_settles():
+    """e = e0 cos(w t) exp(-t / tau): first inside near the first zero crossing, pi / (2 w),
+    settled when the envelope falls to the band, tau ln(e0 / band), to a half period."""
+    e0, w, tau, band = 0.05, 2 * math.pi * 2.0, 0.3, 1.15e-3
+    t = _times(4.0)
+    metrics = compute_metrics(_result(e0 * np.cos(w * t) * np.exp(-t / tau)), band=band)
+    crossing = math.pi / (2 * w)
+    assert crossing - 0.01 < metrics.settling_time[0] <= crossing
+    envelope = tau * math.log(e0 / band)
+    assert envelope - math.pi / w <= metrics.settling_time_stay[0] <= envelope
+
+
+def test_settling_times_are_zero_inside_and_inf_when_never_in_the_band():
     t = _times(2.0)
     e = np.column_stack([np.zeros_like(t), np.full_like(t, 0.01)])
     metrics = compute_metrics(_result(e))
-    assert metrics.settling_time[0] == 0.0
-    assert metrics.settling_time[1] == math.inf
     data = metrics.to_dict()
-    assert data["settling_time"] == [0.0, None]
+    for name in ("settling_time", "settling_time_stay"):
+        assert getattr(metrics, name)[0] == 0.0
+        assert getattr(metrics, name)[1] == math.inf
+        assert data[name] == [0.0, None]
     json.dumps(data, allow_nan=False)  # finite-or-null throughout
 
 

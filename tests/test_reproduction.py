@@ -4,12 +4,24 @@ from __future__ import annotations
 
 import json
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
 
+from vdcpin import load_robot
+from vdcpin import reproduction as reproduction_module
 from vdcpin.apps.cli import main
-from vdcpin.reproduction import PAPER_TABLE_4, ReproductionSettings, reproduce
+from vdcpin.reproduction import (
+    OPEN_CHOICES,
+    PAPER_TABLE_4,
+    Reproduction,
+    ReproductionSettings,
+    choice_effects,
+    format_choice_effects,
+    reproduce,
+)
+from vdcpin.vdc.parameters import nominal_parameters
 
 
 @pytest.fixture(scope="module")
@@ -42,30 +54,85 @@ def test_the_command_writes_the_json_figures_and_runs(short_run):
     assert report["paper"] == json.loads(json.dumps(PAPER_TABLE_4))
 
 
-def test_vdc_ekf_is_bounded_and_settles(short_run):
+def test_vdc_ekf_tracks_settles_and_peaks_as_the_paper_after_the_transient(short_run):
+    """1.5 s, measured: RMS 5.02 / 3.12e-3 rad, enters the band at 0.136 / 0.115 s, stays from
+    0.72 / 0.115 s; the peaks from 0.75 s on 46.64 / 14.51 N·m, the paper's 46.33 / 14.39 to
+    0.7 % / 0.8 %."""
     entry = short_run[2]["controllers"]["vdc-ekf"]
     assert entry["diverged"] is False
-    assert finite_list(entry["rms"], 2) and max(entry["rms"]) < 0.01
-    assert math.isfinite(entry["rms_norm"])
-    assert finite_list(entry["settling_time"], 2) and max(entry["settling_time"]) < 1.5
-    assert finite_list(entry["max_torque"], 2) and finite_list(entry["max_torque_after"], 2)
+    np.testing.assert_array_less(entry["rms"], [7.5e-3, 4.7e-3])
+    assert entry["rms_norm"] < 9e-3
+    np.testing.assert_array_less(entry["settling_time"], [0.2, 0.2])
+    np.testing.assert_array_less(entry["settling_time_stay"], [1.0, 0.2])
+    np.testing.assert_array_less(entry["settling_time"], np.add(entry["settling_time_stay"], 1e-9))
+    paper = PAPER_TABLE_4["vdc-ekf"]["max_torque"]
+    np.testing.assert_allclose(entry["max_torque_after"], paper, rtol=0.015)
 
 
 def test_ct_pd_runs_or_is_reported_diverged_with_its_time(short_run):
     report = short_run[2]
     entry = report["controllers"]["ct-pd"]
-    assert isinstance(entry["diverged"], bool)
-    if entry["diverged"]:
-        assert 0.0 < entry["diverged_at"] < 1.5
-        assert report["explanation"]["ct-pd"]["largest_real_part"] > 0.0
-    else:
-        assert finite_list(entry["rms"], 2)
+    assert entry["diverged"] is True  # measured: at 0.5705 s, the linearisation at 18.9 1/s
+    assert entry["diverged_at"] == pytest.approx(0.57, abs=0.01)
+    assert report["explanation"]["ct-pd"]["largest_real_part"] == pytest.approx(18.9, abs=0.1)
 
 
-def test_ct_pd_stable_does_not_diverge(short_run):
+def test_ct_pd_stable_tracks(short_run):
+    """Measured over 1.5 s: RMS 10.3 / 9.8e-3 rad, in the band from 0.82 / 0.94 s."""
     entry = short_run[2]["controllers"]["ct-pd-stable"]
     assert entry["diverged"] is False
-    assert finite_list(entry["rms"], 2)
+    np.testing.assert_array_less(entry["rms"], [0.015, 0.015])
+    np.testing.assert_array_less(entry["settling_time"], [1.0, 1.1])
+    assert finite_list(entry["max_torque_after"], 2)
+
+
+def test_the_open_choices_reach_the_controller_and_the_observer():
+    """theta(0) and rho as set (rho = 0: the estimates stay at 60 % exactly), the observer's
+    motor side and the derivatives' model as chosen."""
+    settings = ReproductionSettings(
+        duration=0.05,
+        after=0.02,
+        controllers=("vdc-ekf",),
+        initial_estimates=0.6,
+        adaptation_rate=0.0,
+        motor_side="measured",
+        derivative_model="estimate",
+    )
+    reproduction = reproduce(settings)
+    theta = reproduction.results["vdc-ekf"]["theta_hat"]
+    nominal = nominal_parameters(load_robot("paper_2dof").model)
+    np.testing.assert_array_equal(theta, np.broadcast_to(0.6 * nominal, theta.shape))
+    assert reproduction.report["settings"]["motor_side"] == "measured"
+    moving = reproduce(replace(settings, adaptation_rate=None)).results["vdc-ekf"]["theta_hat"]
+    assert np.abs(moving[-1] - 0.6 * nominal).max() > 1e-3
+
+
+def test_each_open_choice_is_one_row_of_its_effects(monkeypatch):
+    """choice_effects runs the defaults and each choice flipped alone; the table names them."""
+    seen = []
+
+    def fake_reproduce(settings):
+        seen.append(settings)
+        entry = {
+            "diverged": False,
+            "rms": [1e-3, 2e-3],
+            "settling_time": [0.1, 0.2],
+            "settling_time_stay": [0.3, None],
+            "max_torque": [10.0, 5.0],
+            "max_torque_after": [4.0, 3.0],
+        }
+        return Reproduction(settings, {}, {"controllers": {"vdc-ekf": entry}})
+
+    monkeypatch.setattr(reproduction_module, "reproduce", fake_reproduce)
+    effects = choice_effects(ReproductionSettings(duration=2.0))
+    assert list(effects) == ["as chosen", *(label for label, _ in OPEN_CHOICES)]
+    assert seen[0] == ReproductionSettings(duration=2.0, controllers=("vdc-ekf",))
+    for settings, (_, changes) in zip(seen[1:], OPEN_CHOICES, strict=True):
+        assert {k: getattr(settings, k) for k in changes} == changes
+        assert settings.duration == 2.0
+        assert replace(settings, **{k: getattr(seen[0], k) for k in changes}) == seen[0]
+    table = format_choice_effects(effects)
+    assert "0.30 / never" in table and len(table.splitlines()) == len(effects) + 1
 
 
 def test_vertical_plane_is_a_setting():

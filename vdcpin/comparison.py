@@ -128,6 +128,7 @@ COLUMNS = (
     ("RMS |e| [rad]", lambda e: e["rms_norm"]),
     ("RMS |e| after [rad]", lambda e: math.sqrt(sum(x * x for x in e["rms_after"]))),
     ("settling [s]", lambda e: _worst(e["settling_time"])),
+    ("settled [s]", lambda e: _worst(e["settling_time_stay"])),
     ("max |u| [N·m]", lambda e: max(e["max_torque"])),
     ("max |u| after [N·m]", lambda e: max(e["max_torque_after"])),
     ("energy [N²m²s]", lambda e: e["control_energy"]),

@@ -56,22 +56,27 @@ def require_distinct(names: tuple[str, ...]) -> None:
         raise ConfigError(f"listed more than once: {', '.join(repeated)}", key="controllers")
 
 
-def make_controller(name: str, robot: Robot, *, dt: float, **vdc_options) -> ControlSetup:
+def make_controller(
+    name: str, robot: Robot, *, dt: float, observer_options: dict | None = None, **vdc_options
+) -> ControlSetup:
     """Build the controller called ``name`` (see the module docstring).
 
     Args:
         name: A name of :data:`CONTROLLER_NAMES`, or a baseline's with ``+ekf``.
         robot: The robot the controller and observer know.
         dt: Control period, s.
+        observer_options: Passed to the observer, if the controller has one (``motor_side``,
+            ``Q``, ...).
         **vdc_options: Passed to :class:`VDCController` (``derivatives``, ``cutoff_hz``, ...).
     """
+    observer_options = observer_options or {}
     base, _, suffix = name.partition("+")
     if suffix not in ("", "ekf") or (suffix and base not in BASELINE_CLASSES):
         raise ConfigError(
             f"unknown controller {name!r}; choose from {', '.join(CONTROLLER_NAMES)}"
         )
     if base in BASELINE_CLASSES:
-        observer = IndirectEKF(robot, dt=dt) if suffix else None
+        observer = IndirectEKF(robot, dt=dt, **observer_options) if suffix else None
         return ControlSetup(name, BASELINE_CLASSES[base](robot, dt=dt), observer)
     if base not in CONTROLLER_NAMES:
         raise ConfigError(
@@ -81,5 +86,5 @@ def make_controller(name: str, robot: Robot, *, dt: float, **vdc_options) -> Con
     return ControlSetup(
         name,
         VDCController(robot, dt=dt, **vdc_options),
-        observer(robot, dt=dt) if observer is not None else None,
+        observer(robot, dt=dt, **observer_options) if observer is not None else None,
     )

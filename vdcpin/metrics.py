@@ -29,8 +29,12 @@ class Metrics:
         rms_norm: :math:`\\sqrt{\\frac{1}{T}\\int_0^T \\|e\\|^2\\,dt}`, rad (eq. 62).
         rms_after: ``rms`` over the ticks from ``after`` on, rad.
         rms_norm_after: ``rms_norm`` over the ticks from ``after`` on, rad.
-        settling_time: Per joint, the first tick from which :math:`|e_i| \\le` ``band`` for the
-            rest of the run, s from the first tick; ``inf`` if the last tick is outside.
+        settling_time: Per joint, the paper's settling time (after eq. 62): the first tick at
+            which the error enters the band, :math:`|e_i| \\le` ``band``, s from the first
+            tick; 0 if it starts inside, ``inf`` if it never enters.
+        settling_time_stay: Per joint, the usual settling time: the first tick from which
+            :math:`|e_i| \\le` ``band`` for the rest of the run, s from the first tick;
+            ``inf`` if the last tick is outside. Never below :attr:`settling_time`.
         max_torque: :math:`\\max_t |u_i|` over the run, N·m.
         max_torque_after: :math:`\\max_{t \\ge t_a} |u_i|`, N·m.
         control_energy: :math:`\\int_0^T u^T u\\,dt`, N²·m²·s.
@@ -45,6 +49,7 @@ class Metrics:
     rms_after: np.ndarray
     rms_norm_after: float
     settling_time: np.ndarray
+    settling_time_stay: np.ndarray
     max_torque: np.ndarray
     max_torque_after: np.ndarray
     control_energy: float
@@ -115,7 +120,8 @@ def compute_metrics(
         rms_norm=float(_rms(square_norm, dt)),  # eq. 62
         rms_after=_rms(e[steady] ** 2, dt[steady]),
         rms_norm_after=float(_rms(square_norm[steady], dt[steady])),
-        settling_time=_settling_time(t, e, band),
+        settling_time=_entry_time(t, e, band),
+        settling_time_stay=_stay_time(t, e, band),
         max_torque=np.max(np.abs(u), axis=0),
         max_torque_after=np.max(np.abs(u[steady]), axis=0),
         control_energy=float(dt @ np.sum(u**2, axis=1)),
@@ -131,7 +137,14 @@ def _rms(square: np.ndarray, dt: np.ndarray) -> np.ndarray:
     return np.sqrt(dt @ square / dt.sum())
 
 
-def _settling_time(t: np.ndarray, e: np.ndarray, band: float) -> np.ndarray:
+def _entry_time(t: np.ndarray, e: np.ndarray, band: float) -> np.ndarray:
+    """Per joint, the first tick inside the band (inf if none is)."""
+    inside = np.abs(e) <= band
+    entered = np.append(t, np.inf)[np.where(inside.any(axis=0), np.argmax(inside, axis=0), -1)]
+    return entered - t[0]
+
+
+def _stay_time(t: np.ndarray, e: np.ndarray, band: float) -> np.ndarray:
     """Per joint, the tick after the last one outside the band (inf if it is the last)."""
     outside = np.abs(e) > band
     last_outside = t.size - 1 - np.argmax(outside[::-1], axis=0)
@@ -157,6 +170,7 @@ def report_entry(result: Result, *, band: float = 1.15e-3, after: float | None =
             "rms": None,
             "rms_norm": None,
             "settling_time": None,
+            "settling_time_stay": None,
             "max_torque": None,
             "max_torque_after": None,
             "diverged": True,
@@ -168,6 +182,7 @@ def report_entry(result: Result, *, band: float = 1.15e-3, after: float | None =
         "rms": metrics["rms"],
         "rms_norm": metrics["rms_norm"],
         "settling_time": metrics["settling_time"],
+        "settling_time_stay": metrics["settling_time_stay"],
         "max_torque": metrics["max_torque"],
         "max_torque_after": metrics["max_torque_after"],
         "rms_after": metrics["rms_after"],

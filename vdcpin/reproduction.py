@@ -7,7 +7,7 @@ documented there; ``README.md`` discusses the evidence behind each.
 from __future__ import annotations
 
 import json
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -22,6 +22,8 @@ from .result import Result
 from .robot import load_robot
 from .simulation import control_ticks, simulate
 from .trajectories import paper_trajectory
+from .vdc.controller import find_gains
+from .vdc.parameters import nominal_parameters
 
 #: Table 4 as printed; RMS read as 10⁻³ rad (the print gives no unit), times in s, N·m.
 PAPER_TABLE_4 = {
@@ -60,6 +62,14 @@ class ReproductionSettings:
         derivatives: How VDC gets the derivatives it cannot measure: ``"model"`` or
             ``"filtered"`` (the paper's).
         cutoff_hz: Cut-off of the paper's filters when ``derivatives="filtered"``, Hz.
+        derivative_model: The parameters the model-based derivatives use: ``"nominal"``
+            (the URDF's: Table 1) or ``"estimate"`` (VDC's current estimates).
+        initial_estimates: :math:`\\hat\theta(0)` as a multiple of Table 1's parameters (1:
+            the true values; the paper does not say).
+        adaptation_rate: :math:`\rho` of every parameter, overriding Table 3's; ``None``:
+            Table 3 (50 on all ten parameters of each link).
+        motor_side: What VDC reads of the EKF's motor side: ``"filtered"`` (its estimate
+            :math:`\\hat\\phi, \\hat{\\dot\\phi}`) or ``"measured"`` (the encoders).
         ct_pd_reading: Accelerations of eq. (60): ``"actual"`` or ``"desired"``.
         controllers: The runs.
         choices_fixed_elsewhere: Open choices settled in the robot's files, for the record.
@@ -73,6 +83,10 @@ class ReproductionSettings:
     after: float | None = None
     derivatives: str = "model"
     cutoff_hz: float = 50.0
+    derivative_model: str = "nominal"
+    initial_estimates: float = 1.0
+    adaptation_rate: float | None = None
+    motor_side: str = "filtered"
     ct_pd_reading: str = "actual"
     controllers: tuple[str, ...] = ("vdc-ekf", "ct-pd", "ct-pd-stable")
     choices_fixed_elsewhere: dict = field(
@@ -105,10 +119,26 @@ def reproduce(settings: ReproductionSettings | None = None) -> Reproduction:
     control_ticks(settings.duration, settings.control_dt, settings.plant_dt, least=2)
     require_distinct(settings.controllers)
     robot = load_robot("paper_2dof", gravity=PLANES[settings.plane])
+    gains = find_gains(robot)
+    if settings.adaptation_rate is not None:
+        gains = replace(gains, rho=np.full_like(gains.rho, settings.adaptation_rate))
+    vdc_options = {
+        "gains": gains,
+        "derivatives": settings.derivatives,
+        "cutoff_hz": settings.cutoff_hz,
+        "derivative_model": settings.derivative_model,
+        "theta_init": settings.initial_estimates * nominal_parameters(robot.model),
+    }
+    observer_options = {"motor_side": settings.motor_side}
     results, entries = {}, {}
     for name in settings.controllers:
-        options = {"derivatives": settings.derivatives, "cutoff_hz": settings.cutoff_hz}
-        setup = make_controller(name, robot, dt=settings.control_dt, **options)
+        setup = make_controller(
+            name,
+            robot,
+            dt=settings.control_dt,
+            observer_options=observer_options,
+            **vdc_options,
+        )
         if name == "ct-pd":
             setup.controller.reading = settings.ct_pd_reading
         try:
@@ -142,6 +172,59 @@ def reproduce(settings: ReproductionSettings | None = None) -> Reproduction:
     return Reproduction(settings, results, report)
 
 
+#: The open choices of the paper's case, each flipped alone from the defaults of
+#: :class:`ReproductionSettings`: label, the settings changed.
+OPEN_CHOICES = (
+    ("theta(0) = 60 % of Table 1", {"initial_estimates": 0.6}),
+    ("theta(0) = 180 % of Table 1", {"initial_estimates": 1.8}),
+    ("VDC reads the encoders, not the EKF's phi", {"motor_side": "measured"}),
+    ("control and EKF at 5 kHz", {"control_dt": 2e-4, "plant_dt": 1e-4}),
+    ("rho = 0 (no adaptation)", {"adaptation_rate": 0.0}),
+    ("rho = 5 on every parameter", {"adaptation_rate": 5.0}),
+    ("derivatives from the estimates", {"derivative_model": "estimate"}),
+    ("vertical plane", {"plane": "vertical"}),
+)
+
+
+def choice_effects(
+    settings: ReproductionSettings | None = None, controller: str = "vdc-ekf"
+) -> dict[str, dict]:
+    """``controller``'s report entry with the defaults (``"as chosen"``) and with each of
+    :data:`OPEN_CHOICES` flipped alone, by label."""
+    base = replace(settings or ReproductionSettings(), controllers=(controller,))
+    cases = {"as chosen": base}
+    cases.update((label, replace(base, **changes)) for label, changes in OPEN_CHOICES)
+    return {
+        label: reproduce(case).report["controllers"][controller] for label, case in cases.items()
+    }
+
+
+def format_choice_effects(effects: dict[str, dict]) -> str:
+    """One row per choice: RMS (10⁻³ rad), settling (enters / stays, s), peak torques (N·m)."""
+    header = (
+        f"{'choice':<44}{'RMS e1':>8}{'RMS e2':>8}{'enter 1/2 [s]':>15}{'stay 1/2 [s]':>14}"
+        f"{'max u 1/2':>17}{'after':>15}"
+    )
+    lines = [header]
+    for label, entry in effects.items():
+        if entry["diverged"]:
+            lines.append(f"{label:<44}diverged at {entry['diverged_at']:.3g} s")
+            continue
+        rms = [1e3 * x for x in entry["rms"]]
+        enter, stay = entry["settling_time"], entry["settling_time_stay"]
+        peak, after = entry["max_torque"], entry["max_torque_after"]
+        lines.append(
+            f"{label:<44}{rms[0]:>8.3f}{rms[1]:>8.3f}"
+            f"{_pair(enter, '.2f'):>15}{_pair(stay, '.2f'):>14}"
+            f"{_pair(peak, '.0f'):>17}{_pair(after, '.2f'):>15}"
+        )
+    return "\n".join(lines)
+
+
+def _pair(values: list[float | None], spec: str) -> str:
+    return " / ".join("never" if x is None else format(x, spec) for x in values)
+
+
 def _cell(entry: dict, key: str, joint: int | None, scale: float = 1.0) -> str:
     if entry.get("diverged"):
         return f"diverged {entry['diverged_at']:.3g} s"
@@ -159,8 +242,10 @@ def format_table(report: dict) -> str:
         ("RMS e1 [1e-3 rad]", "rms", 0, 1e3),
         ("RMS e2 [1e-3 rad]", "rms", 1, 1e3),
         ("RMS |e| [1e-3 rad]", "rms_norm", None, 1e3),
-        ("settling 1 [s]", "settling_time", 0, 1.0),
-        ("settling 2 [s]", "settling_time", 1, 1.0),
+        ("settling 1 [s] (enters)", "settling_time", 0, 1.0),
+        ("settling 2 [s] (enters)", "settling_time", 1, 1.0),
+        ("settled 1 [s] (stays)", "settling_time_stay", 0, 1.0),
+        ("settled 2 [s] (stays)", "settling_time_stay", 1, 1.0),
         ("max torque 1 [N·m]", "max_torque", 0, 1.0),
         ("max torque 2 [N·m]", "max_torque", 1, 1.0),
         ("max torque 1, t >= after", "max_torque_after", 0, 1.0),

@@ -298,3 +298,29 @@ def test_a_reset_to_a_bad_state_is_a_config_error_naming_the_field(cls):
         with pytest.raises(vdcpin.ConfigError, match=message):
             observer.reset(*args)
     assert observer.x is None  # nothing was set
+
+
+@pytest.mark.parametrize("cls", OBSERVERS)
+def test_a_measured_motor_side_gives_the_encoders_and_leaves_the_filter_alone(cls):
+    """motor_side="measured": phi and dphi of the estimate are the (noisy) readings; the link
+    side and the filter's own state are those of the default, filtered estimate."""
+    robot = vdcpin.load_robot("paper_2dof")
+    plant, g = at_rest(robot)
+    observers = [cls(robot, dt=1e-3, motor_side=side) for side in ("filtered", "measured")]
+    sensors = Sensors(phi_noise=1e-4, dphi_noise=1e-3, seed=3)
+    u = None
+    for k in range(50):
+        y = sensors.measure(plant).y
+        filtered, measured = (observer.update(u, y) for observer in observers)
+        u = g + 2.0 * np.sin(2 * np.pi * 2 * k * 1e-3)
+        for _ in range(10):
+            plant.step(u, 1e-4)
+    nv = robot.nv
+    np.testing.assert_array_equal(measured.phi, y[:nv])
+    np.testing.assert_array_equal(measured.dphi, y[nv:])
+    assert np.abs(filtered.phi - y[:nv]).max() > 1e-6  # the filter does smooth the readings
+    for name in ("q", "v", "tau", "dtau", "x"):
+        np.testing.assert_array_equal(getattr(measured, name), getattr(filtered, name))
+    np.testing.assert_array_equal(observers[1].estimate().phi, y[:nv])
+    with pytest.raises(vdcpin.ConfigError, match="motor_side"):
+        cls(robot, dt=1e-3, motor_side="raw")

@@ -49,23 +49,59 @@ def run(plant, controller, trajectory, duration, plant_steps=10):
     return {key: np.array(value) for key, value in log.items()}
 
 
+#: RMS error after 1 s, rad, bound of each run of the paper's arm: measured 1.5-1.6e-4 per
+#: joint with the nominal derivatives, 2.2-2.4e-4 / 5.7e-4 with the estimate's (whose
+#: rotational inertias sit at a bound from the first ticks on); the last 0.5 s at most 1.8e-4
+#: and 8.7e-4.
+PAPER_ARM_BOUNDS = {"nominal": (3e-4, 4e-4), "estimate": (1.2e-3, 1.8e-3)}
+
+
+@pytest.mark.parametrize("derivative_model", ["nominal", "estimate"])
 @pytest.mark.parametrize("scale", [1.0, 0.6, 1.8])
-def test_paper_arm_tracks_with_exact_and_wrong_initial_parameters(scale):
+def test_paper_arm_tracks_with_exact_and_wrong_initial_parameters(scale, derivative_model):
     robot = vdcpin.load_robot("paper_2dof")
     nominal = VDCController(robot, dt=1e-3).links.theta_nominal
-    controller = VDCController(robot, dt=1e-3, theta_init=scale * nominal)
+    controller = VDCController(
+        robot, dt=1e-3, theta_init=scale * nominal, derivative_model=derivative_model
+    )
     plant = FlexibleJointPlant(robot)
     log = run(plant, controller, paper_trajectory(), duration=2.0)
     e = log["e"]
     rms_after = np.sqrt(np.mean(e[1000:] ** 2, axis=0))
+    rms_bound, last_bound = PAPER_ARM_BOUNDS[derivative_model]
     assert np.abs(e[0]).max() > 0.01  # it starts off the trajectory (eq. 59)
-    assert np.all(rms_after < 3e-4), rms_after
-    assert np.abs(e[-500:]).max() < 2e-4
+    assert np.all(rms_after < rms_bound), rms_after
+    assert np.abs(e[-500:]).max() < last_bound
     theta = controller.theta_hat
     assert np.all(theta >= controller.links.theta_lower - 1e-12)
     assert np.all(theta <= controller.links.theta_upper + 1e-12)
     if scale != 1.0:
         assert np.abs(theta - scale * nominal).max() > 1e-3  # the estimates adapted
+
+
+def test_estimate_based_derivatives_are_aba_of_the_estimated_model():
+    """With derivative_model="estimate" the tick's link acceleration is pinocchio.aba of the
+    model whose inertias are the current estimates (a different estimate per link)."""
+    robot = vdcpin.load_robot("panda")
+    model = robot.model
+    rng = np.random.default_rng(12)
+    state, reference = random_inputs(model, rng)
+    controller = VDCController(robot, dt=1e-3, derivative_model="estimate")
+    nominal = controller.links.theta_nominal
+    theta = nominal * rng.uniform(0.7, 1.5, (len(nominal), 1))  # a scaled body per link
+    controller.links.theta_hat = theta
+    controller.update(0.0, reference, state)
+    estimated = model.copy()
+    for k in range(len(theta)):
+        estimated.inertias[k + 1] = pin.Inertia.FromDynamicParameters(theta[k])
+    torque = state.tau - robot.link_damping * state.v
+    expected = pin.aba(estimated, estimated.createData(), state.q, state.v, torque)
+    got = controller.signals.ddq
+    np.testing.assert_allclose(got, expected, rtol=0, atol=1e-12 * np.abs(expected).max())
+    nominal_ddq = pin.aba(model, model.createData(), state.q, state.v, torque)
+    assert np.abs(got - nominal_ddq).max() > 0.1 * np.abs(nominal_ddq).max()
+    with pytest.raises(vdcpin.ConfigError, match="derivative_model"):
+        VDCController(robot, dt=1e-3, derivative_model="true")
 
 
 def test_model_based_torque_rates_match_the_closed_loop_motion():
@@ -83,8 +119,9 @@ def test_model_based_torque_rates_match_the_closed_loop_motion():
     assert np.abs(numeric2 - model2).max() < 2e-2 * np.abs(model2).max()
 
 
-@pytest.mark.parametrize("name", ["ur5", "double_pendulum_continuous"])
-def test_default_gains_track_on_other_robots(name):
+def at_rest_on_a_sinusoid(name: str):
+    """The robot, its plant at rest under gravity 0.3 rad from neutral, and a sinusoid of
+    0.2 rad at 0.5 Hz about that posture."""
     robot = vdcpin.load_robot(name)
     plant = FlexibleJointPlant(robot)
     neutral = pin.neutral(robot.model)
@@ -93,9 +130,27 @@ def test_default_gains_track_on_other_robots(name):
     g = pin.computeGeneralizedGravity(robot.model, robot.model.createData(), start)
     plant.reset(q=start, phi=q0 + g / robot.stiffness)
     ones = np.ones(robot.nv)
-    trajectory = Sinusoid(q0, 0.2 * ones, 0.5 * ones, np.zeros(robot.nv))
+    return robot, plant, Sinusoid(q0, 0.2 * ones, 0.5 * ones, np.zeros(robot.nv))
+
+
+@pytest.mark.parametrize("name", ["ur5", "double_pendulum_continuous"])
+def test_default_gains_track_on_other_robots(name):
+    robot, plant, trajectory = at_rest_on_a_sinusoid(name)
     log = run(plant, VDCController(robot, dt=1e-3), trajectory, duration=1.5)
     assert np.sqrt(np.mean(log["e"][1000:] ** 2, axis=0)).max() < 1e-3
+
+
+@pytest.mark.parametrize("derivative_model", ["nominal", "estimate"])
+def test_ur5_tracks_from_60_percent_parameters(derivative_model):
+    """ur5 from rest near 0.3 rad, estimates at 60 %: worst RMS after 1 s measured 5.7e-4
+    rad with the nominal derivatives, 8.0e-4 with the estimate's."""
+    robot, plant, trajectory = at_rest_on_a_sinusoid("ur5")
+    nominal = VDCController(robot, dt=1e-3).links.theta_nominal
+    controller = VDCController(
+        robot, dt=1e-3, theta_init=0.6 * nominal, derivative_model=derivative_model
+    )
+    log = run(plant, controller, trajectory, duration=1.5)
+    assert np.sqrt(np.mean(log["e"][1000:] ** 2, axis=0)).max() < 1.6e-3
 
 
 def test_reset_restores_estimates_and_integral():
@@ -165,7 +220,7 @@ def test_one_kernel_tick_equals_its_parts(name):
     a_r = reference.ddq + lam * (reference.dq - v)
     j_r = reference.dddq + lam * (reference.ddq - ddq)
     snap_r = reference.ddddq + lam * (reference.dddq - dddq)
-    links.update(q, v, v_r, a_r, a=ddq, j_r=j_r, j=dddq, snap_r=snap_r)
+    links.update(q, v, v_r, a_r, a=ddq, j_r=j_r, j=dddq, snap_r=snap_r, dt=1e-3)
     s, ds, dds = v_r - v, a_r - ddq, j_r - dddq
     signals = joints.control(
         s=s,
@@ -180,6 +235,7 @@ def test_one_kernel_tick_equals_its_parts(name):
         dphi=dphi,
         tau=tau,
         dtau=dtau,
+        dt=1e-3,
     )
     scale = np.abs(signals.u).max()
     np.testing.assert_allclose(u, signals.u, rtol=0, atol=1e-11 * scale)
@@ -197,6 +253,34 @@ def test_one_kernel_tick_equals_its_parts(name):
     np.testing.assert_allclose(controller.theta_hat, links.theta_hat, rtol=0, atol=1e-12)
     joints.advance(s, 1e-3)
     np.testing.assert_allclose(controller.joints.t_s.value, joints.t_s.value, rtol=0, atol=1e-12)
+
+
+def test_the_rate_fed_forward_is_the_rate_of_the_projected_step_at_a_bound():
+    """Estimates half a step short of a bound: the P step stops there, and the rate the tick
+    feeds into the rates of tau_od is the finite difference of the estimate, (bound -
+    theta) / dt, half of rho s, not the unclipped rho s (eq. 10)."""
+    robot = vdcpin.load_robot("panda")
+    rng = np.random.default_rng(5)
+    state, reference = random_inputs(robot.model, rng)
+    dt = 1e-3
+    probe = VDCController(robot, dt=dt)
+    probe.update(0.0, reference, state)
+    free = probe.links.adaptation_rate * probe.links.s  # rho s, s does not depend on theta
+    lower, upper = probe.links.theta_lower, probe.links.theta_upper
+    start = np.where(free > 0, upper, lower) - 0.5 * free * dt
+    width = upper - lower
+    moving = (np.abs(free) * dt > 1e-9 * width) & (np.abs(free) * dt < width)
+    start = np.where(moving, start, probe.links.theta_nominal)
+    controller = VDCController(robot, dt=dt, theta_init=start)
+    controller.update(0.0, reference, state)
+    rate = controller.links.theta_rate
+    assert moving.sum() >= 10
+    np.testing.assert_array_equal(
+        controller.theta_hat[moving], np.where(free > 0, upper, lower)[moving]
+    )
+    step = (controller.theta_hat - start) / dt
+    np.testing.assert_allclose(rate, step, rtol=1e-6, atol=1e-9 * np.abs(free).max())
+    np.testing.assert_allclose(rate[moving], 0.5 * free[moving], rtol=1e-6)
 
 
 def test_tick_by_address_follows_reset_and_new_estimates():

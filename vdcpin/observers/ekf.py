@@ -111,6 +111,9 @@ class FlexibleJointEKF:
         torque_noise_std: Standard deviation of a random motor torque held over each period,
             N·m, added to the process noise; none by default.
         substeps: Nyström steps per control period in the prediction.
+        motor_side: What the estimate gives as :math:`\\phi, \\dot\\phi`: ``"filtered"`` (the
+            filter's own, default) or ``"measured"`` (the encoder readings ``y`` as they
+            came); the link side is the filter's either way.
     """
 
     def __init__(
@@ -124,8 +127,13 @@ class FlexibleJointEKF:
         noise: str = "continuous",
         torque_noise_std: float | np.ndarray | None = None,
         substeps: int = 1,
+        motor_side: str = "filtered",
     ) -> None:
         dt = positive_time(dt, "dt")
+        if motor_side not in ("filtered", "measured"):
+            raise ConfigError(
+                f"must be 'filtered' or 'measured', got {motor_side!r}", key="motor_side"
+            )
         if noise not in ("continuous", "discrete"):
             raise ConfigError(f"must be 'continuous' or 'discrete', got {noise!r}", key="noise")
         if int(substeps) < 1:
@@ -165,12 +173,15 @@ class FlexibleJointEKF:
             d.refs[kernels.TORQUE_NOISE] = self._torque_noise
         self._measurement_shape = (2 * nv,)
         self._torque_shape = (nv,)
+        self.motor_side = motor_side
+        self._measured = np.zeros(2 * nv) if motor_side == "measured" else None
+        motor = d.x[2 * nv :] if self._measured is None else self._measured
         # what update() returns: views of the work arrays, built once
         self._estimate = Estimate(
             q=d.qs[0],
             v=d.link[1],
-            phi=d.x[2 * nv : 3 * nv],
-            dphi=d.x[3 * nv :],
+            phi=motor[:nv],
+            dphi=motor[nv:],
             tau=d.link[2],
             dtau=d.link[3],
             a=d.acceleration,
@@ -265,6 +276,8 @@ class FlexibleJointEKF:
         self._derivatives(*self._state_inputs)
         if status:
             self._fail(status, u, y)
+        if self._measured is not None:
+            self._measured[:] = y
         return self._estimate
 
     def _fail(self, status: int, u: np.ndarray | None, y: np.ndarray) -> None:
@@ -309,12 +322,11 @@ class FlexibleJointEKF:
             raise ConfigError("no estimate yet: call update() with a first measurement")
         live = self._estimate
         x, link = live.x.copy(), self._discrete.link.copy()
-        nv = self.model.nv
         return Estimate.of(
             q=live.q.copy(),
             v=link[1],
-            phi=x[2 * nv : 3 * nv],
-            dphi=x[3 * nv :],
+            phi=live.phi.copy(),
+            dphi=live.dphi.copy(),
             tau=link[2],
             dtau=link[3],
             a=live.a.copy(),

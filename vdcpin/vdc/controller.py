@@ -95,6 +95,10 @@ class VDCController:
         derivatives: ``"model"`` (default: along the model's flow) or ``"filtered"`` (the
             paper's low-pass-filtered differences); see :mod:`vdcpin.vdc.derivatives`.
         cutoff_hz: Cut-off of the filters for ``derivatives="filtered"``, Hz.
+        derivative_model: The link parameters the model-based derivatives use:
+            ``"nominal"`` (default: the URDF's, a fixed model beside the adaptive one) or
+            ``"estimate"`` (the current estimates :math:`\\hat\\theta`, the adaptive
+            controller's own belief, at every tick).
         theta_init: Initial parameter estimates, shape ``(n, 10)``; nominal by default.
     """
 
@@ -106,6 +110,7 @@ class VDCController:
         dt: float,
         derivatives: str = "model",
         cutoff_hz: float = 50.0,
+        derivative_model: str = "nominal",
         theta_init: np.ndarray | None = None,
     ) -> None:
         kernels.declare_input_types()
@@ -143,6 +148,12 @@ class VDCController:
                 f"derivatives must be 'model' or 'filtered', got {derivatives!r}",
                 key="derivatives",
             )
+        if derivative_model not in ("nominal", "estimate"):
+            raise ConfigError(
+                f"derivative_model must be 'nominal' or 'estimate', got {derivative_model!r}",
+                key="derivative_model",
+            )
+        self.derivative_model = derivative_model
         self._exact_rates = derivatives == "model"
         self._rates = np.zeros((kernels.RATE_ROWS, model.nv))
         self._joint_out = np.zeros((kernels.OUT_ROWS, model.nv))
@@ -155,6 +166,7 @@ class VDCController:
         if self._exact_rates:
             self._refs = kernels.tick_refs(
                 model.nq,
+                derivative_model == "estimate",
                 table,
                 kin,
                 links,
@@ -270,6 +282,7 @@ class VDCController:
             reference.ddddq,
             v,
             0,
+            self.dt,
         )
         dtau_od, ddtau_od = self.derivatives.torque_rates(self.links.tau_od)
         self.links.dtau_od = dtau_od

@@ -148,6 +148,7 @@ class FlexibleJoints:
         dphi: np.ndarray,
         tau: np.ndarray,
         dtau: np.ndarray,
+        dt: float = 0.0,
     ) -> JointSignals:
         r"""Motor torques of law (18) at one tick.
 
@@ -164,6 +165,8 @@ class FlexibleJoints:
             dphi: Motor velocity :math:`\dot\phi`, rad/s.
             tau: Spring torque :math:`\tau = k(\phi - q)`, N·m.
             dtau: Its rate :math:`\dot\tau`, N·m/s.
+            dt: The step :meth:`advance` will take, s: :math:`\dot t_s` is the rate of that
+                step, stopped where it reaches a bound (0: the rate at the instant).
 
         Returns:
             The law's signals; ``u`` is the motor torque, N·m.
@@ -171,7 +174,7 @@ class FlexibleJoints:
         out = np.empty((kernels.OUT_ROWS, self.law.shape[0]))
         inputs = (s, ds, dds, tau_od, dtau_od, ddtau_od, dq, ddq, phi, dphi, tau, dtau)
         kernels.flexible_law(
-            self.law, self.t_s.value, out, *(np.asarray(x, dtype=float) for x in inputs)
+            self.law, self.t_s.value, out, *(np.asarray(x, dtype=float) for x in inputs), float(dt)
         )
         return JointSignals(*out)
 

@@ -74,7 +74,8 @@ and a wrench carried to the parent, :math:`z = X^T f`,
 
 (:math:`S \times y` may be taken as :math:`S \times (y + S\alpha)` for any :math:`\alpha`, so
 the crosses are taken with the link's own twists.) The estimates move at the rate
-:math:`\dot{\hat\theta} = \rho\kappa s` of eq. (10) held over the tick, so
+:math:`\dot{\hat\theta}` of their step over the tick (:func:`step_rate`: :math:`\rho\kappa s`
+of eq. 10, or less where the step stops at a bound), so
 :math:`\dot M = M(\dot{\hat\theta})`, :math:`\ddot M = 0`.
 """
 
@@ -160,12 +161,13 @@ RATE_E, RATE_VR, RATE_AR, RATE_JR, RATE_SR, RATE_S, RATE_DS, RATE_DDS, RATE_A, R
 RATE_ROWS = 10
 
 #: Entries of ``refs``, the integers :func:`fast_tick` takes: the number of links ``n``,
-#: ``nv`` and ``nq``, then the addresses of the controller's arrays (C-ordered; int64
+#: ``nv`` and ``nq``, whether the dynamics' passes take the estimates (1) or their own
+#: parameters (0), then the addresses of the controller's arrays (C-ordered; int64
 #: ``table``, the rest float64) ``table``, ``kin``, ``links``, ``dyn``, ``law``, ``ts``,
 #: ``joint_out``, ``rates``.
-REF_N, REF_NV, REF_NQ, REF_TABLE, REF_KIN, REF_LINKS, REF_DYN, REF_LAW, REF_TS = range(9)
-REF_OUT, REF_RATES = 9, 10
-REFS = 11
+REF_N, REF_NV, REF_NQ, REF_ESTIMATED, REF_TABLE, REF_KIN, REF_LINKS, REF_DYN = range(8)
+REF_LAW, REF_TS, REF_OUT, REF_RATES = 8, 9, 10, 11
+REFS = 12
 
 #: Number of a controller's input vectors :func:`check_inputs` checks, in the order of
 #: :data:`vdcpin.state.CONTROLLER_INPUTS`.
@@ -916,6 +918,21 @@ def projected_step(value, s, rate, lower, upper, dt):
     return min(max(value + projected_rate(value, s, rate, lower, upper) * dt, lower), upper)
 
 
+@njit(**_INLINE)
+def step_rate(value, s, rate, lower, upper, dt):
+    r"""The rate of the estimate over one step of :func:`projected_step`: :math:`\rho\kappa s`
+    where the step stays inside the bounds, else :math:`(\theta^\pm - \hat\theta)/\Delta t`
+    towards the bound it reaches (``dt = 0``: the rate at the instant), per second. Fed
+    forward, it is the derivative of the estimate the tick goes on with."""
+    r = projected_rate(value, s, rate, lower, upper)
+    reached = value + r * dt
+    if reached > upper:
+        return (upper - value) / dt
+    if reached < lower:
+        return (lower - value) / dt
+    return r
+
+
 _SCALAR4 = ["float64(float64, float64, float64, float64)"]
 _SCALAR5 = ["float64(float64, float64, float64, float64, float64)"]
 _SCALAR6 = ["float64(float64, float64, float64, float64, float64, float64)"]
@@ -969,10 +986,11 @@ def _twist_jet(links, p, R, P, S, qd, qdd, qddd, order):
 
 
 @njit(**_INLINE)
-def _link_forward(links, k, p, R, P, S, V0, V1, V2, qd, qdd, qddd, vr, ar, jr, sr, order):
+def _link_forward(links, k, p, R, P, S, V0, V1, V2, qd, qdd, qddd, vr, ar, jr, sr, order, dt):
     r"""Base to tip, link ``k``, given its twist jet ``V0, V1, V2``: the required twist (13),
     the required acceleration, the required net wrench (8-9) and the adaptation signals (10),
-    with their rates to ``order`` (:math:`\dot q_r` = ``vr``, its rates ``ar``, ``jr``, ``sr``).
+    with their rates to ``order`` (:math:`\dot q_r` = ``vr``, its rates ``ar``, ``jr``, ``sr``);
+    the estimates move at the rate of their step over ``dt`` (:func:`step_rate`).
 
     Gravity is folded into the required acceleration as in the recursive Newton-Euler
     algorithm: :math:`A = \dot V_r - g = X A_p + S \ddot q_r - \dot q\, S \times V_r` from
@@ -1023,11 +1041,11 @@ def _link_forward(links, k, p, R, P, S, V0, V1, V2, qd, qdd, qddd, vr, ar, jr, s
     s = _inertia_regressor_t(V0, motion_cross(Vr0, e0), -0.5, s)
     _store10(links, k, LINK_S, s)
     for m in range(10):
-        links[k, LINK_THETA_RATE + m] = projected_rate(
-            th[m], s[m], links[k, LINK_RHO + m], links[k, LINK_LO + m], links[k, LINK_HI + m]
+        links[k, LINK_THETA_RATE + m] = step_rate(  # eq. (10), as the step takes it
+            th[m], s[m], links[k, LINK_RHO + m], links[k, LINK_LO + m], links[k, LINK_HI + m], dt
         )
     if order >= 1:
-        # jets of F*_r: M moves with θ̂ (Ṁ = M(ρκs)); products differentiated term by term
+        # jets of F*_r: M moves with θ̂ (Ṁ = M(dθ̂/dt)); products differentiated term by term
         thd = _load10(links, k, LINK_THETA_RATE)
         B1 = _comb3(1.0, A1, 0.5, motion_cross(V1, Vr0), 0.5, motion_cross(V0, Vr1))
         mv0, mr0 = _inertia(th, V0), _inertia(th, Vr0)
@@ -1079,7 +1097,7 @@ def _clear_base_wrench(links):
 
 
 @njit(**_JIT)
-def recursion(table, kin, links, q, v, v_r, a_r, a, j_r, j, snap_r, order):
+def recursion(table, kin, links, q, v, v_r, a_r, a, j_r, j, snap_r, order, dt):
     r"""The VDC recursion of the rigid links (eq. 8-15) and its time derivatives to ``order``.
 
     Inputs, joint space (size ``nv``): :math:`\dot q` = ``v``, :math:`\dot q_r` = ``v_r``,
@@ -1088,7 +1106,8 @@ def recursion(table, kin, links, q, v, v_r, a_r, a, j_r, j, snap_r, order):
     :math:`q_r^{(4)}` = ``snap_r`` (unused inputs may be any array of the size).
 
     Fills ``kin`` (R, p) and ``links``: the jets of V, V_r, A = dV_r − g, F_r, τ_od to
-    ``order``, g, dV_r, F*_r, s and the rate :math:`\rho\kappa s` of the estimates (eq. 10).
+    ``order``, g, dV_r, F*_r, s and the rate of the estimates (eq. 10) over a step of ``dt``
+    (:func:`step_rate`; ``dt = 0``: :math:`\rho\kappa s`).
     """
     n = kin.shape[0]
     _clear_base_wrench(links)
@@ -1121,6 +1140,7 @@ def recursion(table, kin, links, q, v, v_r, a_r, a, j_r, j, snap_r, order):
             j_r[k],
             snap_r[k],
             order,
+            dt,
         )
     for k in range(n - 1, -1, -1):
         R, P = _placement(kin, k)
@@ -1208,13 +1228,16 @@ def check_inputs(nq, nv, q, v, phi, dphi, tau, dtau, q_d, dq_d, ddq_d, dddq_d, d
 
 @njit(**_INLINE)
 def _joint_law(
-    law, i, out, ts, s, ds, dds, tau_od, dtau_od, ddtau_od, dq, ddq, phi, dphi, tau, dtau
+    law, i, out, ts, s, ds, dds, tau_od, dtau_od, ddtau_od, dq, ddq, phi, dphi, tau, dtau, dt
 ):
-    r"""Law (18)-(23) of joint ``i`` (scalars of the joint), into column ``i`` of ``out``."""
+    r"""Law (18)-(23) of joint ``i`` (scalars of the joint), into column ``i`` of ``out``;
+    :math:`t_s` moves at the rate of its step over ``dt`` (:func:`step_rate`)."""
     k_I = law[i, LAW_KI]
     k = law[i, LAW_STIFFNESS]
-    dts = projected_rate(ts, s, k_I, law[i, LAW_TS_LO], law[i, LAW_TS_HI])
-    ddts = k_I * ds if dts != 0.0 else 0.0  # the P gate holds over the tick
+    free = projected_rate(ts, s, k_I, law[i, LAW_TS_LO], law[i, LAW_TS_HI])
+    dts = step_rate(ts, s, k_I, law[i, LAW_TS_LO], law[i, LAW_TS_HI], dt)
+    # (21) runs on while the P gate is open and the step stays inside the bounds
+    ddts = k_I * ds if free != 0.0 and dts == free else 0.0
     k_p = law[i, LAW_KP]
     tau_r = tau_od + k_p * s + ts  # (20)
     dtau_r = dtau_od + k_p * ds + dts
@@ -1246,10 +1269,11 @@ def _joint_law(
 
 @njit(**_JIT)
 def flexible_law(
-    law, ts, out, s, ds, dds, tau_od, dtau_od, ddtau_od, dq, ddq, phi, dphi, tau, dtau
+    law, ts, out, s, ds, dds, tau_od, dtau_od, ddtau_od, dq, ddq, phi, dphi, tau, dtau, dt
 ):
     r"""Law (18)-(23) of every joint, into the rows ``OUT_*`` of ``out`` (see
-    :mod:`vdcpin.vdc.joints`); ``ts`` is the bounded integral :math:`t_s`, not advanced."""
+    :mod:`vdcpin.vdc.joints`); ``ts`` is the bounded integral :math:`t_s`, not advanced here,
+    moving at the rate of its step over ``dt``."""
     for i in range(out.shape[1]):
         _joint_law(
             law,
@@ -1268,6 +1292,7 @@ def flexible_law(
             dphi[i],
             tau[i],
             dtau[i],
+            dt,
         )
 
 
@@ -1300,9 +1325,10 @@ def _required_motion(law, rates, i, dq_d, ddq_d, dddq_d, ddddq_d, v):
 
 
 @njit(**_JIT)
-def tick_links(table, kin, links, law, rates, q, q_d, dq_d, ddq_d, dddq_d, ddddq_d, v, order):
+def tick_links(table, kin, links, law, rates, q, q_d, dq_d, ddq_d, dddq_d, ddddq_d, v, order, dt):
     r"""First half of a tick with the link acceleration and jerk given in ``rates``: the
-    required motion (19) and its rates, then :func:`recursion` to ``order``."""
+    required motion (19) and its rates, then :func:`recursion` to ``order`` for a tick of
+    ``dt``."""
     for i in range(rates.shape[1]):
         rates[RATE_E, i] = _position_error(table, i, q, q_d)
     for i in range(rates.shape[1]):
@@ -1320,6 +1346,7 @@ def tick_links(table, kin, links, law, rates, q, q_d, dq_d, ddq_d, dddq_d, ddddq
         rates[RATE_J],
         rates[RATE_SR],
         order,
+        dt,
     )
 
 
@@ -1353,6 +1380,7 @@ def tick_joints(links, law, ts, out, rates, v, phi, dphi, tau, dtau, dt):
             dphi[i],
             tau[i],
             dtau[i],
+            dt,
         )
         _advance_joint(law, ts, rates, i, dt)
     adapt(links, dt)
@@ -1369,6 +1397,7 @@ def tick(
     out,
     rates,
     nq,
+    estimated,
     q,
     v,
     phi,
@@ -1383,7 +1412,9 @@ def tick(
     dt,
 ):
     r"""One tick of :class:`~vdcpin.vdc.controller.VDCController` with the model's
-    derivatives, in one call: no Python step in between.
+    derivatives, in one call: no Python step in between. With ``estimated`` the dynamics'
+    passes take the current estimates :math:`\hat\theta` as their parameters (copied into
+    ``dyn``), else the parameters ``dyn`` holds.
 
     Inputs: the state :math:`q` (size ``nq``), :math:`\dot q, \phi, \dot\phi, \tau,
     \dot\tau` (``v`` ... ``dtau``, size ``nv``), the reference :math:`q_d` to
@@ -1411,6 +1442,9 @@ def tick(
     for k in range(n):  # the calls out (sin, cos) in a loop of their own
         _joint_placement(table, kin, k, q)
         rates[RATE_E, k] = _position_error(table, k, q, q_d)
+    if estimated:
+        for k in range(n):
+            _store10(dyn, k, DYN_THETA, _load10(links, k, LINK_THETA))
     _dyn_passes(table, kin, dyn, v, tau, dtau, rates[RATE_A])
     _clear_base_wrench(links)
     for k in range(n):
@@ -1441,6 +1475,7 @@ def tick(
             rates[RATE_JR, k],
             rates[RATE_SR, k],
             2,
+            dt,
         )
         _adapt_link(links, k, dt)
     for k in range(n - 1, -1, -1):
@@ -1464,6 +1499,7 @@ def tick(
             dphi[k],
             tau[k],
             dtau[k],
+            dt,
         )
         _advance_joint(law, ts, rates, k, dt)
     return 0
@@ -1490,6 +1526,7 @@ def fast_tick(refs, q, v, phi, dphi, tau, dtau, q_d, dq_d, ddq_d, dddq_d, ddddq_
         _matrix(refs, REF_OUT, OUT_ROWS, nv),
         _matrix(refs, REF_RATES, RATE_ROWS, nv),
         refs[REF_NQ],
+        refs[REF_ESTIMATED] != 0,
         q,
         v,
         phi,
@@ -1548,6 +1585,7 @@ def require_inputs(model, state, reference):
 
 def tick_refs(
     nq: int,
+    estimated: bool,
     table: np.ndarray,
     kin: np.ndarray,
     links: np.ndarray,
@@ -1558,8 +1596,8 @@ def tick_refs(
     rates: np.ndarray,
 ) -> np.ndarray:
     """The ``refs`` of :func:`fast_tick` for these arrays of :func:`tick` (checked: C-ordered,
-    of the dtypes and shapes :func:`tick` reads). The caller must keep the arrays alive and
-    never replace them (write into them) while it uses ``refs``."""
+    of the dtypes and shapes :func:`tick` reads) and its flag ``estimated``. The caller must
+    keep the arrays alive and never replace them (write into them) while it uses ``refs``."""
     n, nv = kin.shape[0], ts.shape[0]
     shapes = (
         (table, (n, 3), np.int64),
@@ -1574,4 +1612,5 @@ def tick_refs(
     for array, shape, dtype in shapes:
         if array.shape != shape or array.dtype != dtype or not array.flags.c_contiguous:
             raise ValueError(f"tick array of shape {shape} and dtype {dtype} expected")
-    return np.array([n, nv, nq] + [a.ctypes.data for a, _, _ in shapes], dtype=np.int64)
+    addresses = [a.ctypes.data for a, _, _ in shapes]
+    return np.array([n, nv, nq, int(estimated), *addresses], dtype=np.int64)

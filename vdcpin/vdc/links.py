@@ -193,8 +193,10 @@ class RigidLinkChain:
         theta_upper: Upper bounds of the estimates, shape ``(n, 10)``.
         theta_init: Estimates restored by :meth:`reset`, shape ``(n, 10)``.
         theta_hat: Current estimates :math:`\hat\theta`, shape ``(n, 10)``.
-        theta_rate: Their rate :math:`\rho\kappa s` (eq. 10) at the last :meth:`update`,
-            per second, shape ``(n, 10)``.
+        theta_rate: Their rate at the last :meth:`update`, per second, shape ``(n, 10)``:
+            :math:`\rho\kappa s` (eq. 10), or, where the step of ``dt`` given to
+            :meth:`update` stops at a bound, the rate that reaches it
+            (:func:`vdcpin.vdc.kernels.step_rate`).
         gain: Diagonals of :math:`K_B`, shape ``(n, 6)``.
         adaptation_rate: :math:`\rho`, shape ``(n, 10)``.
         gravity: Gravity acceleration ``[g; 0]`` in each link frame, m/s², shape ``(n, 6)``.
@@ -335,6 +337,7 @@ class RigidLinkChain:
         j_r: np.ndarray | None = None,
         j: np.ndarray | None = None,
         snap_r: np.ndarray | None = None,
+        dt: float = 0.0,
     ) -> np.ndarray:
         r"""Run the VDC recursion of the rigid links for one control tick.
 
@@ -354,6 +357,9 @@ class RigidLinkChain:
             j_r: :math:`q_r^{(3)}`, the rate of ``a_r``, rad/s³, shape ``(nv,)``.
             j: Actual joint jerk :math:`q^{(3)}`, rad/s³, shape ``(nv,)``.
             snap_r: :math:`q_r^{(4)}`, the rate of ``j_r``, rad/s⁴, shape ``(nv,)``.
+            dt: The step :meth:`adapt` will take, s: :attr:`theta_rate` is the rate of that
+                step, so that the rates fed forward are those of the estimates used next
+                (0: the rate at the instant).
 
         Returns:
             :attr:`tau_od`, the joint torques the links require, N·m (N); the attribute
@@ -373,8 +379,10 @@ class RigidLinkChain:
         j_r = v if j_r is None else self._joint_vector("j_r", j_r)
         j = v if j is None else self._joint_vector("j", j)
         snap_r = v if snap_r is None else self._joint_vector("snap_r", snap_r)
+        if not dt >= 0.0:
+            raise ConfigError(f"time step must be >= 0 s, got {dt}", key="dt")
         table, kin, links = self.buffers
-        kernels.recursion(table, kin, links, q, v, v_r, a_r, a, j_r, j, snap_r, order)
+        kernels.recursion(table, kin, links, q, v, v_r, a_r, a, j_r, j, snap_r, order, float(dt))
         if order < 2:
             self.ddtau_od[...] = np.nan
         if order < 1:
