@@ -203,3 +203,37 @@ def test_sampling_gives_the_references_at_each_instant_row_by_row():
             assert rows.shape == (13, 2)
             for t, row in zip(times, rows, strict=True):
                 np.testing.assert_allclose(row, getattr(trajectory(t), name), rtol=1e-15, atol=0)
+
+
+def test_sampled_moves_are_their_closed_forms():
+    """The sampled quintic and nonic against their printed polynomials and rates (the
+    docstrings' p and p'), before, inside and after the move."""
+    times = np.linspace(-0.1, 0.6, 29)
+    s = np.clip((times - 0.1) / 0.3, 0.0, 1.0)[:, None]
+    delta = np.array([0.5, -2.0])
+    closed_forms = {
+        QuinticMove: (10 * s**3 - 15 * s**4 + 6 * s**5, 30 * s**2 * (1 - s) ** 2),
+        NonicMove: (
+            126 * s**5 - 420 * s**6 + 540 * s**7 - 315 * s**8 + 70 * s**9,
+            630 * s**4 * (1 - s) ** 4,
+        ),
+    }
+    for cls, (p, dp) in closed_forms.items():
+        batch = cls(np.array([0.0, 1.0]), np.array([0.5, -1.0]), t_start=0.1, duration=0.3)
+        batch = batch.sample(times)
+        np.testing.assert_allclose(batch.q, np.array([0.0, 1.0]) + delta * p, atol=1e-14)
+        np.testing.assert_allclose(batch.dq, delta * dp / 0.3, atol=1e-12)
+
+
+def test_a_sampled_excitation_is_its_window_times_its_sinusoids():
+    """q_d = c + w(t) sum_k a_k sin(2 pi f_k t + psi_k), w the nonic of min(t, D - t) / T_r,
+    evaluated here term by term."""
+    excitation = default_excitation(load_robot("ur5"), duration=6.0, ramp=1.5)
+    times = np.linspace(-0.5, 6.5, 71)
+    s = np.clip(np.minimum(times, 6.0 - times) / 1.5, 0.0, 1.0)[:, None]
+    window = 126 * s**5 - 420 * s**6 + 540 * s**7 - 315 * s**8 + 70 * s**9
+    angle = 2 * math.pi * excitation.frequency * times[:, None, None] + excitation.phase
+    wave = np.sum(excitation.amplitude * np.sin(angle), axis=2)
+    q = excitation.sample(times).q
+    np.testing.assert_allclose(q, excitation.start + window * wave, rtol=0, atol=1e-13)
+    assert np.abs(q - excitation.start).max() > 0.1

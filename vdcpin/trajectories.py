@@ -49,7 +49,8 @@ def sample_references(trajectory: Trajectory, times: np.ndarray) -> Reference:
     """The references at many instants at once, each field of shape ``(len(times), nv)``.
 
     A trajectory with a ``sample(times)`` method evaluates them in one vectorised call (what a
-    simulation needs for its every tick); any other is called at each instant.
+    simulation needs for its every tick; every trajectory of this module has one); any other
+    is called at each instant.
 
     Args:
         trajectory: The desired motion.
@@ -135,17 +136,27 @@ _NONIC = np.array([0.0, 0.0, 0.0, 0.0, 0.0, 126.0, -420.0, 540.0, -315.0, 70.0])
 _NONIC_PEAK_SLOPE = 630.0 / 256.0  # max p' = p'(1/2)
 
 
-def _smoothstep(coefficients: np.ndarray, s: float) -> np.ndarray:
-    """:math:`p(s)` and :math:`p^{(n)}(s)`, n = 1..4; :math:`p = 0` for s ≤ 0, 1 for s ≥ 1."""
-    if s <= 0.0:
-        return np.zeros(5)
-    if s >= 1.0:
-        return np.array([1.0, 0.0, 0.0, 0.0, 0.0])
-    values = []
-    for _ in range(5):
-        values.append(np.polynomial.polynomial.polyval(s, coefficients))
-        coefficients = np.polynomial.polynomial.polyder(coefficients)
-    return np.array(values)
+def _derivative_table(coefficients: np.ndarray) -> np.ndarray:
+    """Rows: the coefficients of :math:`p, p', ..., p^{(4)}` (zero-padded)."""
+    table = np.zeros((5, coefficients.size))
+    for n in range(5):
+        derivative = np.polynomial.polynomial.polyder(coefficients, n)
+        table[n, : derivative.size] = derivative
+    return table
+
+
+def _smoothstep(table: np.ndarray, s: np.ndarray) -> np.ndarray:
+    """:math:`p(s)` and :math:`p^{(n)}(s)`, n = 1..4, shape ``(5, N)`` for ``s`` of shape
+    ``(N,)``; :math:`p = 0` for s ≤ 0, 1 for s ≥ 1 (``table`` from :func:`_derivative_table`)."""
+    clipped = np.clip(s, 0.0, 1.0)
+    values = np.polynomial.polynomial.polyval(clipped, table.T)  # Horner, every row at once
+    outside = (s <= 0.0) | (s >= 1.0)
+    values[1:, outside] = 0.0
+    values[0, s <= 0.0], values[0, s >= 1.0] = 0.0, 1.0
+    return values
+
+
+_QUINTIC_TABLE, _NONIC_TABLE = _derivative_table(_QUINTIC), _derivative_table(_NONIC)
 
 
 @dataclass(frozen=True)
@@ -172,7 +183,12 @@ class _PolynomialMove:
 
     def __call__(self, t: float) -> Reference:
         """The reference at time ``t`` (s)."""
-        p = _smoothstep(self._shape, (t - self.t_start) / self.duration)
+        return _row(self.sample(np.array([t], dtype=float)))
+
+    def sample(self, times: np.ndarray) -> Reference:
+        """The references at the instants ``times`` (s, shape ``(N,)``), fields ``(N, nv)``."""
+        s = (np.asarray(times, dtype=float) - self.t_start) / self.duration
+        p = _smoothstep(self._shape, s)[:, :, None]
         delta = self.q_goal - self.q_start
         rates = [delta * p[n] / self.duration**n for n in range(1, 5)]
         return Reference(self.q_start + delta * p[0], *rates)
@@ -194,7 +210,7 @@ class QuinticMove(_PolynomialMove):
         duration: :math:`T`, s.
     """
 
-    _shape: ClassVar[np.ndarray] = _QUINTIC
+    _shape: ClassVar[np.ndarray] = _QUINTIC_TABLE
 
 
 @dataclass(frozen=True)
@@ -213,7 +229,7 @@ class NonicMove(_PolynomialMove):
         duration: :math:`T`, s.
     """
 
-    _shape: ClassVar[np.ndarray] = _NONIC
+    _shape: ClassVar[np.ndarray] = _NONIC_TABLE
 
 
 @dataclass(frozen=True)
@@ -253,15 +269,25 @@ class Excitation:
 
     def __call__(self, t: float) -> Reference:
         """The reference at time ``t`` (s)."""
-        components = self._components(t)
-        wave = [getattr(components, name).sum(axis=1) for name in _DERIVATIVES]
-        sign = 1.0 if t <= 0.5 * self.duration else -1.0
-        window = _smoothstep(_NONIC, min(t, self.duration - t) / self.ramp)
-        window = window * (sign / self.ramp) ** np.arange(5)
+        return _row(self.sample(np.array([t], dtype=float)))
+
+    def sample(self, times: np.ndarray) -> Reference:
+        """The references at the instants ``times`` (s, shape ``(N,)``), fields ``(N, nv)``."""
+        t = np.asarray(times, dtype=float)
+        components = self._components(t[:, None, None])  # (N, nv, K)
+        wave = [getattr(components, name).sum(axis=2) for name in _DERIVATIVES]
+        sign = np.where(t <= 0.5 * self.duration, 1.0, -1.0)
+        window = _smoothstep(_NONIC_TABLE, np.minimum(t, self.duration - t) / self.ramp)
+        window = (window * (sign / self.ramp) ** np.arange(5)[:, None])[:, :, None]
         motion = [  # Leibniz: (w s)^(n) = sum_j C(n, j) w^(j) s^(n - j)
             sum(math.comb(n, j) * window[j] * wave[n - j] for j in range(n + 1)) for n in range(5)
         ]
         return Reference(self.start + motion[0], *motion[1:])
+
+
+def _row(references: Reference) -> Reference:
+    """The first instant of sampled references."""
+    return Reference(*(getattr(references, name)[0] for name in _DERIVATIVES))
 
 
 def joint_limits(model: pin.Model) -> tuple[np.ndarray, np.ndarray]:
