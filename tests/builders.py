@@ -3,8 +3,12 @@ on the import path)."""
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pinocchio as pin
+
+import vdcpin
 
 
 def mixed_model(tree: bool = False, armature: bool = False) -> pin.Model:
@@ -38,3 +42,9 @@ def mixed_model(tree: bool = False, armature: bool = False) -> pin.Model:
     if armature:
         model.armature = rng.uniform(0.1, 1.0, model.nv)
     return model
+
+
+def with_elasticity(robot: vdcpin.Robot, **changes) -> vdcpin.Robot:
+    """The robot with some elastic arrays replaced (scalars broadcast)."""
+    arrays = {k: np.broadcast_to(v, (robot.nv,)).astype(float) for k, v in changes.items()}
+    return dataclasses.replace(robot, elasticity=dataclasses.replace(robot.elasticity, **arrays))

@@ -2,20 +2,13 @@
 
 from __future__ import annotations
 
-import dataclasses
-
 import numpy as np
 import pinocchio as pin
 import pytest
+from builders import with_elasticity
 
 import vdcpin
 from vdcpin.plant import FlexibleJointPlant
-
-
-def with_elasticity(robot: vdcpin.Robot, **changes) -> vdcpin.Robot:
-    """The robot with some elastic arrays replaced (scalars broadcast)."""
-    arrays = {k: np.broadcast_to(v, (robot.nv,)).astype(float) for k, v in changes.items()}
-    return dataclasses.replace(robot, elasticity=dataclasses.replace(robot.elasticity, **arrays))
 
 
 def random_state(robot: vdcpin.Robot, rng: np.random.Generator, deflection: float):
@@ -62,6 +55,39 @@ def test_energy_is_conserved_without_friction_or_input(name, dt):
     drift = np.max(np.abs(totals - totals[0])) / np.max(moving)
     assert drift < 1e-6, drift
     assert np.max(moving) > 1e-2  # the test exercised real motion
+
+
+def simpson(values: np.ndarray, dt: float) -> float:
+    """Simpson's rule over equally spaced samples (an odd number of them)."""
+    assert values.size % 2 == 1
+    return dt / 3 * (values[0] + 4 * values[1:-1:2].sum() + 2 * values[2:-1:2].sum() + values[-1])
+
+
+@pytest.mark.parametrize(
+    ("name", "damping", "bound"),
+    [("paper_2dof", [2.0, 1.0], 1e-11), ("ur5", [0.5, 0.5, 0.5, 0.1, 0.1, 0.01], 1e-10)],
+)
+def test_energy_changes_by_the_work_of_input_friction_and_damping(name, damping, bound):
+    """dE/dt = u·dphi - f dphi² - D v²: the energy balance of eq. (16), (17), (24)."""
+    base = vdcpin.load_robot(name, gravity=[0.0, -9.81, 0.0] if name == "paper_2dof" else None)
+    robot = with_elasticity(base, link_damping=damping)
+    D, f = robot.link_damping, robot.motor_friction
+    plant = FlexibleJointPlant(robot)
+    plant.reset(*random_state(robot, np.random.default_rng(1), deflection=2e-3))
+    u = np.linspace(5.0, -2.0, robot.nv)  # within every torque limit
+    dt, steps = 1e-4, 10_000  # 1 s
+    energy, power, damping_power = np.empty((3, steps + 1))
+    for k in range(steps + 1):
+        v, dphi = plant.v, plant.dphi
+        energy[k] = plant.energy().total
+        damping_power[k] = v @ (D * v)
+        power[k] = u @ dphi - dphi @ (f * dphi) - damping_power[k]
+        if k < steps:
+            plant.step(u, dt)
+    damping_work = simpson(damping_power, dt)
+    residual = abs(energy[-1] - energy[0] - simpson(power, dt))
+    assert damping_work > 0.2 * abs(energy[-1] - energy[0])  # damping does a fair part of it
+    assert residual < bound * damping_work, residual / damping_work
 
 
 def test_continuous_joints_stay_on_the_manifold_and_springs_wrap():
@@ -252,7 +278,7 @@ def flexible_rk4(robot, q, v, phi, dphi, u, u_d, dt, steps):
 
 @pytest.mark.parametrize("name", ["paper_2dof", "ur5", "double_pendulum_continuous"])
 def test_step_is_rk4_of_the_plant_equations(name):
-    robot = vdcpin.load_robot(name)
+    robot = with_elasticity(vdcpin.load_robot(name), link_damping=0.7)  # every term at work
     q, v, phi, dphi = random_state(robot, np.random.default_rng(5), deflection=0.01)
     plant = FlexibleJointPlant(robot)
     plant.reset(q=q, v=v, phi=phi, dphi=dphi)
