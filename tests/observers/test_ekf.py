@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 import pytest
+from builders import with_elasticity
 
 import vdcpin
 from vdcpin.observers import DirectEKF, IndirectEKF, nees, nees_band
@@ -101,6 +102,33 @@ def test_nees_stays_in_its_95_percent_band_with_noise(cls, name):
     inside = np.mean((average >= low) & (average <= high))
     assert inside >= 0.9, (inside, average.mean(), low, high)
     assert low <= average.mean() <= high
+
+
+@pytest.mark.parametrize(
+    ("cls", "name", "bound"),
+    [
+        (IndirectEKF, "paper_2dof", 5e-7),
+        (DirectEKF, "paper_2dof", 6e-8),
+        (IndirectEKF, "ur5", 4e-6),
+        (DirectEKF, "ur5", 6e-7),
+    ],
+)
+def test_started_at_the_truth_the_estimate_follows_a_damped_plant_noise_free(cls, name, bound):
+    """The observer's model is the plant's, link damping included: only the discretisation
+    separates them (a model with the damping's sign flipped is 1e-4 to 3e-3 rad off)."""
+    damping = {"paper_2dof": 3.0, "ur5": [1.0, 1.0, 1.0, 0.2, 0.2, 0.02]}[name]
+    gravity = [0.0, -9.81, 0.0] if name == "paper_2dof" else None
+    robot = with_elasticity(vdcpin.load_robot(name, gravity=gravity), link_damping=damping)
+    plant, g = at_rest(robot)
+    observer = cls(robot, dt=1e-3, Q=1e-6, R=1e-8, noise="discrete")
+    observer.reset(q=plant.q, v=plant.v, phi=plant.phi, dphi=plant.dphi)
+    errors, u = [], None
+    for k in range(500):
+        estimate = observer.update(u, Sensors().measure(plant).y)
+        errors.append(np.abs(pin.difference(robot.model, plant.q, estimate.q)).max())
+        u = g + 20.0 * np.sin(2 * np.pi * 3 * k * 1e-3) * np.linspace(1.0, 0.3, robot.nv)
+        plant.step(u, 1e-4, steps=10)
+    assert max(errors) < bound, max(errors)
 
 
 @pytest.mark.parametrize("cls", OBSERVERS)

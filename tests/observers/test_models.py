@@ -4,10 +4,16 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from builders import with_elasticity
 
 import vdcpin
 from vdcpin.observers import DirectModel, IndirectModel
 from vdcpin.observers.discretization import NystromModel
+
+
+def damped(name):
+    """The robot with link damping, so that every term of the models is at work."""
+    return with_elasticity(vdcpin.load_robot(name), link_damping=0.3)
 
 
 def random_state(model, rng):
@@ -23,7 +29,7 @@ def random_state(model, rng):
 @pytest.mark.parametrize("name", ["paper_2dof", "ur5", "panda", "kinova"])
 @pytest.mark.parametrize("substeps", [1, 3])
 def test_discrete_jacobians_match_central_differences(kind, name, substeps):
-    robot = vdcpin.load_robot(name)
+    robot = damped(name)
     model = kind(robot)
     rng = np.random.default_rng(7)
     x = random_state(model, rng)
@@ -51,9 +57,10 @@ def test_discrete_jacobians_match_central_differences(kind, name, substeps):
 
 
 @pytest.mark.parametrize("kind", [DirectModel, IndirectModel])
-def test_models_describe_the_same_motion(kind):
-    """Both state choices give the plant's accelerations (eq. 24-25)."""
-    robot = vdcpin.load_robot("ur5")
+@pytest.mark.parametrize("name", ["ur5", "kinova"])
+def test_models_describe_the_same_motion_as_the_plant(kind, name):
+    """Both state choices give the plant's accelerations (eq. 24-25), link damping included."""
+    robot = damped(name)
     model = kind(robot)
     rng = np.random.default_rng(2)
     x = random_state(model, rng)
@@ -63,20 +70,20 @@ def test_models_describe_the_same_motion(kind):
     plant = vdcpin.FlexibleJointPlant(robot)
     n = robot.nv
     phi, dphi = x[2 * n : 3 * n], x[3 * n :]
-    a, ddphi = plant.dynamics(theta, v, phi, dphi, u)
+    a, ddphi = plant.dynamics(model.configuration(theta), v, phi, dphi, u)
     np.testing.assert_allclose(xdot[3 * n :], ddphi, rtol=1e-12)
     np.testing.assert_allclose(xdot[2 * n : 3 * n], dphi, rtol=1e-12)
     if kind is IndirectModel:  # tau'' = K (phi'' - q'')
-        np.testing.assert_allclose(xdot[n : 2 * n], robot.stiffness * (ddphi - a), rtol=1e-9)
+        np.testing.assert_allclose(xdot[n : 2 * n], robot.stiffness * (ddphi - a), rtol=2e-13)
         np.testing.assert_allclose(dtau, robot.stiffness * (dphi - v), rtol=1e-12)
-    else:
-        np.testing.assert_allclose(xdot[n : 2 * n], a, rtol=1e-12)
+    else:  # rounding: kinova's worst entry is 7e-14 off
+        np.testing.assert_allclose(xdot[n : 2 * n], a, rtol=2e-13)
 
 
 @pytest.mark.parametrize("kind", [DirectModel, IndirectModel])
 @pytest.mark.parametrize("name", ["paper_2dof", "kinova"])
 def test_continuous_jacobian_matches_central_differences(kind, name):
-    robot = vdcpin.load_robot(name)
+    robot = damped(name)
     model = kind(robot)
     rng = np.random.default_rng(3)
     x = random_state(model, rng)
