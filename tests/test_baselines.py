@@ -66,14 +66,65 @@ def test_literal_ct_pd_is_unstable_and_diverges_on_the_paper_case():
     assert info.value.signals["t"][-1] <= info.value.time
 
 
-@pytest.mark.parametrize("kind", [StabilisedComputedTorquePD, RigidComputedTorque, PDGravity])
-def test_stable_baselines_have_stable_linearisations_and_run(kind):
+@pytest.mark.parametrize(
+    ("kind", "bound"),
+    [(StabilisedComputedTorquePD, 5e-4), (RigidComputedTorque, 1e-2), (PDGravity, 4e-2)],
+)
+def test_stable_baselines_have_stable_linearisations_and_track(kind, bound):
+    """Bounds: about 3 times each one's error over the last 0.5 s of the paper's case (1.8e-4,
+    3.6e-3, 1.6e-2 rad; without its feedforward J phi_d'' + f phi_d', ct-pd-stable's is
+    3.6e-3)."""
     robot = vdcpin.load_robot("paper_2dof")
     controller = kind(robot, dt=1e-3)
     assert closed_loop_eigenvalues(robot, controller, np.array([0.2, 0.5]))[0].real < 0.0
     result = simulate(robot, controller, paper_trajectory(), duration=2.0)
     assert not result.diverged
-    assert np.abs(result["e"][-500:]).max() < 0.05
+    error = np.abs(result["e"][-500:]).max()
+    assert error < bound, error
+
+
+@pytest.mark.parametrize(("name", "bound"), [("paper_2dof", 8e-9), ("ur5", 3e-8)])
+def test_stabilised_ct_pd_is_its_law_computed_term_by_term(name, bound):
+    """u = tau_d + J phi_d'' + f phi_d' + K_p (phi_d - phi) + K_v (phi_d' - phi')
+    + K_d ((q' - phi') - (q_d' - phi_d')), with tau_d' exact from Pinocchio's RNEA derivatives
+    along the trajectory and tau_d'' its central difference. The bound, relative to the largest
+    torque, is about 3 times the controller's own finite-difference error (2.7e-9, 1.0e-8); the
+    feedforward J phi_d'' + f phi_d' alone is 15 and 5.7 N·m."""
+    gravity = [0.0, -9.81, 0.0] if name == "paper_2dof" else None
+    robot = vdcpin.load_robot(name, gravity=gravity)
+    model, data = robot.model, robot.model.createData()
+    nv = robot.nv
+    trajectory = Sinusoid(0.3 * np.ones(nv), 0.4 * np.ones(nv), 0.7 * np.ones(nv), np.arange(nv))
+    t, h = 0.37, 1e-4
+
+    def torque_rate(time):
+        r = trajectory(time)
+        dq, dv, M = pin.computeRNEADerivatives(model, data, r.q, r.dq, r.ddq)
+        return dq @ r.dq + dv @ r.ddq + M @ r.dddq
+
+    r = trajectory(t)
+    tau_d = pin.rnea(model, data, r.q, r.dq, r.ddq)
+    dtau_d = torque_rate(t)
+    ddtau_d = (torque_rate(t + h) - torque_rate(t - h)) / (2 * h)
+    K, J, f = robot.stiffness, robot.motor_inertia, robot.motor_friction
+    phi_d, dphi_d, ddphi_d = r.q + tau_d / K, r.dq + dtau_d / K, r.ddq + ddtau_d / K
+    rng = np.random.default_rng(4)
+    q, v = r.q + 0.01 * rng.standard_normal(nv), r.dq + 0.1 * rng.standard_normal(nv)
+    phi, dphi = q + tau_d / K + 1e-3 * rng.standard_normal(nv), v + 0.1 * rng.standard_normal(nv)
+    state = JointState(q, v, phi, dphi, K * (phi - q), K * (dphi - v))
+    controller = StabilisedComputedTorquePD(robot, dt=1e-3)
+    g = controller.gains
+    expected = (
+        tau_d
+        + J * ddphi_d
+        + f * dphi_d
+        + g.K_p * (phi_d - phi)
+        + g.K_v * (dphi_d - dphi)
+        + g.K_d * ((v - dphi) - (r.dq - dphi_d))
+    )
+    u = controller.update(t, r, state)
+    error = np.abs(u - expected).max() / np.abs(expected).max()
+    assert error < bound, error
 
 
 def test_closed_loop_jacobian_matches_the_linear_model_of_pd_on_the_motors():
