@@ -51,6 +51,36 @@ def test_filtered_differentiation_follows_a_slow_sinusoid_with_first_order_lag()
     assert np.max(np.abs(errors)) < 1.2 * w * lag
 
 
+@pytest.mark.parametrize("ratio", [0.1, 1.0, 10.0])
+def test_filtered_derivatives_have_the_frequency_response_of_difference_then_low_pass(ratio):
+    """Driven by a sinusoid at ``ratio`` times the cut-off, each first derivative settles to
+    H(z) = (1 - 1/z)/dt · alpha / (1 - (1 - alpha)/z) at z = exp(j w dt), alpha = 1 - exp(-2 pi
+    f_c dt), and each second derivative to H²: gain and phase fitted by least squares."""
+    dt, fc = 1e-3, 20.0
+    w = 2 * np.pi * ratio * fc
+    filtered = FilteredDerivatives(cutoff_hz=fc, dt=dt)
+    ticks, settled = 2000, 1000  # the transient decays as (1 - alpha)^k = 0.88^k
+    outputs = np.empty((ticks, 4))
+    for k in range(ticks):
+        x = np.array([np.sin(w * k * dt)])
+        ddq, dddq = filtered.link_motion(None, x, None, None)
+        dtau, ddtau = filtered.torque_rates(x)
+        outputs[k] = ddq[0], dddq[0], dtau[0], ddtau[0]
+    t = dt * np.arange(settled, ticks)
+    basis = np.column_stack([np.sin(w * t), np.cos(w * t)])  # Im(G e^{jwt}) = [Re G, Im G]
+    (re, im), *_ = np.linalg.lstsq(basis, outputs[settled:], rcond=None)
+    fitted = re + 1j * im
+    alpha = 1.0 - np.exp(-2 * np.pi * fc * dt)
+    z = np.exp(1j * w * dt)
+    H = (1 - 1 / z) / dt * alpha / (1 - (1 - alpha) / z)
+    expected = np.array([H, H**2, H, H**2])
+    error = np.abs(fitted - expected).max() / np.abs(expected).max()
+    assert error < 5e-14, error  # rounding: 1.6e-14 at most
+    if ratio == 1.0:  # at the cut-off, close to jw / (1 + j): |H| = w / sqrt(2), 45° lag
+        assert abs(H) == pytest.approx(w / np.sqrt(2), rel=2e-5)
+        assert np.angle(H / (1j * w), deg=True) == pytest.approx(-45.0, abs=0.2)
+
+
 def test_bad_settings_are_config_errors():
     with pytest.raises(vdcpin.ConfigError, match="cutoff"):
         FilteredDerivatives(cutoff_hz=0.0, dt=1e-3)
