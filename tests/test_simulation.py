@@ -31,22 +31,50 @@ class ConstantTorque:
         return self.u
 
 
-def test_zero_order_hold_matches_stepping_the_plant_by_hand():
-    robot = vdcpin.load_robot("paper_2dof")
-    controller = ConstantTorque([3.0, -1.0], dt=2e-3)
-    result = simulate(robot, controller, paper_trajectory(), duration=0.1, plant_dt=5e-4)
-    plant = FlexibleJointPlant(robot)
-    for _ in range(50 * 4):
-        plant.step(np.array([3.0, -1.0]), 5e-4)
-    assert len(result["t"]) == 50
-    np.testing.assert_allclose(result["t"], np.arange(50) * 2e-3, atol=1e-12)
-    last = FlexibleJointPlant(robot)
-    for _ in range(49 * 4):
-        last.step(np.array([3.0, -1.0]), 5e-4)
-    np.testing.assert_allclose(result["q"][-1], last.q, rtol=0, atol=1e-14)
-    np.testing.assert_array_equal(result["u"], np.tile([3.0, -1.0], (50, 1)))
-    # full state by default: the controller saw the link sensors
-    assert np.all(np.isfinite(controller.seen[0][1].q))
+FIELDS = ("q", "v", "phi", "dphi", "tau")  # of a JointState, and logged
+
+
+class TickTorque:
+    """A controller block whose torque changes every tick, u_k = [3 sin k, -2 cos 0.7k]; it
+    records the time and a copy of the state it was given."""
+
+    def __init__(self, dt):
+        self.dt, self.seen = dt, []
+
+    def reset(self):
+        self.seen = []
+
+    def update(self, t, reference, state):
+        k = len(self.seen)
+        self.seen.append((t, replace(state, **{f: getattr(state, f).copy() for f in FIELDS})))
+        return np.array([3.0 * np.sin(k), -2.0 * np.cos(0.7 * k)])
+
+
+def test_each_ticks_torque_is_held_over_its_period_and_the_next_tick_sees_the_result():
+    """The logs and what the controller saw equal a plant stepped by hand with u_k held over
+    the 4 plant steps of tick k: tick k sees (and logs) the state after u_(k-1)."""
+    robot = vdcpin.load_robot("paper_2dof", gravity=[0.0, -9.81, 0.0])
+    start = {"q": [0.3, -0.5], "v": [0.4, -0.2], "phi": [0.301, -0.502], "dphi": [0.5, 0.1]}
+    plant, by_hand = FlexibleJointPlant(robot), FlexibleJointPlant(robot)
+    for p in (plant, by_hand):
+        p.reset(**{name: np.array(value) for name, value in start.items()})
+    controller = TickTorque(dt=2e-3)
+    result = simulate(
+        robot, controller, paper_trajectory(), duration=0.1, plant_dt=5e-4, plant=plant
+    )
+    ticks = 50
+    np.testing.assert_allclose(result["t"], np.arange(ticks) * 2e-3, rtol=0, atol=1e-15)
+    u = np.array([[3.0 * np.sin(k), -2.0 * np.cos(0.7 * k)] for k in range(ticks)])
+    np.testing.assert_array_equal(result["u"], u)
+    for k in range(ticks):
+        t, seen = controller.seen[k]
+        assert t == result["t"][k]
+        for name in FIELDS:
+            np.testing.assert_array_equal(result[name][k], getattr(by_hand, name), err_msg=name)
+            np.testing.assert_array_equal(getattr(seen, name), getattr(by_hand, name))
+        for _ in range(4):
+            by_hand.step(u[k], 5e-4)
+    np.testing.assert_array_equal(plant.q, by_hand.q)  # the last torque was held too
 
 
 def test_torque_limit_clips_what_is_applied_and_logged():
