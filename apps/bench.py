@@ -17,7 +17,12 @@ from vdcpin.benchmarks import (
     real_time_factor,
 )
 from vdcpin.exceptions import DefaultElasticityWarning
-from vdcpin.robot import load_robot
+from vdcpin.loop_bench import bench_loop, format_loop_table
+from vdcpin.robot import Robot, load_robot
+
+#: The closed-loop runs of ``vdcpin bench loop`` by default: robot (``chainN``: the benchmarks'
+#: chain of N links) and controller.
+LOOP_RUNS = "ur5:vdc-ekf,panda:vdc-ekf,paper_2dof:vdc-ekf,chain32:vdc"
 
 
 def register(commands: argparse._SubParsersAction) -> None:
@@ -26,15 +31,24 @@ def register(commands: argparse._SubParsersAction) -> None:
         "bench",
         help="print benchmark figures",
         description="Cost of the VDC tick, the EKF updates and the plant step beside "
-        "pinocchio.rnea and pinocchio.aba, measured in the same run; with no PART, also the "
-        "real-time factor of the paper's case.",
+        "pinocchio.rnea and pinocchio.aba, measured in the same run; 'loop': closed-loop runs, "
+        "where their time goes and how far the plant's default steps are from a fine fixed "
+        "step; with no PART, all of these and the real-time factor of the paper's case.",
     )
     parser.add_argument(
         "parts",
         nargs="*",
-        choices=[[], *PARTS],
+        choices=[[], *PARTS, "loop"],
         metavar="PART",
-        help=f"what to measure, among {', '.join(PARTS)} (default: all)",
+        help=f"what to measure, among {', '.join(PARTS)}, loop (default: all)",
+    )
+    parser.add_argument(
+        "--loop",
+        default=LOOP_RUNS,
+        help="closed-loop runs, comma-separated ROBOT:CONTROLLER (chainN: a chain of N links)",
+    )
+    parser.add_argument(
+        "--loop-duration", type=float, default=3.0, help="simulated seconds of each loop run"
     )
     parser.add_argument(
         "--robots", default="paper_2dof,ur5,panda", help="comma-separated robot names"
@@ -52,7 +66,32 @@ def register(commands: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Print the table (and write the JSON)."""
-    parts = tuple(args.parts) or tuple(PARTS)
+    parts = tuple(args.parts) or (*PARTS, "loop")
+    report = {}
+    tick_parts = tuple(part for part in parts if part in PARTS)
+    if tick_parts:
+        report.update(_bench_ticks(args, tick_parts))
+    if "loop" in parts:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", DefaultElasticityWarning)
+            rows = [
+                bench_loop(_robot(robot), controller, duration=args.loop_duration)
+                for robot, _, controller in (run.partition(":") for run in args.loop.split(","))
+            ]
+        print(format_loop_table(rows))
+        report["loop"] = [row.to_dict() for row in rows]
+    if args.json:
+        args.json.parent.mkdir(parents=True, exist_ok=True)
+        args.json.write_text(json.dumps(report, indent=2))
+    return 0
+
+
+def _robot(name: str) -> Robot:
+    return chain_robot(int(name[5:])) if name.startswith("chain") else load_robot(name)
+
+
+def _bench_ticks(args: argparse.Namespace, parts: tuple[str, ...]) -> dict:
+    """The table of the tick costs (and, for the whole bench, the paper case's speed)."""
     first = first_call_seconds()
     print(f"first calls (numba kernels loaded from the disk cache, or compiled): {first:.2f} s")
     with warnings.catch_warnings():
@@ -76,7 +115,4 @@ def run(args: argparse.Namespace) -> int:
             f"{rtf['wall_s']:.2f} s wall clock (fastest of {rtf['runs']} runs), "
             f"{rtf['real_time_factor']:.1f}x real time"
         )
-    if args.json:
-        args.json.parent.mkdir(parents=True, exist_ok=True)
-        args.json.write_text(json.dumps(report, indent=2))
-    return 0
+    return report

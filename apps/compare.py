@@ -32,7 +32,12 @@ def register(commands: argparse._SubParsersAction) -> None:
     parser.add_argument("--trajectory", default=defaults.trajectory, choices=TRAJECTORIES)
     parser.add_argument("--duration", type=float, default=defaults.duration, help="s")
     parser.add_argument("--control-dt", type=float, default=defaults.control_dt, help="s")
-    parser.add_argument("--plant-dt", type=float, default=defaults.plant_dt, help="s")
+    parser.add_argument(
+        "--plant-dt",
+        type=float,
+        default=defaults.plant_dt,
+        help="fixed plant step, s (default: the plant chooses its steps to its tolerance)",
+    )
     parser.add_argument(
         "--after",
         type=float,

@@ -30,6 +30,10 @@ def random_state(robot: vdcpin.Robot, rng: np.random.Generator, deflection: floa
         ("paper_2dof", 5e-4),  # the reproduction's plant step (not a default for other robots)
         ("ur5", 1e-4),
         ("double_pendulum_continuous", 1e-4),
+        # the default error control over periods of 1 ms: worst drift measured 5.2e-7
+        ("paper_2dof", None),
+        ("ur5", None),
+        ("double_pendulum_continuous", None),
     ],
 )
 def test_energy_is_conserved_without_friction_or_input(name, dt):
@@ -39,7 +43,8 @@ def test_energy_is_conserved_without_friction_or_input(name, dt):
     plant = FlexibleJointPlant(robot)
     rng = np.random.default_rng(1)
     plant.reset(*random_state(robot, rng, deflection=2e-3))
-    steps, every = round(2.0 / dt), round(2e-3 / dt)  # 2 s, sampled every 2 ms
+    period = 1e-3 if dt is None else dt
+    steps, every = round(2.0 / period), round(2e-3 / period)  # 2 s, sampled every 2 ms
     u = np.zeros(robot.nv)
     totals, moving = [], []
     for k in range(steps + 1):
@@ -47,7 +52,9 @@ def test_energy_is_conserved_without_friction_or_input(name, dt):
             e = plant.energy()
             totals.append(e.total)
             moving.append(e.link_kinetic + e.spring + e.motor_kinetic)
-        if k < steps:
+        if k < steps and dt is None:
+            plant.advance(u, period)
+        elif k < steps:
             plant.step(u, dt)
     totals = np.array(totals)
     # Relative to the largest energy in motion over the run: independent of the arbitrary zero
@@ -315,3 +322,55 @@ def test_bounds_set_after_construction_are_the_ones_checked():
     assert info.value.field == "v" and plant.max_speed == 0.5
     with pytest.raises(AttributeError):
         plant.data = None  # the stages read its ddq in place: never replaced
+
+
+def test_the_error_controlled_steps_meet_their_tolerance_and_end_on_the_period():
+    """ur5 from a random moving state, 0.1 s in periods of 1 ms: every call ends exactly on
+    its period; a tighter tolerance takes more steps and lands closer to a fine RK4 run
+    (1e-6 s steps): measured 4.6e-8 rad at 1e-6 (2.96 steps a period) and 6.6e-11 at 1e-9
+    (13.7 steps)."""
+    robot = vdcpin.load_robot("ur5")
+    state = random_state(robot, np.random.default_rng(4), deflection=2e-3)
+    u = np.linspace(-3.0, 3.0, robot.nv)
+    fine = FlexibleJointPlant(robot)
+    fine.reset(*state)
+    fine.step(u, 1e-6, steps=100_000)
+    errors, steps = [], []
+    for tolerance in (1e-6, 1e-9):
+        plant = FlexibleJointPlant(robot, tolerance=tolerance)
+        plant.reset(*state)
+        taken = 0
+        for k in range(100):
+            taken += plant.advance(u, 1e-3)
+            assert plant.t == pytest.approx((k + 1) * 1e-3, abs=1e-15)
+        errors.append(np.abs(pin.difference(robot.model, plant.q, fine.q)).max())
+        steps.append(taken)
+    assert errors[0] < 1e-7 and errors[1] < 1.5e-10, (errors, steps)
+    assert 100 < steps[0] < steps[1], (errors, steps)
+
+
+def test_error_controlled_steps_raise_on_bad_input_divergence_and_endless_shrinking():
+    robot = vdcpin.load_robot("paper_2dof")
+    plant = FlexibleJointPlant(robot)
+    plant.reset(v=np.array([0.1, -0.2]))
+    before = [getattr(plant, name) for name in ("q", "v", "phi", "dphi", "tau", "t")]
+    with pytest.raises(vdcpin.ConfigError, match="joint 'joint2'.*key 'u'.*not finite"):
+        plant.advance(np.array([0.0, np.nan]), 1e-3)
+    for duration in (0.0, -1e-3, np.nan):
+        with pytest.raises(vdcpin.ConfigError, match="key 'duration'"):
+            plant.advance(np.zeros(2), duration)
+    after = [getattr(plant, name) for name in ("q", "v", "phi", "dphi", "tau", "t")]
+    for a, b in zip(before, after, strict=True):
+        np.testing.assert_array_equal(a, b)
+    with pytest.raises(vdcpin.SimulationDiverged, match="dphi") as info:
+        plant.advance(np.array([1e9, 0.0]), 1e-3)  # the motor passes 1000 rad/s within 1 ms
+    assert info.value.joint == "joint1"
+    strict = FlexibleJointPlant(robot, tolerance=1e-300)  # no step can meet it
+    strict.reset(v=np.array([0.1, -0.2]))
+    with pytest.raises(
+        vdcpin.SimulationDiverged, match="step = .*shorter than 1e-15 s, it still had error norm"
+    ):
+        strict.advance(np.zeros(2), 1e-3)
+    for tolerance in (0.0, -1e-6, np.nan):
+        with pytest.raises(vdcpin.ConfigError, match="key 'tolerance'"):
+            FlexibleJointPlant(robot, tolerance=tolerance)

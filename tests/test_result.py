@@ -21,6 +21,7 @@ def test_a_saved_result_loads_back_identical(tmp_path):
         paper_trajectory(),
         duration=0.05,
         observer=IndirectEKF(robot, dt=1e-3),
+        power_flows=True,
     )
     path = result.save(tmp_path / "run.npz")
     loaded = Result.load(path)

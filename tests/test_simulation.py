@@ -50,9 +50,19 @@ class TickTorque:
         return np.array([3.0 * np.sin(k), -2.0 * np.cos(0.7 * k)])
 
 
-def test_each_ticks_torque_is_held_over_its_period_and_the_next_tick_sees_the_result():
+def hold_by_hand(plant: FlexibleJointPlant, u: np.ndarray, plant_dt: float | None) -> None:
+    """u held over one control period of 2 ms: four fixed steps, or the plant's own."""
+    if plant_dt is None:
+        plant.advance(u, 2e-3)
+    else:
+        plant.step(u, plant_dt, steps=4)
+
+
+@pytest.mark.parametrize("plant_dt", [5e-4, None])
+def test_each_ticks_torque_is_held_over_its_period_and_the_next_tick_sees_the_result(plant_dt):
     """The logs and what the controller saw equal a plant stepped by hand with u_k held over
-    the 4 plant steps of tick k: tick k sees (and logs) the state after u_(k-1)."""
+    tick k (4 fixed plant steps, or the error-controlled steps of the default): tick k sees
+    (and logs) the state after u_(k-1)."""
     robot = vdcpin.load_robot("paper_2dof", gravity=[0.0, -9.81, 0.0])
     start = {"q": [0.3, -0.5], "v": [0.4, -0.2], "phi": [0.301, -0.502], "dphi": [0.5, 0.1]}
     plant, by_hand = FlexibleJointPlant(robot), FlexibleJointPlant(robot)
@@ -60,7 +70,7 @@ def test_each_ticks_torque_is_held_over_its_period_and_the_next_tick_sees_the_re
         p.reset(**{name: np.array(value) for name, value in start.items()})
     controller = TickTorque(dt=2e-3)
     result = simulate(
-        robot, controller, paper_trajectory(), duration=0.1, plant_dt=5e-4, plant=plant
+        robot, controller, paper_trajectory(), duration=0.1, plant_dt=plant_dt, plant=plant
     )
     ticks = 50
     np.testing.assert_allclose(result["t"], np.arange(ticks) * 2e-3, rtol=0, atol=1e-15)
@@ -72,9 +82,27 @@ def test_each_ticks_torque_is_held_over_its_period_and_the_next_tick_sees_the_re
         for name in FIELDS:
             np.testing.assert_array_equal(result[name][k], getattr(by_hand, name), err_msg=name)
             np.testing.assert_array_equal(getattr(seen, name), getattr(by_hand, name))
-        for _ in range(4):
-            by_hand.step(u[k], 5e-4)
+        hold_by_hand(by_hand, u[k], plant_dt)
     np.testing.assert_array_equal(plant.q, by_hand.q)  # the last torque was held too
+    assert by_hand.t == pytest.approx(0.1, abs=1e-15)
+    if plant_dt is None:  # the plant chose steps shorter than the period on this start
+        assert result.info["plant_steps"] > ticks
+
+
+#: Largest link-position difference of a 0.5 s VDC+EKF run at the plant's default error
+#: control from the same run at a fixed 1e-5 s step, rad: measured 3.9e-8, 2.8e-8, 1.0e-7 and
+#: 1.7e-7; each bound is at most 2.5 times that, all well inside the documented 1e-6.
+DEVIATION_BOUNDS = {"paper_2dof": 1e-7, "ur5": 7e-8, "panda": 2.5e-7, "kinova": 4e-7}
+
+
+@pytest.mark.parametrize("name", list(DEVIATION_BOUNDS))
+def test_the_default_plant_keeps_the_link_motion_of_a_fine_fixed_step_run(name):
+    from vdcpin.loop_bench import REFERENCE_DT, bench_loop
+
+    row = bench_loop(vdcpin.load_robot(name), "vdc-ekf", duration=0.5, runs=1)
+    assert REFERENCE_DT == 1e-5
+    assert row.deviation < DEVIATION_BOUNDS[name], row.deviation
+    assert row.plant_steps_per_tick < 1.5  # not a fine step in disguise
 
 
 def test_torque_limit_clips_what_is_applied_and_logged():
@@ -212,6 +240,7 @@ def test_a_diverged_run_keeps_every_signal_up_to_the_same_tick():
             duration=1.0,
             observer=IndirectEKF(robot, dt=1e-3),
             disturbance=lambda t: np.array([5e5, 0.0]),
+            power_flows=True,
         )
     partial = info.value.signals
     ticks = len(partial["t"])
@@ -238,8 +267,10 @@ class RecordingVDC(vdcpin.VDCController):
 def test_logged_power_flows_are_each_ticks_net_flows():
     robot = vdcpin.load_robot("paper_2dof")
     controller = RecordingVDC(robot, dt=1e-3)
-    result = simulate(robot, controller, paper_trajectory(), duration=0.05)
+    result = simulate(robot, controller, paper_trajectory(), duration=0.05, power_flows=True)
     link_net, joint_net = (np.array(column) for column in zip(*controller.nets, strict=True))
     np.testing.assert_array_equal(result["p_link"], link_net)
     np.testing.assert_array_equal(result["p_joint"], joint_net)
     assert np.abs(link_net).max() > 0.0
+
+    assert "p_link" not in simulate(robot, controller, paper_trajectory(), duration=0.01).signals

@@ -13,6 +13,7 @@ import math
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
+import numpy as np
 import pinocchio as pin
 
 from .controllers import CONTROLLER_NAMES, make_controller, require_distinct
@@ -23,7 +24,7 @@ from .result import Result
 from .robot import Robot
 from .sensors import Sensors
 from .simulation import control_ticks, simulate
-from .trajectories import default_excitation, paper_trajectory
+from .trajectories import Trajectory, default_excitation, paper_trajectory
 from .vdc.gains import link_names, load_gains
 
 TRAJECTORIES = ("auto", "paper", "excitation")
@@ -41,7 +42,7 @@ class ComparisonSettings:
             excitation elsewhere.
         duration: Simulated time, s.
         control_dt: Control and observer period, s.
-        plant_dt: Plant step, s.
+        plant_dt: Fixed plant step, s (RK4); ``None``: the plant's own error-controlled steps.
         band: Settling band, rad.
         after: Start of the after-transient window, s; ``None``: 1 s, or half a run of 2 s
             or less (:func:`vdcpin.metrics.transient_end`).
@@ -55,7 +56,7 @@ class ComparisonSettings:
     trajectory: str = "auto"
     duration: float = 5.0
     control_dt: float = 1e-3
-    plant_dt: float = 1e-4
+    plant_dt: float | None = None
     band: float = 1.15e-3
     after: float | None = None
     phi_noise: float = 0.0
@@ -73,6 +74,24 @@ class Comparison:
     report: dict
 
 
+def desired_motion(robot: Robot, kind: str, duration: float) -> tuple[str, Trajectory, np.ndarray]:
+    """The trajectory ``kind`` of :class:`ComparisonSettings` (``"auto"`` resolved) for a run
+    of ``duration`` s, and the configuration the run starts from, at rest on it."""
+    if kind not in TRAJECTORIES:
+        raise ConfigError(
+            f"unknown trajectory {kind!r}; choose from {', '.join(TRAJECTORIES)}",
+            key="trajectory",
+        )
+    if kind == "auto":
+        kind = "paper" if robot.name == "paper_2dof" else "excitation"
+    neutral = pin.neutral(robot.model)
+    if kind == "paper":
+        return kind, paper_trajectory(robot.nv), neutral
+    ramp = min(2.0, duration / 4)  # the ramp-in must fit short runs
+    trajectory = default_excitation(robot, duration=duration, ramp=ramp)
+    return kind, trajectory, pin.integrate(robot.model, neutral, trajectory.start)
+
+
 def compare(robot: Robot, settings: ComparisonSettings | None = None) -> Comparison:
     """Run every controller of ``settings`` on ``robot``; diverged runs are reported as such."""
     settings = settings or ComparisonSettings()
@@ -81,21 +100,7 @@ def compare(robot: Robot, settings: ComparisonSettings | None = None) -> Compari
     options = {} if settings.gains is None else {"gains": load_gains(settings.gains, robot)}
     for name in settings.controllers:  # every name checked before the runs
         make_controller(name, robot, dt=settings.control_dt, **options)
-    if settings.trajectory not in TRAJECTORIES:
-        raise ConfigError(
-            f"unknown trajectory {settings.trajectory!r}; choose from {', '.join(TRAJECTORIES)}",
-            key="trajectory",
-        )
-    kind = settings.trajectory
-    if kind == "auto":
-        kind = "paper" if robot.name == "paper_2dof" else "excitation"
-    neutral = pin.neutral(robot.model)
-    if kind == "paper":
-        trajectory, start = paper_trajectory(robot.nv), neutral
-    else:
-        ramp = min(2.0, settings.duration / 4)  # the ramp-in must fit short runs
-        trajectory = default_excitation(robot, duration=settings.duration, ramp=ramp)
-        start = pin.integrate(robot.model, neutral, trajectory.start)
+    kind, trajectory, start = desired_motion(robot, settings.trajectory, settings.duration)
     results, entries = {}, {}
     for name in settings.controllers:
         setup = make_controller(name, robot, dt=settings.control_dt, **options)
@@ -110,6 +115,7 @@ def compare(robot: Robot, settings: ComparisonSettings | None = None) -> Compari
                 observer=setup.observer,
                 noise=sensors,
                 initial_q=start,
+                power_flows=True,  # a figure of the comparison
             )
         except SimulationDiverged as error:
             result = error.signals

@@ -23,6 +23,7 @@ relative over 2 s, and to below 10⁻⁶ at ``dt = 5e-4 s`` (the worst of 60 ran
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -30,9 +31,15 @@ import pinocchio as pin
 
 from . import plant_kernels as kernels
 from .config_file import positive_time
-from .exceptions import SimulationDiverged
+from .exceptions import ConfigError, SimulationDiverged
 from .robot import Robot
 from .state import joint_vector
+
+#: Local error tolerance of :meth:`FlexibleJointPlant.advance` by default (see the README for
+#: what it keeps against a fine fixed-step run).
+DEFAULT_TOLERANCE = 1e-6
+#: The first trial step of :meth:`FlexibleJointPlant.advance`, s; it adapts from there.
+INITIAL_STEP = 1e-4
 
 
 @dataclass(frozen=True)
@@ -60,13 +67,28 @@ class PlantEnergy:
 class FlexibleJointPlant:
     """Simulated flexible-joint robot.
 
+    Two integrators: :meth:`step`, classical RK4 at a fixed step, and :meth:`advance`, the
+    same RK4 with an embedded third-order error estimate, which chooses its own steps to keep the
+    estimated local
+    error of every state component below ``tolerance`` (relative to 1 + its size).
+
     Args:
         robot: The robot to simulate.
         max_speed: Largest sane link or motor speed, rad/s (m/s); beyond it the run diverged.
         max_deflection: Largest sane spring deflection, rad (m).
+        tolerance: Local error tolerance of :meth:`advance`, :math:`\\epsilon`: a step is
+            accepted when its error estimate is at most :math:`\\epsilon (1 + |y|)` on every
+            component (rad, rad/s; m, m/s).
     """
 
-    def __init__(self, robot: Robot, *, max_speed: float = 1e3, max_deflection: float = 1.0):
+    def __init__(
+        self,
+        robot: Robot,
+        *,
+        max_speed: float = 1e3,
+        max_deflection: float = 1.0,
+        tolerance: float = DEFAULT_TOLERANCE,
+    ):
         self.robot = robot
         self.model = robot.model
         self._data = robot.model.createData()
@@ -91,6 +113,13 @@ class FlexibleJointPlant:
         )
         self.max_speed = max_speed
         self.max_deflection = max_deflection
+        self.tolerance = tolerance
+        self._acc = self._w[kernels.W_ACC]  # eq. (24) at the state: every step's first stage
+        self._pair_inputs = (
+            self._qs[kernels.Q_PAIR_STAGE],
+            self._w[kernels.W_PAIR_STAGE + kernels.V],
+        )
+        self._h = INITIAL_STEP  # the pair's next step, s, carried from call to call
         self._q = self._qs[kernels.Q]
         self._y = self._w[kernels.W_Y : kernels.W_Y + 3]  # v, phi, dphi
         self._torque = self._w[kernels.W_TORQUE : kernels.W_TORQUE + 3]  # spring, joint, u
@@ -154,6 +183,10 @@ class FlexibleJointPlant:
         q[...] = self._q
         rows[...] = self._w[kernels.W_Y : kernels.W_TORQUE + kernels.SPRING + 1]
 
+    def copy_motors(self, rows: np.ndarray) -> None:
+        """Copy the motor position and velocity into ``rows`` (shape ``(2, nv)``; rad, rad/s)."""
+        rows[...] = self._y[kernels.PHI : kernels.DPHI + 1]
+
     def joint_positions(self, q: np.ndarray) -> np.ndarray:
         """Joint coordinates of a configuration, size ``nv`` (angle of a continuous joint)."""
         return pin.difference(self.model, self._neutral, q)
@@ -200,8 +233,8 @@ class FlexibleJointPlant:
             ("phi - q", self._torque[kernels.SPRING] / self._K, self.max_deflection),
         ):
             self._raise_if_beyond(field, values, bound)
-        # eq. (24) at this state: the first RK4 stage of the next step, and link_acceleration()
-        self._acceleration = pin.aba(
+        # eq. (24) at this state: the first stage of the next step, and link_acceleration()
+        self._acc[:] = pin.aba(
             self.model, self._data, self._q, self._y[kernels.V], self._joint_torque
         )
 
@@ -260,6 +293,17 @@ class FlexibleJointPlant:
         self._w[kernels.W_BOUNDS + 1] = float(value)
 
     @property
+    def tolerance(self) -> float:
+        """Local error tolerance of :meth:`advance` (see the class)."""
+        return float(self._w[kernels.W_TOL, 0])
+
+    @tolerance.setter
+    def tolerance(self, value: float) -> None:
+        if not (math.isfinite(value) and value > 0.0):
+            raise ConfigError(f"must be a positive number, got {value}", key="tolerance")
+        self._w[kernels.W_TOL] = float(value)
+
+    @property
     def data(self) -> pin.Data:
         """Pinocchio's ``Data`` of the plant (read-only: the compiled stages read its ``ddq``
         in place, so it is never replaced)."""
@@ -269,9 +313,9 @@ class FlexibleJointPlant:
         """Link acceleration :math:`\\dot v` at the current state (eq. 24), rad/s² (m/s²).
 
         The same as :meth:`dynamics` gives, without its motor half: it does not depend on ``u``.
-        A copy of what the next step's first RK4 stage uses, so it costs no ABA call.
+        A copy of what the next step's first stage uses, so it costs no ABA call.
         """
-        return self._acceleration.copy()
+        return self._acc.copy()
 
     def step(
         self, u: np.ndarray, dt: float, u_d: np.ndarray | None = None, *, steps: int = 1
@@ -288,10 +332,7 @@ class FlexibleJointPlant:
             u_d: Disturbance torque added to ``u`` (paper eq. 16), N·m (N).
             steps: Number of steps.
         """
-        u = np.asarray(u, dtype=float)
-        if u.shape != (self._nv,):
-            u = self._vector("u", u, self._nv)  # raises naming the size
-        disturbance = self._no_disturbance if u_d is None else self._vector("u_d", u_d, self._nv)
+        u, disturbance = self._inputs(u, u_d)
         h = positive_time(dt, "dt")
         model, data, refs, joint_torque = self.model, self._data, self._refs, self._joint_torque
         begin, next_stage, aba = kernels.begin, kernels.next_stage, pin.aba
@@ -299,7 +340,7 @@ class FlexibleJointPlant:
         q0, v0 = self._q, self._y[kernels.V]
         for _ in range(steps):
             # the RK4 stages, the last one ends the step
-            if begin(u, disturbance, self._acceleration, h, refs) >= 0:
+            if begin(u, disturbance, self._acc, h, refs) >= 0:
                 self._vector("u", u, self._nv)  # raises naming the joint
             aba(model, data, q1, v1, joint_torque)
             next_stage(1, refs)
@@ -309,15 +350,97 @@ class FlexibleJointPlant:
             bad = next_stage(3, refs)
             self._t += h
             if bad >= 0:
-                row = bad // self._nv
-                field, values, bound = (
-                    ("v", self._y[kernels.V], self.max_speed),
-                    ("dphi", self._y[kernels.DPHI], self.max_speed),
-                    ("phi - q", self._torque[kernels.SPRING] / self._K, self.max_deflection),
-                )[row]
-                self._raise_if_beyond(field, values, bound)
+                self._raise_at(bad)
             # eq. (24) at the new state: the next step's first stage
-            self._acceleration = aba(model, data, q0, v0, joint_torque)
+            self._acc[:] = aba(model, data, q0, v0, joint_torque)
+
+    def advance(self, u: np.ndarray, duration: float, u_d: np.ndarray | None = None) -> int:
+        """Advance the state by ``duration`` with the motor torque ``u`` held, in steps the
+        embedded pair chooses: RK4, whose fifth stage at the new state is the next step's
+        first (first same as last, four ABA calls a step as for :meth:`step`), with the
+        third-order solution of weights (1/6, 1/3, 1/3, 0, 1/6) as the error estimate.
+
+        A step of :math:`h` is accepted when its error norm :math:`E` (see
+        :func:`vdcpin.plant_kernels.pair_error`) is at most 1; the next step is
+        :math:`h \\min(5, \\max(0.2, 0.9 E^{-1/4}))` (after a rejection, the same rule shortens
+        the step), and the last step ends exactly at ``t + duration``. The step carries over
+        from call to call.
+
+        Args:
+            u: Motor torque after the gear, N·m (N), size ``nv``; clipped to the robot's
+                ``torque_limit``.
+            duration: Time to advance, s (a control period, for a zero-order hold).
+            u_d: Disturbance torque added to ``u`` (paper eq. 16), N·m (N).
+
+        Returns:
+            The number of steps accepted.
+
+        Raises:
+            SimulationDiverged: A value beyond its bound or not finite, or a step that had to
+                shrink below ``1e-12 * duration``.
+        """
+        u, disturbance = self._inputs(u, u_d)
+        remaining = positive_time(duration, "duration")
+        end = self._t + remaining
+        model, data, refs, joint_torque = self.model, self._data, self._refs, self._joint_torque
+        begin, next_stage, error, aba = (
+            kernels.pair_begin,
+            kernels.pair_next,
+            kernels.pair_error,
+            pin.aba,
+        )
+        qs, vs = self._pair_inputs
+        accepted = 0
+        while remaining > 0.0:
+            last = self._h >= remaining * (1.0 - 1e-12)
+            h = remaining if last else self._h
+            if begin(u, disturbance, h, refs) >= 0:
+                self._vector("u", u, self._nv)  # raises naming the joint
+            for k in range(1, kernels.PAIR_STAGES - 1):
+                aba(model, data, qs, vs, joint_torque)
+                next_stage(k, refs)
+            aba(model, data, qs, vs, joint_torque)
+            norm = error(refs)
+            if norm <= 1.0:
+                bad = kernels.pair_accept(refs)
+                accepted += 1
+                self._t = end if last else self._t + h
+                remaining = 0.0 if last else end - self._t
+                if bad >= 0:
+                    self._raise_at(bad)
+                if last and h < self._h:
+                    continue  # a step cut short to end the period says nothing new
+            elif not norm == norm or h < 1e-12 * duration:
+                self._raise_step(h, norm, 1e-12 * duration)
+            growth = 0.9 * norm ** (-1.0 / (kernels.PAIR_ORDER + 1)) if norm > 0.0 else 5.0
+            self._h = h * min(5.0, max(0.2, growth))
+        return accepted
+
+    def _inputs(self, u: np.ndarray, u_d: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
+        u = np.asarray(u, dtype=float)
+        if u.shape != (self._nv,):
+            u = self._vector("u", u, self._nv)  # raises naming the size
+        disturbance = self._no_disturbance if u_d is None else self._vector("u_d", u_d, self._nv)
+        return u, disturbance
+
+    def _raise_at(self, bad: int) -> None:
+        """Raise for the offending value ``bad`` of a step's check (row * nv + joint)."""
+        field, values, bound = (
+            ("v", self._y[kernels.V], self.max_speed),
+            ("dphi", self._y[kernels.DPHI], self.max_speed),
+            ("phi - q", self._torque[kernels.SPRING] / self._K, self.max_deflection),
+        )[bad // self._nv]
+        self._raise_if_beyond(field, values, bound)
+
+    def _raise_step(self, h: float, norm: float, smallest: float) -> None:
+        """A step that found a non-finite value, or had to shrink without end."""
+        what = (
+            "a trial step met a value that is not finite"
+            if not norm == norm
+            else f"shorter than {smallest:.3g} s, it still had error norm {norm:.3g}"
+        )
+        joint = self.robot.joint_names[int(self._w[kernels.W_TOL, 1])]
+        raise SimulationDiverged(self._t, joint, "step", h, reason=what)
 
     def energy(self) -> PlantEnergy:
         """Energies at the current state; conserved when ``u``, friction and damping are zero."""

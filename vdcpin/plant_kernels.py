@@ -49,10 +49,31 @@ SPRING, JOINT, U = 0, 1, 2  # rows of torque
 # y and torque adjacent: the state and its spring torque are one block of 4 rows for a log
 W_Y, W_TORQUE, W_STAGE, W_PARAMS, W_SLOPES, W_SCRATCH, W_BOUNDS = 0, 3, 6, 12, 17, 33, 34
 W_STEP = 36  # [h, ...]: the step length, which :func:`begin` stores for :func:`next_stage`
-W_ROWS = 37
-Q, Q_STAGE, Q_SCRATCH, Q_ROWS = 0, 1, 3, 4
+# the embedded pair: the slopes of its five stages (5 x 4 rows), its stage state (3 rows: v,
+# phi, dphi), the link acceleration at the state (its first stage, kept across a rejected
+# step), and the error tolerance (first entry) with the joint of the last step's worst error
+# (second entry)
+W_PAIR_SLOPES, W_PAIR_STAGE, W_ACC, W_TOL = 37, 57, 60, 61
+W_ROWS = 62
+Q, Q_STAGE, Q_SCRATCH, Q_PAIR_STAGE, Q_ROWS = 0, 1, 3, 4, 5
 RK4_WEIGHTS = np.array([1.0, 2.0, 2.0, 1.0]) / 6.0
 RK4_NODES = np.array([0.5, 0.5, 1.0])
+# The embedded pair of :func:`pair_begin`: classical RK4 with a fifth stage at the new state,
+# first same as last (the next step's first stage: four ABA calls a step, as RK4), whose
+# weights (1/6, 1/3, 1/3, 0, 1/6) make a third-order solution (they meet the four order
+# conditions of order 3); the difference of the two is the error estimate, h (k_3 - k_4) / 6.
+# Row i of PAIR_A gives stage i + 1 from stages 0..i; its last row is RK4's solution.
+PAIR_A = np.array(
+    [
+        [0.5, 0.0, 0.0, 0.0],
+        [0.0, 0.5, 0.0, 0.0],
+        [0.0, 0.0, 1.0, 0.0],
+        [1 / 6, 1 / 3, 1 / 3, 1 / 6],
+    ]
+)
+PAIR_E = np.array([0.0, 0.0, 0.0, 1 / 6, -1 / 6])
+PAIR_STAGES = 5
+PAIR_ORDER = 3  # of the error estimate's lower solution: the step adapts with 1 / (order + 1)
 # entries of ``refs``, the integers :func:`begin` and :func:`next_stage` take: nv, nq, then the
 # addresses of ``w``, ``qs`` (float64), ``layout`` (int64) and Pinocchio's ``data.ddq``
 # (float64, nv), all C-ordered; the caller keeps them alive and in place
@@ -177,6 +198,14 @@ def _finish(h, qs, w, layout) -> int:
     q_scratch[:] = q
     integrate(q_scratch, scratch, layout, q)
     torques(q, y, layout, params, torque)
+    return _check(w, y, torque, params)
+
+
+@nb.njit(cache=True)
+def _check(w, y, torque, params) -> int:
+    """-1 if the state's speeds and deflections are finite and within their bounds, else the
+    flat index ``row * nv + j`` of the first offending value (rows: v, dphi, deflection)."""
+    n = y.shape[1]
     speed, deflection = w[W_BOUNDS], w[W_BOUNDS + 1]
     for j in range(n):
         if not abs(y[V, j]) <= speed[j]:
@@ -224,3 +253,110 @@ def next_stage(k, refs) -> int:
     w, qs, layout = _work(refs)
     a = nb.carray(address(refs[DDQ_ADDRESS]), refs[NV], np.float64)
     return stage(k, w[W_STEP, 0], a, qs, w, layout)
+
+
+# --- the embedded pair with error control (PAIR_A, PAIR_E) ------------------------------
+
+
+@nb.njit(cache=True)
+def _pair_parts(w, qs):
+    """Views of the pair's arrays: slopes (5, 4, nv), stage state (3, nv), its configuration."""
+    slopes = w[W_PAIR_SLOPES : W_PAIR_SLOPES + 4 * PAIR_STAGES].reshape(
+        (PAIR_STAGES, 4, w.shape[1])
+    )
+    return slopes, w[W_PAIR_STAGE : W_PAIR_STAGE + 3], qs[Q_PAIR_STAGE]
+
+
+@nb.njit(cache=True)
+def _pair_stage(k, a, qs, w, layout) -> None:
+    """Slopes of stage ``k`` from its link acceleration ``a``; for all but the last the state
+    of stage ``k + 1``, :math:`y_0 + h \\sum_j a_{k+1,j} \\kappa_j` (on the manifold for
+    :math:`q`), and its torques."""
+    torque, params, _, scratch = _parts(w)
+    slopes, ys, q_stage = _pair_parts(w, qs)
+    y0 = w[W_Y : W_Y + 3]
+    stage_slopes(k, y0 if k == 0 else ys, a, params, torque, slopes)
+    if k == PAIR_STAGES - 1:
+        return
+    h = w[W_STEP, 0]
+    for j in range(a.size):
+        for row in range(3):  # y rows v, phi, dphi have the slopes 1, 2, 3
+            total = 0.0
+            for m in range(k + 1):
+                total += PAIR_A[k, m] * slopes[m, row + 1, j]
+            ys[row, j] = y0[row, j] + h * total
+        total = 0.0
+        for m in range(k + 1):
+            total += PAIR_A[k, m] * slopes[m, 0, j]
+        scratch[j] = h * total
+    integrate(qs[Q], scratch, layout, q_stage)
+    torques(q_stage, ys, layout, params, torque)
+
+
+@nb.njit(cache=True)
+def pair_begin(u, u_d, h, refs) -> int:
+    """A step of the pair over ``h``: the motor torque (:func:`motor_torque`), the torques at
+    the state, stage 0 from the link acceleration kept at ``W_ACC``, the state of stage 1.
+
+    Returns:
+        -1, or the index of the first non-finite ``u`` entry (nothing else changed).
+    """
+    w, qs, layout = _work(refs)
+    torque, params = w[W_TORQUE : W_TORQUE + 3], w[W_PARAMS : W_PARAMS + 5]
+    bad = motor_torque(u, u_d, params, torque)
+    if bad >= 0:
+        return bad
+    w[W_STEP, 0] = h
+    torques(qs[Q], w[W_Y : W_Y + 3], layout, params, torque)
+    _pair_stage(0, w[W_ACC], qs, w, layout)
+    return -1
+
+
+@nb.njit(cache=True)
+def pair_next(k, refs) -> None:
+    """Stage ``k`` (1 to the last but one) from the link acceleration Pinocchio last wrote to
+    ``data.ddq``."""
+    w, qs, layout = _work(refs)
+    _pair_stage(k, nb.carray(address(refs[DDQ_ADDRESS]), refs[NV], np.float64), qs, w, layout)
+
+
+@nb.njit(cache=True)
+def pair_error(refs) -> float:
+    """The last stage (at the new state) and the error norm of the step,
+    :math:`\\max_i |h \\sum_k e_k \\kappa_{k,i}| / (\\epsilon (1 + |y_i|))` over every component
+    :math:`i` of :math:`q` (its scale :math:`|\\phi|`), :math:`\\dot q, \\phi, \\dot\\phi`, with
+    :math:`\\epsilon` the tolerance and :math:`|y_i|` the larger of its start and end values:
+    at most 1 for a step to accept; NaN if a value is not finite. The joint of the worst
+    component goes to ``w[W_TOL, 1]``."""
+    w, qs, layout = _work(refs)
+    a = nb.carray(address(refs[DDQ_ADDRESS]), refs[NV], np.float64)
+    _pair_stage(PAIR_STAGES - 1, a, qs, w, layout)
+    slopes, ys, _ = _pair_parts(w, qs)
+    y0, h, tol = w[W_Y : W_Y + 3], w[W_STEP, 0], w[W_TOL, 0]
+    worst = 0.0
+    for j in range(a.size):
+        for row in range(4):  # q (tangent), v, phi, dphi
+            total = 0.0
+            for m in range(PAIR_STAGES):
+                total += PAIR_E[m] * slopes[m, row, j]
+            y_row = PHI if row == 0 else row - 1
+            size = max(abs(y0[y_row, j]), abs(ys[y_row, j]))
+            ratio = abs(h * total) / (tol * (1.0 + size))
+            if not ratio <= worst:  # NaN propagates
+                worst = ratio
+                w[W_TOL, 1] = j
+    return worst
+
+
+@nb.njit(cache=True)
+def pair_accept(refs) -> int:
+    """Take the new state (the higher-order solution), its link acceleration as the next step's
+    first stage; then check it as :func:`_finish` does (-1, or the offending index)."""
+    w, qs, layout = _work(refs)
+    _, ys, q_stage = _pair_parts(w, qs)
+    y, torque, params = w[W_Y : W_Y + 3], w[W_TORQUE : W_TORQUE + 3], w[W_PARAMS : W_PARAMS + 5]
+    y[:] = ys
+    qs[Q] = q_stage
+    w[W_ACC] = nb.carray(address(refs[DDQ_ADDRESS]), refs[NV], np.float64)
+    torques(qs[Q], y, layout, params, torque)
+    return _check(w, y, torque, params)

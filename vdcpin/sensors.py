@@ -89,12 +89,7 @@ class Sensors:
     def measure(self, plant: FlexibleJointPlant) -> Measurement:
         """Read the plant's sensors."""
         phi, dphi = plant.phi, plant.dphi
-        if self._noisy_phi:
-            phi = phi + self.phi_noise * self.rng.standard_normal(phi.size)
-        if self._noisy_dphi:
-            dphi = dphi + self.dphi_noise * self.rng.standard_normal(dphi.size)
-        if self.phi_resolution > 0.0:
-            phi = np.round(phi / self.phi_resolution) * self.phi_resolution
+        phi, dphi = self._spoil(phi, dphi)
         if self.link_sensors:
             K = plant.robot.stiffness
             q, v, tau = plant.q, plant.v, plant.tau
@@ -102,6 +97,26 @@ class Sensors:
             return Measurement(phi, dphi, q, v, tau, dtau)
         q, nan = self._nan_channels(plant.model.nq, plant.model.nv)
         return Measurement(phi, dphi, q, nan, nan, nan)
+
+    def read_motors(self, plant: FlexibleJointPlant, y: np.ndarray) -> np.ndarray:
+        """The motor encoders only, :math:`y = [\\phi; \\dot\\phi]` (eq. 29), written into ``y``
+        (size ``2 nv``, returned): what an observer takes, the same readings as
+        :meth:`measure` gives, without building a :class:`Measurement`."""
+        motors = y.reshape(2, -1)
+        plant.copy_motors(motors)
+        if self._noisy_phi or self._noisy_dphi or self.phi_resolution > 0.0:
+            motors[0], motors[1] = self._spoil(motors[0], motors[1])
+        return y
+
+    def _spoil(self, phi: np.ndarray, dphi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Noise, then quantisation, on true motor readings."""
+        if self._noisy_phi:
+            phi = phi + self.phi_noise * self.rng.standard_normal(phi.size)
+        if self._noisy_dphi:
+            dphi = dphi + self.dphi_noise * self.rng.standard_normal(dphi.size)
+        if self.phi_resolution > 0.0:
+            phi = np.round(phi / self.phi_resolution) * self.phi_resolution
+        return phi, dphi
 
     def _nan_channels(self, nq: int, nv: int) -> tuple[np.ndarray, np.ndarray]:
         """Read-only NaN arrays of sizes ``nq`` and ``nv``, made once: the absent channels."""

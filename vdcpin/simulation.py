@@ -6,11 +6,12 @@ Data flows one way::
 
 Per control period :math:`\\Delta t`: the sensors read the plant; the observer (if any) turns
 the motor-side measurement into an estimate, else the controller gets the sensors' full state;
-the controller computes :math:`u`; the plant integrates ``control_dt / plant_dt`` steps with
-:math:`u` held (zero-order hold) and the disturbance :math:`u_d` added.
+the controller computes :math:`u`; the plant integrates over the period with :math:`u` held
+(zero-order hold) and the disturbance :math:`u_d` added: in the steps its error control
+chooses (the default), or in ``control_dt / plant_dt`` fixed RK4 steps.
 
 A tick costs what the blocks cost and little more: the references of every tick are sampled
-before the run (vectorised for a :class:`~vdcpin.trajectories.Sinusoid`), every signal is
+before the run (vectorised for every trajectory of :mod:`vdcpin.trajectories`), every signal is
 written into arrays preallocated for the run, and the signals that follow from logged ones
 (tracking and estimation errors, net power flows) are computed for all ticks at the end.
 """
@@ -37,7 +38,12 @@ from .vdc.links import VirtualPowerFlows
 
 
 class Controller(Protocol):
-    """What :func:`simulate` needs of a controller."""
+    """What :func:`simulate` needs of a controller.
+
+    An adaptive controller also has ``theta_hat`` (its estimates, logged every tick) and may
+    have ``copy_theta_hat(out)``, which the log then uses; one with
+    ``virtual_power_flows(F)`` has its flows logged when asked (``power_flows=True``).
+    """
 
     dt: float
 
@@ -59,14 +65,15 @@ class Observer(Protocol):
 
 
 def control_ticks(
-    duration: float, control_dt: float, plant_dt: float, *, least: int = 1
-) -> tuple[int, int]:
+    duration: float, control_dt: float, plant_dt: float | None, *, least: int = 1
+) -> tuple[int, int | None]:
     """The number of control ticks of a run and of plant steps per tick, its times checked.
 
     Args:
         duration: Simulated time, s.
         control_dt: Control period, s.
-        plant_dt: Plant step, s: a divisor of ``control_dt``.
+        plant_dt: Plant step, s: a divisor of ``control_dt``; ``None`` for the plant's own
+            error-controlled steps (the steps per tick are then ``None``).
         least: The fewest ticks the caller can use (the metrics need two).
 
     Raises:
@@ -75,9 +82,12 @@ def control_ticks(
             (``key`` names the field).
     """
     for key, value in (("duration", duration), ("control_dt", control_dt), ("plant_dt", plant_dt)):
-        positive_time(value, key)
-    substeps = round(control_dt / plant_dt)
-    if substeps < 1 or abs(substeps * plant_dt - control_dt) > 1e-9 * control_dt:
+        if value is not None or key != "plant_dt":
+            positive_time(value, key)
+    substeps = None if plant_dt is None else round(control_dt / plant_dt)
+    if substeps is not None and (
+        substeps < 1 or abs(substeps * plant_dt - control_dt) > 1e-9 * control_dt
+    ):
         raise ConfigError(
             f"plant_dt ({plant_dt} s) must divide control_dt ({control_dt} s)", key="plant_dt"
         )
@@ -127,13 +137,14 @@ def simulate(
     *,
     duration: float,
     control_dt: float | None = None,
-    plant_dt: float = 1e-4,
+    plant_dt: float | None = None,
     observer: Observer | None = None,
     noise: Sensors | None = None,
     disturbance: Callable[[float], np.ndarray] | None = None,
     torque_limit: float | np.ndarray | None = None,
     initial_q: np.ndarray | None = None,
     plant: FlexibleJointPlant | None = None,
+    power_flows: bool = False,
     progress: bool | None = None,
 ) -> Result:
     """Run a closed loop and log it.
@@ -144,7 +155,10 @@ def simulate(
         trajectory: Desired motion, ``trajectory(t) -> Reference``.
         duration: Simulated time, s.
         control_dt: Control period, s; the controller's ``dt`` by default.
-        plant_dt: Plant integration step, s (a divisor of ``control_dt``).
+        plant_dt: Plant integration step, s (a divisor of ``control_dt``), fixed-step RK4
+            (:meth:`FlexibleJointPlant.step`); by default the plant chooses its steps in
+            each control period to its error tolerance
+            (:meth:`FlexibleJointPlant.advance`).
         observer: Observer block; without one the controller reads the full state (link
             sensors on).
         noise: Sensors (noise, quantisation); ideal motor encoders by default.
@@ -154,6 +168,9 @@ def simulate(
             default.
         plant: A plant to use as it is (its state is the initial state); overrides
             ``initial_q``.
+        power_flows: Log the virtual power flows of a controller that has them (``p_link``,
+            ``p_joint``): an RNEA of the plant's motion and the flows at every tick, about as
+            much again as a VDC tick; off by default.
         progress: Show a progress bar; by default when stderr is a terminal and the run is long.
 
     Returns:
@@ -198,7 +215,8 @@ def simulate(
     if observer is not None:
         sizes.update(q_hat=nq, v_hat=nv, tau_hat=nv, dtau_hat=nv)
     adaptive = hasattr(controller, "theta_hat")
-    flows = hasattr(controller, "virtual_power_flows")
+    copy_theta = getattr(controller, "copy_theta_hat", None) if adaptive else None
+    flows = power_flows and hasattr(controller, "virtual_power_flows")
     if flows:
         sizes.update(p_parent=nv, p_link_side=nv)  # one link per joint
     # every signal preallocated for the whole run: a tick writes rows, it never allocates logs
@@ -220,16 +238,17 @@ def simulate(
         forces = [data.f[j] for j in range(1, model.njoints)]
     parents = None  # of the links in the power flows, known after the first tick
     lower, upper = -limit, limit
-    q_d, dq_d, ddq_d, dddq_d, ddddq_d = (
+    q_d, dq_d, ddq_d, ddd_q, dddd_q = (
         references.q,
         references.dq,
         references.ddq,
         references.dddq,
         references.ddddq,
     )
-    clock = times.tolist()  # Python floats: cheaper to hand out than NumPy scalars
+    instants = times.tolist()  # Python floats: cheaper to hand out than NumPy scalars
     started = time.perf_counter()
     u_last = None
+    plant_steps = 0  # the adaptive plant's, over the run
     logged = 0  # ticks whose rows are complete
     info = {
         "robot": robot.name,
@@ -240,30 +259,38 @@ def simulate(
         "duration": duration,
         "diverged": False,
     }
+    clock = time.perf_counter
+    spent_observer = spent_controller = spent_plant = 0.0  # s, the blocks' own time
+    y = np.empty(2 * nv)  # the motor encoders' readings, rewritten every tick
+    limited = bool(np.isfinite(limit).any())
     try:
         for k in range(steps):
-            t = clock[k]
-            measurement = sensors.measure(plant)
+            t = instants[k]
             if observer is not None:
-                state = observer.update(u_last, measurement.y)
+                sensors.read_motors(plant, y)
+                start = clock()
+                state = observer.update(u_last, y)
+                spent_observer += clock() - start
             else:
-                state = JointState(
-                    measurement.q,
-                    measurement.v,
-                    measurement.phi,
-                    measurement.dphi,
-                    measurement.tau,
-                    measurement.dtau,
-                )
-            reference = Reference(q_d[k], dq_d[k], ddq_d[k], dddq_d[k], ddddq_d[k])
+                m = sensors.measure(plant)
+                state = JointState(m.q, m.v, m.phi, m.dphi, m.tau, m.dtau)
+            reference = Reference.of(q_d[k], dq_d[k], ddq_d[k], ddd_q[k], dddd_q[k])
+            start = clock()
+            command = controller.update(t, reference, state)
+            spent_controller += clock() - start
             u = u_log[k]  # a row the log keeps: u stays valid as u_last for the observer
-            np.maximum(controller.update(t, reference, state), lower, out=u)
-            np.minimum(u, upper, out=u)
+            if limited:  # two ufuncs: np.clip with out= costs five times as much
+                np.maximum(command, lower, out=u)
+                np.minimum(u, upper, out=u)
+            else:
+                u[:] = command
             plant.copy_state(q_log[k], state_log[k])
             if observer is not None:
                 q_hat_log[k], v_hat_log[k] = state.q, state.v
                 tau_hat_log[k], dtau_hat_log[k] = state.tau, state.dtau
-            if adaptive:
+            if copy_theta is not None:
+                copy_theta(theta_log[k])
+            elif adaptive:
                 theta_log[k] = controller.theta_hat
             if flows:
                 # the actual joint wrenches: RNEA at the plant's motion (ABA's acceleration)
@@ -275,7 +302,12 @@ def simulate(
                 parents = power.parents
             logged = k + 1
             u_d = None if disturbance is None else np.asarray(disturbance(t), dtype=float)
-            plant.step(u, plant_dt, u_d, steps=substeps)  # u held over the period
+            start = clock()
+            if substeps is None:  # u held over the period
+                plant_steps += plant.advance(u, control_dt, u_d)
+            else:
+                plant.step(u, plant_dt, u_d, steps=substeps)
+            spent_plant += clock() - start
             u_last = u
             if (k + 1) % every == 0:
                 _progress((k + 1) / steps, started)
@@ -283,7 +315,13 @@ def simulate(
         info.update(diverged=True, diverged_at=error.time, divergence=str(error))
         error.signals = Result(_signals(model, times, references, logs, logged, parents), info)
         raise
+    info["block_time"] = {
+        "plant": spent_plant,
+        "observer": spent_observer,
+        "controller": spent_controller,
+    }
     info["wall_time"] = time.perf_counter() - started
+    info["plant_steps"] = plant_steps if substeps is None else substeps * steps
     return Result(_signals(model, times, references, logs, logged, parents), info)
 
 

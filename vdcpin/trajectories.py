@@ -34,6 +34,16 @@ class Reference:
     dddq: np.ndarray
     ddddq: np.ndarray
 
+    @classmethod
+    def of(
+        cls, q: np.ndarray, dq: np.ndarray, ddq: np.ndarray, dddq: np.ndarray, ddddq: np.ndarray
+    ) -> Reference:
+        """A reference from its fields, without the frozen dataclass's per-field
+        ``object.__setattr__`` (what a simulation does at every tick)."""
+        reference = object.__new__(cls)
+        reference.__dict__.update(q=q, dq=dq, ddq=ddq, dddq=dddq, ddddq=ddddq)
+        return reference
+
 
 _DERIVATIVES = ("q", "dq", "ddq", "dddq", "ddddq")  # the fields of Reference
 
@@ -309,7 +319,8 @@ def joint_limits(model: pin.Model) -> tuple[np.ndarray, np.ndarray]:
         v = slice(joint.idx_v, joint.idx_v + joint.nv)
         lower[v] = model.lowerPositionLimit[q] - neutral[q]
         upper[v] = model.upperPositionLimit[q] - neutral[q]
-    unlimited = ~np.isfinite(upper - lower) | (upper == lower)  # ±max double, or 0 / 0
+    with np.errstate(over="ignore"):  # ±max double: no limit
+        unlimited = ~np.isfinite(upper - lower) | (upper == lower)  # or 0 / 0
     lower[unlimited], upper[unlimited] = -np.inf, np.inf
     return lower, upper
 

@@ -178,6 +178,7 @@ class VDCController:
             )
         self._tick_args = (table, kin, links, law, ts, self._joint_out, self._rates)
         self._u = self._joint_out[kernels.OUT_U]
+        self._theta = self.links.theta_hat  # a view of the buffer the tick updates in place
         self._last: float | None = None
 
     @property
@@ -201,6 +202,11 @@ class VDCController:
     def theta_hat(self) -> np.ndarray:
         """Current parameter estimates, shape ``(n, 10)`` (Pinocchio's dynamic parameters)."""
         return self.links.theta_hat.copy()
+
+    def copy_theta_hat(self, out: np.ndarray) -> None:
+        """Copy the current estimates into ``out``, shape ``(n, 10)``: :attr:`theta_hat`
+        without a new array, as a log row takes it."""
+        out[...] = self._theta
 
     @property
     def signals(self) -> VDCSignals | None:
