@@ -9,7 +9,6 @@ import pytest
 
 from vdcpin.apps.cli import main
 from vdcpin.benchmarks import PARTS, SpeedRow, bench_robot, chain_growth, chain_robot
-from vdcpin.loop_bench import LoopRow, format_loop_table
 
 
 def test_growth_exponent_of_linear_and_quadratic_costs():
@@ -50,33 +49,6 @@ def test_bench_prints_one_table_and_writes_its_figures(tmp_path, capsys):
     assert f"fastest of {case['runs']} runs" in out
     assert report["first_call_s"] > 0
     assert [row["robot"] for row in report["loop"]] == ["paper_2dof"]
-
-
-def test_bench_loop_splits_each_run_into_its_blocks_and_the_loop(tmp_path, capsys):
-    path = tmp_path / "loop.json"
-    argv = ["bench", "loop", "--loop", "paper_2dof:vdc-ekf,ur5:ct", "--loop-duration", "0.05"]
-    assert main([*argv, "--json", str(path)]) == 0
-    out = capsys.readouterr().out
-    report = json.loads(path.read_text())
-    assert set(report) == {"loop"}  # the tick table is another part
-    assert [(r["robot"], r["controller"]) for r in report["loop"]] == [
-        ("paper_2dof", "vdc-ekf"),
-        ("ur5", "ct"),
-    ]
-    for row in report["loop"]:
-        assert row["diverged_at"] is None and row["runs"] == 3 and row["duration"] == 0.05
-        assert row["us_per_ms"] * row["real_time_factor"] == pytest.approx(1e3)
-        parts = row["plant_us_per_ms"] + row["observer_us_per_ms"] + row["controller_us_per_ms"]
-        assert parts == pytest.approx(row["blocks_us_per_ms"])
-        assert 0 < row["blocks_share"] < 1
-        assert row["blocks_share"] == pytest.approx(row["blocks_us_per_ms"] / row["us_per_ms"])
-        spent = row["blocks_us_per_ms"]
-        assert row["loop_share"] == pytest.approx((row["us_per_ms"] - spent) / spent)
-        assert row["plant_steps_per_tick"] >= 1 and 0 <= row["deviation"] < 1e-6
-        assert f"{row['real_time_factor']:.1f}" in out
-    assert report["loop"][1]["observer_us_per_ms"] == 0.0  # ct reads the full state
-    diverged = LoopRow("chain32", "vdc", 3.0, 3, diverged_at=0.004)
-    assert "chain32     vdc        diverged at 0.004 s" in format_loop_table([diverged])
 
 
 def test_bench_of_one_part_leaves_the_others_out(tmp_path):

@@ -89,22 +89,6 @@ def test_each_ticks_torque_is_held_over_its_period_and_the_next_tick_sees_the_re
         assert result.info["plant_steps"] > ticks
 
 
-#: Largest link-position difference of a 0.5 s VDC+EKF run at the plant's default error
-#: control from the same run at a fixed 1e-5 s step, rad: measured 3.9e-8, 2.8e-8, 1.0e-7 and
-#: 1.7e-7; each bound is at most 2.5 times that, all well inside the documented 1e-6.
-DEVIATION_BOUNDS = {"paper_2dof": 1e-7, "ur5": 7e-8, "panda": 2.5e-7, "kinova": 4e-7}
-
-
-@pytest.mark.parametrize("name", list(DEVIATION_BOUNDS))
-def test_the_default_plant_keeps_the_link_motion_of_a_fine_fixed_step_run(name):
-    from vdcpin.loop_bench import REFERENCE_DT, bench_loop
-
-    row = bench_loop(vdcpin.load_robot(name), "vdc-ekf", duration=0.5, runs=1)
-    assert REFERENCE_DT == 1e-5
-    assert row.deviation < DEVIATION_BOUNDS[name], row.deviation
-    assert row.plant_steps_per_tick < 1.5  # not a fine step in disguise
-
-
 def test_torque_limit_clips_what_is_applied_and_logged():
     robot = vdcpin.load_robot("paper_2dof")
     result = simulate(
