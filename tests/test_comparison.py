@@ -6,8 +6,16 @@ import json
 import math
 
 import pytest
+from builders import with_elasticity
 
+import vdcpin
 from vdcpin.apps.cli import main
+from vdcpin.comparison import (
+    ComparisonSettings,
+    compare,
+    format_comparison_table,
+    write_comparison,
+)
 
 
 def numbers(value):
@@ -91,3 +99,24 @@ def test_an_output_directory_that_cannot_be_made_is_one_line(tmp_path, capsys):
     err = capsys.readouterr().err
     assert err.startswith(f"vdcpin compare: error: {blocker / 'out'}: ")
     assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
+
+
+def test_runs_whose_springs_cannot_hold_the_start_are_reported_diverged_at_zero(tmp_path):
+    """Springs of 10 N·m/rad under the paper arm's weight in the vertical plane (a sag of about
+    5 rad): every run diverges at t = 0, before its first tick, and is reported as any other
+    diverged run; the figures and runs are still written, the 3-D view says why it is empty."""
+    robot = vdcpin.load_robot("paper_2dof", gravity=[0.0, -9.81, 0.0])
+    soft = with_elasticity(robot, stiffness=10.0)
+    comparison = compare(soft, ComparisonSettings(duration=0.2, controllers=("vdc", "ct")))
+    for name in ("vdc", "ct"):
+        entry = comparison.report["controllers"][name]
+        assert entry["diverged"] is True and entry["diverged_at"] == 0.0
+        assert "phi - q" in entry["divergence"]
+        assert len(comparison.results[name]["t"]) == 0
+    written = write_comparison(comparison, tmp_path)
+    assert (tmp_path / "run_vdc.npz") in written and (tmp_path / "e.png") in written
+    assert "diverged at 0 s" in format_comparison_table(comparison.report)
+    from vdcpin.visualization.playback import write_html
+
+    with pytest.raises(vdcpin.ConfigError, match="every run diverged before its first tick"):
+        write_html(soft, comparison.results, tmp_path / "view.html")

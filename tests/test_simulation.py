@@ -258,3 +258,17 @@ def test_logged_power_flows_are_each_ticks_net_flows():
     assert np.abs(link_net).max() > 0.0
 
     assert "p_link" not in simulate(robot, controller, paper_trajectory(), duration=0.01).signals
+
+
+def test_a_start_the_springs_cannot_hold_diverges_at_zero_with_its_empty_result():
+    from builders import with_elasticity
+
+    robot = vdcpin.load_robot("paper_2dof", gravity=[0.0, -9.81, 0.0])
+    soft = with_elasticity(robot, stiffness=10.0)  # a sag of about 5 rad
+    with pytest.raises(vdcpin.SimulationDiverged) as info:
+        simulate(soft, VDCController(soft, dt=1e-3), paper_trajectory(), duration=0.1)
+    assert info.value.time == 0.0 and info.value.field == "phi - q"
+    partial = info.value.signals
+    assert partial.diverged and partial.info["diverged_at"] == 0.0
+    assert {"t", "q", "e", "u", "theta_hat"} <= set(partial.signals)
+    assert all(len(value) == 0 for value in partial.signals.values())

@@ -37,7 +37,7 @@ class Topic:
         values = result[self.signal]
         if self.index is not None:
             values = values[(slice(None), *self.index)]
-        return values.reshape(len(result["t"]), -1)
+        return values.reshape(len(result["t"]), int(np.prod(values.shape[1:])))
 
 
 TOPICS = {

@@ -180,16 +180,15 @@ def simulate(
     control_dt = float(controller.dt if control_dt is None else control_dt)
     steps, substeps = control_ticks(duration, control_dt, plant_dt)
     model = robot.model
+    start_q = None  # the start at rest on the springs, set up in the loop's try block
     if plant is None:
         plant = FlexibleJointPlant(robot)
-        q0 = pin.neutral(model) if initial_q is None else np.asarray(initial_q, dtype=float)
-        if q0.shape != (model.nq,) or not np.all(np.isfinite(q0)):
+        start_q = pin.neutral(model) if initial_q is None else np.asarray(initial_q, dtype=float)
+        if start_q.shape != (model.nq,) or not np.all(np.isfinite(start_q)):
             raise ConfigError(
                 f"must be {model.nq} finite numbers (a configuration), got {initial_q!r}",
                 key="initial_q",
             )
-        g = pin.computeGeneralizedGravity(model, model.createData(), q0)
-        plant.reset(q=q0, phi=plant.joint_positions(q0) + g / robot.stiffness)
     sensors = noise if noise is not None else Sensors()
     if observer is None and not sensors.link_sensors:
         sensors = Sensors(
@@ -264,6 +263,9 @@ def simulate(
     y = np.empty(2 * nv)  # the motor encoders' readings, rewritten every tick
     limited = bool(np.isfinite(limit).any())
     try:
+        if start_q is not None:  # springs that cannot hold the start diverge at t = 0
+            g = pin.computeGeneralizedGravity(model, model.createData(), start_q)
+            plant.reset(q=start_q, phi=plant.joint_positions(start_q) + g / robot.stiffness)
         for k in range(steps):
             t = instants[k]
             if observer is not None:

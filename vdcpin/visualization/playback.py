@@ -275,15 +275,20 @@ def build_scene(
         robot: The robot of every run.
         results: Controller name to its run: signals ``t`` (s), ``q`` (N, nq) and, optionally,
             ``q_d`` (N, nv, joint coordinates), drawn as the ghost. Rows from the first
-            non-finite one on (a diverged run) are left out.
+            non-finite one on (a diverged run) are left out, and so is a run that diverged
+            before its first tick (it has nothing to show).
         fps: Animation frames per second of run time, 1/s; each frame shows the last sample
             at or before its time.
 
     Raises:
-        ConfigError: No run, a bad ``fps``, or a run's signals do not fit the robot.
+        ConfigError: No run (with a logged tick), a bad ``fps``, or a run's signals do not
+            fit the robot.
     """
     if not results:
         raise ConfigError("no run to show")
+    results = {name: result for name, result in results.items() if len(result["t"])}
+    if not results:
+        raise ConfigError("no run to show: every run diverged before its first tick")
     if not (np.isfinite(fps) and fps > 0):
         raise ConfigError(f"fps must be a positive number of frames per second, got {fps!r}")
     motions = {name: _checked_motion(robot, name, result) for name, result in results.items()}
