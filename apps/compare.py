@@ -68,7 +68,7 @@ def run(args: argparse.Namespace) -> int:
         phi_noise=args.phi_noise,
         dphi_noise=args.dphi_noise,
     )
-    comparison = compare(robot, settings)
+    comparison = compare(robot, settings, out=Path(args.out))  # each run kept as it ends
     print(f"{robot.name}: {len(settings.controllers)} controllers, {settings.duration:g} s")
     print(format_comparison_table(comparison.report))
     for path in write_comparison(comparison, Path(args.out)):

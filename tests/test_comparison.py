@@ -120,3 +120,24 @@ def test_runs_whose_springs_cannot_hold_the_start_are_reported_diverged_at_zero(
 
     with pytest.raises(vdcpin.ConfigError, match="every run diverged before its first tick"):
         write_html(soft, comparison.results, tmp_path / "view.html")
+
+
+def test_an_interrupted_comparison_keeps_the_runs_that_finished(tmp_path, monkeypatch):
+    """Ctrl-C during the second run: the first run is already on disk, whole."""
+    from vdcpin import comparison as module
+
+    real, calls = module.simulate, []
+
+    def interrupted(*args, **kwargs):
+        calls.append(1)
+        if len(calls) == 2:
+            raise KeyboardInterrupt
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(module, "simulate", interrupted)
+    robot = vdcpin.load_robot("paper_2dof")
+    with pytest.raises(KeyboardInterrupt):
+        compare(robot, ComparisonSettings(duration=0.1, controllers=("vdc", "ct")), out=tmp_path)
+    kept = vdcpin.Result.load(tmp_path / "run_vdc.npz")
+    assert len(kept["t"]) == 100 and kept.info["controller"] == "vdc"
+    assert not (tmp_path / "run_ct.npz").exists()

@@ -92,8 +92,17 @@ def desired_motion(robot: Robot, kind: str, duration: float) -> tuple[str, Traje
     return kind, trajectory, pin.integrate(robot.model, neutral, trajectory.start)
 
 
-def compare(robot: Robot, settings: ComparisonSettings | None = None) -> Comparison:
-    """Run every controller of ``settings`` on ``robot``; diverged runs are reported as such."""
+def compare(
+    robot: Robot, settings: ComparisonSettings | None = None, *, out: Path | None = None
+) -> Comparison:
+    """Run every controller of ``settings`` on ``robot``; diverged runs are reported as such.
+
+    Args:
+        robot: The robot, plant and controllers alike.
+        settings: The runs; :class:`ComparisonSettings` by default.
+        out: A directory where each run is saved (``run_<name>.npz``) as soon as it ends, so
+            that an interrupted comparison keeps the runs that finished.
+    """
     settings = settings or ComparisonSettings()
     control_ticks(settings.duration, settings.control_dt, settings.plant_dt, least=2)
     require_distinct(settings.controllers)
@@ -101,6 +110,8 @@ def compare(robot: Robot, settings: ComparisonSettings | None = None) -> Compari
     for name in settings.controllers:  # every name checked before the runs
         make_controller(name, robot, dt=settings.control_dt, **options)
     kind, trajectory, start = desired_motion(robot, settings.trajectory, settings.duration)
+    if out is not None:
+        out.mkdir(parents=True, exist_ok=True)
     results, entries = {}, {}
     for name in settings.controllers:
         setup = make_controller(name, robot, dt=settings.control_dt, **options)
@@ -120,6 +131,8 @@ def compare(robot: Robot, settings: ComparisonSettings | None = None) -> Compari
         except SimulationDiverged as error:
             result = error.signals
         result.info["controller"] = name
+        if out is not None:
+            result.save(out / f"run_{name}.npz")
         results[name] = result
         entries[name] = report_entry(result, band=settings.band, after=settings.after)
     report = {
