@@ -398,3 +398,43 @@ def test_default_springs_keep_long_chains_slow(links):
     times the 15 Hz design frequency at any length (the diagonal of M gave 2.5 kHz at 32)."""
     model = chain_robot(links).model
     assert _fastest_mode_hz(model, model_default_elasticity(model)) < 45.0
+
+
+POINT_MASS = (  # a mass on its joint's axis (the z axis through the link origin), no inertia
+    '<inertial><origin xyz="0 0 0.1"/><mass value="2.0"/>'
+    '<inertia ixx="0" iyy="0" izz="0" ixy="0" ixz="0" iyz="0"/></inertial>'
+)
+
+
+@pytest.mark.parametrize(
+    ("links", "message"),
+    [
+        (  # kinematics only, as toolbox exports of industrial arms come
+            '<link name="l1"/><link name="l2"/>',
+            r"joint 'j1': moves no mass or inertia \(the links it carries have no mass: l1, l2\)",
+        ),
+        (  # a massless tip beyond a link that has mass
+            f'<link name="l1">{INERTIAL.format(mass=1.0)}</link><link name="l2"/>',
+            r"joint 'j2': moves no mass or inertia \(the links it carries have no mass: l2\)",
+        ),
+        (  # the tip holds its mass on the axis of its joint, with no inertia
+            f'<link name="l1">{INERTIAL.format(mass=1.0)}</link>'
+            f'<link name="l2">{POINT_MASS}</link>',
+            r"joint 'j2': moves no mass or inertia \(the links it carries hold their mass on "
+            "its axis",
+        ),
+    ],
+)
+def test_links_without_mass_or_inertia_are_one_clear_error_and_never_nan(tmp_path, links, message):
+    body = (
+        links + joint_xml("j1", "revolute", "base", "l1") + joint_xml("j2", "revolute", "l1", "l2")
+    )
+    path = write_urdf(tmp_path, body)
+    for load in (vdcpin.load_robot, load_robot_with_defaults):
+        with pytest.raises(vdcpin.RobotModelError, match=message) as info:
+            load(path)
+        assert str(path) in str(info.value) and "add <inertial> elements" in str(info.value)
+    sound = links_xml("l1", "l2") + joint_xml("j1", "revolute", "base", "l1")
+    sound += joint_xml("j2", "revolute", "l1", "l2")
+    robot = load_robot_with_defaults(write_urdf(tmp_path, sound, "sound.urdf"))
+    assert np.all(np.isfinite(robot.stiffness)) and np.all(robot.motor_inertia > 0)

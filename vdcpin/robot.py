@@ -118,6 +118,54 @@ def model_default_elasticity(model: pin.Model) -> JointElasticity:
     return default_elasticity(1.0 / inverse.diagonal())
 
 
+def check_mass(model: pin.Model, file: str) -> None:
+    """Every joint must move some mass or inertia: the joint-space mass matrix
+    :math:`M(q_0)` at the neutral posture positive definite.
+
+    Raises:
+        RobotModelError: Naming the first joint whose :math:`M_{ii} = 0` and the links it
+            carries that have no mass (no ``<inertial>``), or saying that :math:`M` is
+            singular.
+    """
+    data = model.createData()
+    mass = pin.crba(model, data, pin.neutral(model))
+    mass = np.triu(mass) + np.triu(mass, 1).T
+    scale = max(float(np.abs(mass).max()), 1e-300)
+    names = list(model.names)
+    bodies = {frame.parentJoint: frame.name for frame in model.frames if frame.type == pin.BODY}
+    for i in range(1, model.njoints):
+        if mass[model.joints[i].idx_v, model.joints[i].idx_v] > 1e-12 * scale:
+            continue
+        carried = [j for j in range(i, model.njoints) if _carries(model, i, j)]
+        empty = [bodies.get(j, names[j]) for j in carried if model.inertias[j].mass <= 0.0]
+        what = (
+            f"the links it carries have no mass: {', '.join(empty)}"
+            if empty
+            else "the links it carries hold their mass on its axis, with no inertia about it"
+        )
+        raise RobotModelError(
+            f"moves no mass or inertia ({what}); add <inertial> elements with a mass and an "
+            "inertia to the URDF",
+            file=file,
+            joint=names[i],
+        )
+    try:
+        np.linalg.cholesky(mass)
+    except np.linalg.LinAlgError:
+        raise RobotModelError(
+            "its joint-space mass matrix is singular at the neutral posture: some links "
+            "carry no inertia about the joints that move them; add <inertial> elements",
+            file=file,
+        ) from None
+
+
+def _carries(model: pin.Model, joint: int, other: int) -> bool:
+    """Whether ``joint`` moves ``other`` (it is ``other`` or an ancestor of it)."""
+    while other > joint:
+        other = model.parents[other]
+    return other == joint
+
+
 def _find_sidecar(source: RobotSource) -> Path | None:
     """``<stem>.elastic.yaml`` beside the URDF, else ``robots/<name>.elastic.yaml`` if named."""
     candidates = [source.urdf_path.with_name(f"{source.urdf_path.stem}.elastic.yaml")]
@@ -171,6 +219,7 @@ def _default_robot(source: RobotSource, tip: str | None) -> tuple[Robot, set[str
     chain = tree.chain_to(tip) if tip is not None else tree.serial_chain()
     tree.check_chain(chain)
     model, full, locked = _build_model(source, chain)
+    check_mass(model, str(source.urdf_path))
     robot = Robot(
         name=source.name,
         model=model,
