@@ -12,7 +12,7 @@ import pytest
 
 import vdcpin
 from vdcpin.benchmarks import chain_robot
-from vdcpin.robot import load_robot_with_defaults, model_default_elasticity
+from vdcpin.robot import fastest_spring_mode, load_robot_with_defaults, model_default_elasticity
 
 PANDA_ARM = [f"panda_joint{i}" for i in range(1, 8)]
 BAXTER_LEFT_ARM = ["left_s0", "left_s1", "left_e0", "left_e1", "left_w0", "left_w1", "left_w2"]
@@ -438,3 +438,15 @@ def test_links_without_mass_or_inertia_are_one_clear_error_and_never_nan(tmp_pat
     sound += joint_xml("j2", "revolute", "l1", "l2")
     robot = load_robot_with_defaults(write_urdf(tmp_path, sound, "sound.urdf"))
     assert np.all(np.isfinite(robot.stiffness)) and np.all(robot.motor_inertia > 0)
+
+
+def test_the_fastest_spring_mode_of_one_joint_is_its_closed_form(tmp_path):
+    """One revolute link (mass 1 kg, centre of mass 0.1 m off the axis, izz 0.03 kg·m²) on a
+    spring k against a motor J: omega² = k (1/M + 1/J), M = izz + m c²."""
+    path = write_urdf(tmp_path, links_xml("l1") + joint_xml("j1", "revolute", "base", "l1"))
+    elastic = {"joints": {"j1": {"stiffness": 500.0, "motor_inertia": 0.2, "motor_friction": 0.0}}}
+    robot = vdcpin.load_robot(path, elastic=elastic)
+    M = 0.03 + 1.0 * 0.1**2
+    assert fastest_spring_mode(robot) == pytest.approx(
+        np.sqrt(500.0 * (1 / M + 1 / 0.2)), rel=1e-12
+    )

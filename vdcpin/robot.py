@@ -118,6 +118,28 @@ def model_default_elasticity(model: pin.Model) -> JointElasticity:
     return default_elasticity(1.0 / inverse.diagonal())
 
 
+def fastest_spring_mode(robot: Robot) -> float:
+    """The highest natural frequency of the flexible robot linearised at its neutral posture
+    without friction, rad/s: the largest :math:`\\omega` with
+
+    .. math::
+
+        \\det\\left(\\begin{bmatrix} K & -K \\\\ -K & K \\end{bmatrix}
+        - \\omega^2 \\begin{bmatrix} M(q_0) & 0 \\\\ 0 & J \\end{bmatrix}\\right) = 0.
+
+    What sets the step a discretisation of the robot needs (:class:`vdcpin.observers.EKF`
+    chooses its substeps from it)."""
+    model = robot.model
+    mass = pin.crba(model, model.createData(), pin.neutral(model))
+    mass = np.triu(mass) + np.triu(mass, 1).T
+    n = model.nv
+    zero = np.zeros((n, n))
+    inertia = np.block([[mass, zero], [zero, np.diag(robot.motor_inertia)]])
+    K = np.diag(robot.stiffness)
+    squared = np.linalg.eigvals(np.linalg.solve(inertia, np.block([[K, -K], [-K, K]])))
+    return float(np.sqrt(max(squared.real.max(), 0.0)))
+
+
 def check_mass(model: pin.Model, file: str) -> None:
     """Every joint must move some mass or inertia: the joint-space mass matrix
     :math:`M(q_0)` at the neutral posture positive definite.

@@ -43,6 +43,7 @@ arrays views of the work arrays, overwritten by the next update (as
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -50,11 +51,25 @@ import pinocchio as pin
 
 from ..config_file import positive_time
 from ..exceptions import ConfigError
-from ..robot import Robot
+from ..robot import Robot, fastest_spring_mode
 from ..state import JointState, joint_of_entry, joint_vector
 from . import kernels
 from .discretization import NystromModel
 from .models import DirectModel, FlexibleJointModel, IndirectModel
+
+#: The largest :math:`\\omega h` (fastest spring mode times the prediction step) that
+#: :func:`default_substeps` allows: the two-stage Nyström step of the model stays stable and
+#: accurate there (measured on so101 with 8000 N·m/rad springs, a 3.9 kHz mode at 1 kHz:
+#: 16 steps, 1.5, track; 4 steps, 6.1, diverge).
+MAX_PHASE_PER_SUBSTEP = 1.0
+
+
+def default_substeps(robot: Robot, dt: float) -> int:
+    """Prediction substeps per period ``dt`` (s) for ``robot``:
+    :math:`\\lceil \\omega_{max} \\Delta t / \\phi_{max} \\rceil` (at least 1), with
+    :math:`\\omega_{max}` its fastest spring mode (:func:`vdcpin.robot.fastest_spring_mode`)
+    and :math:`\\phi_{max}` = :data:`MAX_PHASE_PER_SUBSTEP`."""
+    return max(1, math.ceil(fastest_spring_mode(robot) * dt / MAX_PHASE_PER_SUBSTEP))
 
 
 @dataclass(frozen=True)
@@ -110,7 +125,8 @@ class FlexibleJointEKF:
         noise: ``"continuous"`` (Q, R are the paper's spectral densities) or ``"discrete"``.
         torque_noise_std: Standard deviation of a random motor torque held over each period,
             N·m, added to the process noise; none by default.
-        substeps: Nyström steps per control period in the prediction.
+        substeps: Nyström steps per control period in the prediction; by default
+            :func:`default_substeps`, from the robot's fastest spring mode.
         motor_side: What the estimate gives as :math:`\\phi, \\dot\\phi`: ``"filtered"`` (the
             filter's own, default) or ``"measured"`` (the encoder readings ``y`` as they
             came); the link side is the filter's either way.
@@ -126,7 +142,7 @@ class FlexibleJointEKF:
         P0: float | np.ndarray = 1.0,
         noise: str = "continuous",
         torque_noise_std: float | np.ndarray | None = None,
-        substeps: int = 1,
+        substeps: int | None = None,
         motor_side: str = "filtered",
     ) -> None:
         dt = positive_time(dt, "dt")
@@ -136,6 +152,8 @@ class FlexibleJointEKF:
             )
         if noise not in ("continuous", "discrete"):
             raise ConfigError(f"must be 'continuous' or 'discrete', got {noise!r}", key="noise")
+        if substeps is None:
+            substeps = default_substeps(model.robot, dt)
         if int(substeps) < 1:
             raise ConfigError(f"must be >= 1, got {substeps}", key="substeps")
         self.model = model
@@ -293,7 +311,15 @@ class FlexibleJointEKF:
                 joint=joint_of_entry(self.model.model, index),
                 key="u",
             )
-        raise ConfigError("the innovation covariance is not positive definite", key="R")
+        mode = fastest_spring_mode(self.model.robot)
+        raise ConfigError(
+            "the filter diverged: its innovation covariance is no longer positive definite. "
+            f"The robot's fastest spring mode ({mode / (2 * np.pi):.4g} Hz) makes "
+            f"omega h = {mode * self.dt / self.substeps:.3g} per prediction step of "
+            f"{self.dt / self.substeps:.3g} s; raise substeps (stable up to about "
+            f"{MAX_PHASE_PER_SUBSTEP:g}), or check the sidecar's stiffness and motor inertia",
+            key="substeps",
+        )
 
     def _update_slowly(self, u: np.ndarray | None, y: np.ndarray) -> int:
         """:meth:`update` at the first measurement, without a torque, or with substeps."""
