@@ -13,6 +13,7 @@ from vdcpin.comparison import (
     format_comparison_table,
     write_comparison,
 )
+from vdcpin.exceptions import ConfigError
 from vdcpin.robot import load_robot
 
 
@@ -46,12 +47,26 @@ def register(commands: argparse._SubParsersAction) -> None:
     )
     parser.add_argument("--phi-noise", type=float, default=0.0, help="encoder noise, rad")
     parser.add_argument("--dphi-noise", type=float, default=0.0, help="velocity noise, rad/s")
+    parser.add_argument(
+        "--torque-limit",
+        help="motor torque limits, N·m: one number, or one per joint comma-separated "
+        "(default: the robot's); applied by the drives and told to the controllers",
+    )
     parser.add_argument("--out", default="out/compare", help="directory of the results")
     parser.add_argument("--html", help="also write the 3-D playback as one HTML file")
     parser.add_argument(
         "--view", action="store_true", help="play the runs back in the browser (127.0.0.1)"
     )
     parser.set_defaults(run=run)
+
+
+def _numbers(text: str | None) -> tuple[float, ...] | None:
+    if text is None:
+        return None
+    try:
+        return tuple(float(item) for item in text.split(","))
+    except ValueError:
+        raise ConfigError(f"not numbers: {text!r}", key="torque_limit") from None
 
 
 def run(args: argparse.Namespace) -> int:
@@ -67,6 +82,7 @@ def run(args: argparse.Namespace) -> int:
         gains=args.gains,
         phi_noise=args.phi_noise,
         dphi_noise=args.dphi_noise,
+        torque_limit=_numbers(args.torque_limit),
     )
     comparison = compare(robot, settings, out=Path(args.out))  # each run kept as it ends
     print(f"{robot.name}: {len(settings.controllers)} controllers, {settings.duration:g} s")

@@ -77,6 +77,8 @@ def test_compare_writes_table_json_plots_and_runs(tmp_path, capsys, robot, contr
         (["--robot", "paper_2dof", "--duration", "0.001"], "1 control periods of 0.001 s"),
         (["--robot", "paper_2dof", "--plant-dt", "0"], "key 'plant_dt': must be a positive"),
         (["--robot", "paper_2dof", "--controllers", "vdc,ct,vdc"], "more than once: vdc"),
+        (["--robot", "paper_2dof", "--torque-limit", "70,x"], "not numbers: '70,x'"),
+        (["--robot", "paper_2dof", "--torque-limit", "70,-1"], "joint 'joint2': key 'torque_l"),
     ],
 )
 def test_bad_input_exits_nonzero_with_one_line(tmp_path, capsys, arguments, message):
@@ -141,3 +143,13 @@ def test_an_interrupted_comparison_keeps_the_runs_that_finished(tmp_path, monkey
     kept = vdcpin.Result.load(tmp_path / "run_vdc.npz")
     assert len(kept["t"]) == 100 and kept.info["controller"] == "vdc"
     assert not (tmp_path / "run_ct.npz").exists()
+
+
+def test_torque_limits_given_to_compare_clip_every_controller(tmp_path):
+    argv = ["compare", "--robot", "paper_2dof", "--controllers", "vdc-ekf,ct-pd-stable"]
+    argv += ["--torque-limit", "70,21.7", "--duration", "0.2", "--out", str(tmp_path)]
+    assert main(argv) == 0
+    report = json.loads((tmp_path / "metrics.json").read_text())
+    for entry in report["controllers"].values():
+        assert entry["max_torque"] == pytest.approx([70.0, 21.7], rel=1e-12)
+    assert report["settings"]["torque_limit"] == [70.0, 21.7]

@@ -48,6 +48,8 @@ class ComparisonSettings:
             or less (:func:`vdcpin.metrics.transient_end`).
         phi_noise: Motor encoder noise, rad (standard deviation).
         dphi_noise: Motor velocity noise, rad/s.
+        torque_limit: Motor torque limits, N·m (N): one number or one per joint, applied by
+            the plant's drives and told to the controllers; ``None``: the robot's own.
         gains: A VDC gains file for the VDC controllers; by default
             :func:`~vdcpin.vdc.controller.find_gains`.
     """
@@ -61,6 +63,7 @@ class ComparisonSettings:
     after: float | None = None
     phi_noise: float = 0.0
     dphi_noise: float = 0.0
+    torque_limit: float | tuple[float, ...] | None = None
     gains: str | None = None
 
 
@@ -126,6 +129,7 @@ def compare(
                 observer=setup.observer,
                 noise=sensors,
                 initial_q=start,
+                torque_limit=settings.torque_limit,
                 power_flows=True,  # a figure of the comparison
             )
         except SimulationDiverged as error:

@@ -42,7 +42,8 @@ class Controller(Protocol):
 
     An adaptive controller also has ``theta_hat`` (its estimates, logged every tick) and may
     have ``copy_theta_hat(out)``, which the log then uses; one with
-    ``virtual_power_flows(F)`` has its flows logged when asked (``power_flows=True``).
+    ``virtual_power_flows(F)`` has its flows logged when asked (``power_flows=True``); one
+    with ``set_torque_limit(limit)`` is told the limits the run applies, before it starts.
     """
 
     dt: float
@@ -199,6 +200,9 @@ def simulate(
             seed=sensors.seed,
         )
     limit = _torque_limit(robot, torque_limit)
+    set_limit = getattr(controller, "set_torque_limit", None)
+    if set_limit is not None:  # the controller knows what the drives deliver
+        set_limit(limit)
     controller.reset()
     if observer is not None:
         observer.reset()

@@ -372,3 +372,36 @@ def test_the_kernels_check_every_input_the_state_module_names():
         *(f.name for f in fields(JointState)),
         *(f.name for f in fields(Reference)),
     ]
+
+
+def saturated_paper_run(limit: np.ndarray | None) -> dict[str, np.ndarray]:
+    """The paper's case (VDC on the indirect EKF, 5 s), torque limits applied by simulate."""
+    from vdcpin.observers import IndirectEKF
+    from vdcpin.simulation import simulate
+
+    robot = vdcpin.load_robot("paper_2dof")
+    result = simulate(
+        robot,
+        VDCController(robot, dt=1e-3),
+        paper_trajectory(),
+        duration=5.0,
+        observer=IndirectEKF(robot, dt=1e-3),
+        torque_limit=limit,
+    )
+    return {name: result[name] for name in ("t", "e", "u")}
+
+
+def test_with_motors_that_saturate_vdc_leaves_the_limits_early_and_tracks_as_unlimited():
+    """Limits at 1.5 times the steady-state peaks (70 / 21.7 N·m): with its anti-windup VDC
+    is off them from 0.353 / 0.384 s on (target 0.5 s; without it 1.36 / 1.42 s) and tracks
+    after 1 s at 0.042 / 0.075e-3 rad RMS against 0.079 / 0.077e-3 unlimited (target: within
+    2x; without it 2.9 / 29.5e-3)."""
+    limit = np.array([70.0, 21.7])
+    free, limited = saturated_paper_run(None), saturated_paper_run(limit)
+    on_limit = np.abs(limited["u"]) >= limit * (1.0 - 1e-12)
+    assert on_limit[:100].any(axis=0).all()  # the start does saturate both motors
+    last = [limited["t"][np.flatnonzero(on_limit[:, j])[-1]] for j in range(2)]
+    assert max(last) < 0.45, last
+    after = free["t"] >= 1.0
+    rms_free, rms_limited = (np.sqrt(np.mean(r["e"][after] ** 2, axis=0)) for r in (free, limited))
+    assert np.all(rms_limited < 1.2 * rms_free), (rms_limited, rms_free)

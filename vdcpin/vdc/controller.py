@@ -137,7 +137,11 @@ class VDCController:
             theta_upper=upper,
         )
         self._joints = FlexibleJoints(
-            robot.stiffness, robot.motor_inertia, robot.motor_friction, gains.joints
+            robot.stiffness,
+            robot.motor_inertia,
+            robot.motor_friction,
+            gains.joints,
+            robot.torque_limit,
         )
         if derivatives == "model":
             self._derivatives = ModelDerivatives(model, robot.link_damping)
@@ -203,6 +207,13 @@ class VDCController:
         """Current parameter estimates, shape ``(n, 10)`` (Pinocchio's dynamic parameters)."""
         return self.links.theta_hat.copy()
 
+    def set_torque_limit(self, limit: np.ndarray | float) -> None:
+        """Tell the controller the motors' torque limits, N·m (N) (the robot's by default):
+        while a motor's torque is beyond its limit, the bounded integral term of that joint
+        stops integrating towards it and every estimate stops adapting (see :meth:`update`).
+        :func:`vdcpin.simulation.simulate` calls it with the limits it applies."""
+        self.joints.set_torque_limit(limit)
+
     def copy_theta_hat(self, out: np.ndarray) -> None:
         """Copy the current estimates into ``out``, shape ``(n, 10)``: :attr:`theta_hat`
         without a new array, as a log row takes it."""
@@ -243,6 +254,23 @@ class VDCController:
 
     def update(self, t: float, reference: Reference, state: JointState) -> np.ndarray:
         """Motor torques for the coming control period.
+
+        Anti-windup by conditional integration (Åström & Hägglund, *Advanced PID Control*,
+        ISA 2006, sec. 3.5): when the torque of joint :math:`i` at the last tick was beyond its
+        limit :math:`\\bar u_i` (:meth:`set_torque_limit`), the bounded integral (21) of that
+        joint does not integrate this tick if :math:`s_i` pushes it further that way,
+
+        .. math::
+
+            \\dot t_{s,i} = 0 \\quad \\text{if}\\quad \\sigma_i s_i > 0, \\qquad
+            \\sigma_i = \\operatorname{sign}(u_i) \\text{ if } |u_i| > \\bar u_i
+            \\text{ else } 0,
+
+        and while any joint was saturated every estimate holds (:math:`\\dot{\\hat\\theta} =
+        0` in eq. 10 and in the rates fed into :math:`\\dot\\tau_{od}`, :math:`\\ddot
+        \\tau_{od}`): what the links did then says little about their parameters, since the
+        motors did not deliver the torque the law asked for. The returned torque itself is not
+        clipped (the plant's drive does that).
 
         Args:
             t: Time, s.

@@ -89,6 +89,9 @@ class FlexibleJoints:
         motor_inertia: Reflected motor inertia :math:`I`, kg·m².
         motor_friction: Viscous motor friction :math:`f`, N·m·s/rad.
         gains: The law's gains.
+        torque_limit: The motors' torque limits, N·m (N); none by default. The controller's
+            tick remembers whether each torque it computed was beyond its limit, for the
+            anti-windup of the next tick (:func:`vdcpin.vdc.kernels.tick`).
 
     Attributes:
         k: Spring stiffness, N·m/rad.
@@ -96,9 +99,10 @@ class FlexibleJoints:
         friction: Viscous motor friction, N·m·s/rad.
         gains: The law's gains.
         t_s: The bounded integral term (21).
-        law: Per joint, the gains in the order of :class:`JointGains` then ``k``, ``inertia``
-            and ``friction``, shape ``(nv, 13)``: what the kernel reads (columns ``LAW_*`` of
-            :mod:`vdcpin.vdc.kernels`), filled at construction.
+        law: Per joint, the gains in the order of :class:`JointGains` then ``k``, ``inertia``,
+            ``friction``, the torque limit and the last tick's saturation, shape ``(nv, 15)``:
+            what the kernel reads (columns ``LAW_*`` of :mod:`vdcpin.vdc.kernels`), filled at
+            construction.
     """
 
     def __init__(
@@ -107,6 +111,7 @@ class FlexibleJoints:
         motor_inertia: np.ndarray,
         motor_friction: np.ndarray,
         gains: JointGains,
+        torque_limit: np.ndarray | float = np.inf,
     ) -> None:
         self.k = np.asarray(stiffness, dtype=float)
         self.inertia = np.asarray(motor_inertia, dtype=float)
@@ -114,7 +119,7 @@ class FlexibleJoints:
         self.gains = gains
         self._t_s = ProjectedIntegrator(gains.t_s_lower, gains.t_s_upper, gains.k_I)
         columns = [getattr(gains, field.name) for field in fields(gains)]
-        columns += [self.k, self.inertia, self.friction]
+        columns += [self.k, self.inertia, self.friction, torque_limit, 0.0]
         self._law = np.ascontiguousarray(np.column_stack(np.broadcast_arrays(*columns)), float)
 
     @property
@@ -130,8 +135,18 @@ class FlexibleJoints:
         return self._law
 
     def reset(self) -> None:
-        """Zero the bounded integral term."""
+        """Zero the bounded integral term and forget the last tick's saturation."""
         self.t_s.reset()
+        self._law[:, kernels.LAW_HELD] = 0.0
+
+    @property
+    def torque_limit(self) -> np.ndarray:
+        """The motors' torque limits, N·m (N) (a copy; set it with :meth:`set_torque_limit`)."""
+        return self._law[:, kernels.LAW_LIMIT].copy()
+
+    def set_torque_limit(self, limit: np.ndarray | float) -> None:
+        """Set the motors' torque limits, N·m (N): a positive number or one per joint."""
+        self._law[:, kernels.LAW_LIMIT] = limit
 
     def control(
         self,

@@ -146,10 +146,12 @@ DYN_V, DYN_C, DYN_ACC, DYN_DV, DYN_DACC, DYN_F, DYN_DF, DYN_PJ, DYN_UJ, DYN_AJ =
 DYN_WIDTH = 102
 
 #: Columns of ``law``: the fields of :class:`~vdcpin.vdc.joints.JointGains`, then the spring
-#: stiffness k, the motor inertia I and friction f.
+#: stiffness k, the motor inertia I and friction f, the motor's torque limit, and whether the
+#: last tick's torque was beyond it (+1 above, -1 below, 0 within: the anti-windup's memory).
 LAW_LAM, LAW_KP, LAW_KI, LAW_TS_LO, LAW_TS_HI, LAW_LAM_Q, LAW_LAM_PHI, LAW_LAM_TAU = range(8)
 LAW_K_PHI, LAW_K_TAU, LAW_STIFFNESS, LAW_INERTIA, LAW_FRICTION = range(8, 13)
-LAW_WIDTH = 13
+LAW_LIMIT, LAW_HELD = 13, 14
+LAW_WIDTH = 15
 
 #: Rows of ``joint_out``, the fields of :class:`~vdcpin.vdc.joints.JointSignals`.
 OUT_TAU_R, OUT_DTAU_R, OUT_DDTAU_R, OUT_TS, OUT_PHI_D, OUT_DPHI_R, OUT_DDPHI_R, OUT_U = range(8)
@@ -986,11 +988,14 @@ def _twist_jet(links, p, R, P, S, qd, qdd, qddd, order):
 
 
 @njit(**_INLINE)
-def _link_forward(links, k, p, R, P, S, V0, V1, V2, qd, qdd, qddd, vr, ar, jr, sr, order, dt):
+def _link_forward(
+    links, k, p, R, P, S, V0, V1, V2, qd, qdd, qddd, vr, ar, jr, sr, order, dt, frozen
+):
     r"""Base to tip, link ``k``, given its twist jet ``V0, V1, V2``: the required twist (13),
     the required acceleration, the required net wrench (8-9) and the adaptation signals (10),
     with their rates to ``order`` (:math:`\dot q_r` = ``vr``, its rates ``ar``, ``jr``, ``sr``);
-    the estimates move at the rate of their step over ``dt`` (:func:`step_rate`).
+    the estimates move at the rate of their step over ``dt`` (:func:`step_rate`), or not at
+    all if ``frozen`` (the anti-windup: a motor was saturated).
 
     Gravity is folded into the required acceleration as in the recursive Newton-Euler
     algorithm: :math:`A = \dot V_r - g = X A_p + S \ddot q_r - \dot q\, S \times V_r` from
@@ -1041,8 +1046,9 @@ def _link_forward(links, k, p, R, P, S, V0, V1, V2, qd, qdd, qddd, vr, ar, jr, s
     s = _inertia_regressor_t(V0, motion_cross(Vr0, e0), -0.5, s)
     _store10(links, k, LINK_S, s)
     for m in range(10):
+        rho = 0.0 if frozen else links[k, LINK_RHO + m]
         links[k, LINK_THETA_RATE + m] = step_rate(  # eq. (10), as the step takes it
-            th[m], s[m], links[k, LINK_RHO + m], links[k, LINK_LO + m], links[k, LINK_HI + m], dt
+            th[m], s[m], rho, links[k, LINK_LO + m], links[k, LINK_HI + m], dt
         )
     if order >= 1:
         # jets of F*_r: M moves with θ̂ (Ṁ = M(dθ̂/dt)); products differentiated term by term
@@ -1097,7 +1103,7 @@ def _clear_base_wrench(links):
 
 
 @njit(**_JIT)
-def recursion(table, kin, links, q, v, v_r, a_r, a, j_r, j, snap_r, order, dt):
+def recursion(table, kin, links, q, v, v_r, a_r, a, j_r, j, snap_r, order, dt, frozen):
     r"""The VDC recursion of the rigid links (eq. 8-15) and its time derivatives to ``order``.
 
     Inputs, joint space (size ``nv``): :math:`\dot q` = ``v``, :math:`\dot q_r` = ``v_r``,
@@ -1107,7 +1113,7 @@ def recursion(table, kin, links, q, v, v_r, a_r, a, j_r, j, snap_r, order, dt):
 
     Fills ``kin`` (R, p) and ``links``: the jets of V, V_r, A = dV_r − g, F_r, τ_od to
     ``order``, g, dV_r, F*_r, s and the rate of the estimates (eq. 10) over a step of ``dt``
-    (:func:`step_rate`; ``dt = 0``: :math:`\rho\kappa s`).
+    (:func:`step_rate`; ``dt = 0``: :math:`\rho\kappa s`; zero if ``frozen``).
     """
     n = kin.shape[0]
     _clear_base_wrench(links)
@@ -1141,6 +1147,7 @@ def recursion(table, kin, links, q, v, v_r, a_r, a, j_r, j, snap_r, order, dt):
             snap_r[k],
             order,
             dt,
+            frozen,
         )
     for k in range(n - 1, -1, -1):
         R, P = _placement(kin, k)
@@ -1228,11 +1235,13 @@ def check_inputs(nq, nv, q, v, phi, dphi, tau, dtau, q_d, dq_d, ddq_d, dddq_d, d
 
 @njit(**_INLINE)
 def _joint_law(
-    law, i, out, ts, s, ds, dds, tau_od, dtau_od, ddtau_od, dq, ddq, phi, dphi, tau, dtau, dt
-):
+    law, i, out, ts, s, ds, dds, tau_od, dtau_od, ddtau_od, dq, ddq, phi, dphi, tau, dtau, dt,
+    frozen,
+):  # fmt: skip
     r"""Law (18)-(23) of joint ``i`` (scalars of the joint), into column ``i`` of ``out``;
-    :math:`t_s` moves at the rate of its step over ``dt`` (:func:`step_rate`)."""
-    k_I = law[i, LAW_KI]
+    :math:`t_s` moves at the rate of its step over ``dt`` (:func:`step_rate`), or not at all
+    if ``frozen`` (the anti-windup, :func:`_winds_up`)."""
+    k_I = 0.0 if frozen else law[i, LAW_KI]
     k = law[i, LAW_STIFFNESS]
     free = projected_rate(ts, s, k_I, law[i, LAW_TS_LO], law[i, LAW_TS_HI])
     dts = step_rate(ts, s, k_I, law[i, LAW_TS_LO], law[i, LAW_TS_HI], dt)
@@ -1267,13 +1276,38 @@ def _joint_law(
     )
 
 
+@njit(**_INLINE)
+def _winds_up(law, i, s):
+    r"""Whether the integral term (21) of joint ``i`` stops this tick: its motor torque was
+    beyond its limit at the last tick and :math:`k_I s` pushes further that way (conditional
+    integration)."""
+    return law[i, LAW_HELD] * s > 0.0
+
+
+@njit(**_INLINE)
+def _any_held(law):
+    """Whether any motor torque was beyond its limit at the last tick: the estimates stop."""
+    for i in range(law.shape[0]):
+        if law[i, LAW_HELD] != 0.0:
+            return True
+    return False
+
+
+@njit(**_INLINE)
+def _hold(law, i, u):
+    """Remember for the next tick whether ``u`` is beyond joint ``i``'s torque limit."""
+    limit = law[i, LAW_LIMIT]
+    law[i, LAW_HELD] = 1.0 if u > limit else (-1.0 if u < -limit else 0.0)
+
+
 @njit(**_JIT)
 def flexible_law(
     law, ts, out, s, ds, dds, tau_od, dtau_od, ddtau_od, dq, ddq, phi, dphi, tau, dtau, dt
 ):
     r"""Law (18)-(23) of every joint, into the rows ``OUT_*`` of ``out`` (see
     :mod:`vdcpin.vdc.joints`); ``ts`` is the bounded integral :math:`t_s`, not advanced here,
-    moving at the rate of its step over ``dt``."""
+    moving at the rate of its step over ``dt`` (the law at an instant: no saturation is
+    remembered)."""
     for i in range(out.shape[1]):
         _joint_law(
             law,
@@ -1293,6 +1327,7 @@ def flexible_law(
             tau[i],
             dtau[i],
             dt,
+            False,
         )
 
 
@@ -1328,7 +1363,7 @@ def _required_motion(law, rates, i, dq_d, ddq_d, dddq_d, ddddq_d, v):
 def tick_links(table, kin, links, law, rates, q, q_d, dq_d, ddq_d, dddq_d, ddddq_d, v, order, dt):
     r"""First half of a tick with the link acceleration and jerk given in ``rates``: the
     required motion (19) and its rates, then :func:`recursion` to ``order`` for a tick of
-    ``dt``."""
+    ``dt`` (the estimates frozen while a motor is saturated, :func:`_any_held`)."""
     for i in range(rates.shape[1]):
         rates[RATE_E, i] = _position_error(table, i, q, q_d)
     for i in range(rates.shape[1]):
@@ -1347,6 +1382,7 @@ def tick_links(table, kin, links, law, rates, q, q_d, dq_d, ddq_d, dddq_d, ddddq
         rates[RATE_SR],
         order,
         dt,
+        _any_held(law),
     )
 
 
@@ -1361,8 +1397,11 @@ def _advance_joint(law, ts, rates, i, dt):
 @njit(**_JIT)
 def tick_joints(links, law, ts, out, rates, v, phi, dphi, tau, dtau, dt):
     r"""Second half of a tick: law (18)-(23) with the rates of :math:`\tau_{od}` in ``links``,
-    then the estimates (10) and the integral term (21) advance over ``dt``."""
+    then the estimates (10) and the integral term (21) advance over ``dt``, each unless its
+    anti-windup stops it (:func:`_any_held`, :func:`_winds_up`)."""
+    frozen = _any_held(law)
     for i in range(ts.shape[0]):
+        winds_up = _winds_up(law, i, rates[RATE_S, i])
         _joint_law(
             law,
             i,
@@ -1381,9 +1420,13 @@ def tick_joints(links, law, ts, out, rates, v, phi, dphi, tau, dtau, dt):
             tau[i],
             dtau[i],
             dt,
+            winds_up,
         )
-        _advance_joint(law, ts, rates, i, dt)
-    adapt(links, dt)
+        _hold(law, i, out[OUT_U, i])
+        if not winds_up:
+            _advance_joint(law, ts, rates, i, dt)
+    if not frozen:
+        adapt(links, dt)
 
 
 @njit(**_JIT)
@@ -1447,6 +1490,7 @@ def tick(
             _store10(dyn, k, DYN_THETA, _load10(links, k, LINK_THETA))
     _dyn_passes(table, kin, dyn, v, tau, dtau, rates[RATE_A])
     _clear_base_wrench(links)
+    frozen = _any_held(law)  # the anti-windup of the estimates
     for k in range(n):
         p = table[k, TABLE_PARENT]
         rates[RATE_J, k] = _dyn_jerk(table, kin, dyn, k)
@@ -1476,12 +1520,15 @@ def tick(
             rates[RATE_SR, k],
             2,
             dt,
+            frozen,
         )
-        _adapt_link(links, k, dt)
+        if not frozen:
+            _adapt_link(links, k, dt)
     for k in range(n - 1, -1, -1):
         R, P = _placement(kin, k)
         qdd = rates[RATE_A, k]
         _link_backward(links, k, table[k, TABLE_PARENT], R, P, _load6(kin, k, KIN_S), v[k], qdd, 2)
+        winds_up = _winds_up(law, k, rates[RATE_S, k])
         _joint_law(
             law,
             k,
@@ -1500,8 +1547,11 @@ def tick(
             tau[k],
             dtau[k],
             dt,
+            winds_up,
         )
-        _advance_joint(law, ts, rates, k, dt)
+        _hold(law, k, out[OUT_U, k])
+        if not winds_up:
+            _advance_joint(law, ts, rates, k, dt)
     return 0
 
 

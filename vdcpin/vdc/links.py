@@ -382,7 +382,9 @@ class RigidLinkChain:
         if not dt >= 0.0:
             raise ConfigError(f"time step must be >= 0 s, got {dt}", key="dt")
         table, kin, links = self.buffers
-        kernels.recursion(table, kin, links, q, v, v_r, a_r, a, j_r, j, snap_r, order, float(dt))
+        kernels.recursion(
+            table, kin, links, q, v, v_r, a_r, a, j_r, j, snap_r, order, float(dt), False
+        )
         if order < 2:
             self.ddtau_od[...] = np.nan
         if order < 1:
