@@ -14,6 +14,7 @@ from vdcpin.comparison import (
     write_comparison,
 )
 from vdcpin.exceptions import ConfigError
+from vdcpin.faults import Delay, Dropout, MotorFault, StuckEncoder
 from vdcpin.robot import load_robot
 
 
@@ -52,6 +53,19 @@ def register(commands: argparse._SubParsersAction) -> None:
         help="motor torque limits, N·m: one number, or one per joint comma-separated "
         "(default: the robot's); applied by the drives and told to the controllers",
     )
+    faults = parser.add_argument_group("faults (joints by index from 0, times in s)")
+    faults.add_argument("--delay", type=int, help="motor encoder readings TICKS ticks late")
+    faults.add_argument(
+        "--dropout", metavar="START:TICKS[:PERIOD]", help="encoder readings held for TICKS ticks"
+    )
+    faults.add_argument(
+        "--stuck", metavar="JOINT:START", help="a motor encoder stuck from START on"
+    )
+    faults.add_argument(
+        "--motor-fault",
+        metavar="JOINT:START:FRACTION",
+        help="a motor that delivers FRACTION of its torque from START on",
+    )
     parser.add_argument("--out", default="out/compare", help="directory of the results")
     parser.add_argument("--html", help="also write the 3-D playback as one HTML file")
     parser.add_argument(
@@ -69,6 +83,27 @@ def _numbers(text: str | None) -> tuple[float, ...] | None:
         raise ConfigError(f"not numbers: {text!r}", key="torque_limit") from None
 
 
+def _faults(kind: type, key: str, spec: str | None, types: tuple, least: int = 0) -> tuple:
+    """The fault of the ``--key`` option's ``A:B[:C]`` spec (at least ``least`` fields, all by
+    default), as a tuple (empty if not given)."""
+    if spec is None:
+        return ()
+    parts = spec.split(":")
+    if not (least or len(types)) <= len(parts) <= len(types):
+        raise ConfigError(f"expected fields {':'.join('X' * len(types))}, got {spec!r}", key=key)
+    try:
+        values = [cast(part) for cast, part in zip(types, parts, strict=False)]
+    except ValueError:
+        raise ConfigError(f"not numbers: {spec!r}", key=key) from None
+    return (kind(*values),)
+
+
+def _sensor_faults(args: argparse.Namespace) -> tuple:
+    delay = () if args.delay is None else (Delay(args.delay),)
+    dropout = _faults(Dropout, "dropout", args.dropout, (float, int, float), least=2)
+    return delay + dropout + _faults(StuckEncoder, "stuck", args.stuck, (int, float))
+
+
 def run(args: argparse.Namespace) -> int:
     """Run, print the table, write the files, optionally show the playback."""
     robot = load_robot(args.robot, elastic=args.elastic, tip=args.tip)
@@ -83,6 +118,8 @@ def run(args: argparse.Namespace) -> int:
         phi_noise=args.phi_noise,
         dphi_noise=args.dphi_noise,
         torque_limit=_numbers(args.torque_limit),
+        sensor_faults=_sensor_faults(args),
+        motor_faults=_faults(MotorFault, "motor_fault", args.motor_fault, (int, float, float)),
     )
     comparison = compare(robot, settings, out=Path(args.out))  # each run kept as it ends
     print(f"{robot.name}: {len(settings.controllers)} controllers, {settings.duration:g} s")

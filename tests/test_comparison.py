@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import math
 
+import numpy as np
 import pytest
 from builders import with_elasticity
 
@@ -78,6 +79,10 @@ def test_compare_writes_table_json_plots_and_runs(tmp_path, capsys, robot, contr
         (["--robot", "paper_2dof", "--plant-dt", "0"], "key 'plant_dt': must be a positive"),
         (["--robot", "paper_2dof", "--controllers", "vdc,ct,vdc"], "more than once: vdc"),
         (["--robot", "paper_2dof", "--torque-limit", "70,x"], "not numbers: '70,x'"),
+        (["--robot", "paper_2dof", "--dropout", "1.0"], "key 'dropout': expected fields"),
+        (["--robot", "paper_2dof", "--stuck", "a:1"], "key 'stuck': not numbers: 'a:1'"),
+        (["--robot", "paper_2dof", "--motor-fault", "0:1:2"], "key 'fraction': must be in"),
+        (["--robot", "paper_2dof", "--stuck", "5:0.1"], "StuckEncoder: joint index 5"),
         (["--robot", "paper_2dof", "--torque-limit", "70,-1"], "joint 'joint2': key 'torque_l"),
     ],
 )
@@ -153,3 +158,17 @@ def test_torque_limits_given_to_compare_clip_every_controller(tmp_path):
     for entry in report["controllers"].values():
         assert entry["max_torque"] == pytest.approx([70.0, 21.7], rel=1e-12)
     assert report["settings"]["torque_limit"] == [70.0, 21.7]
+
+
+def test_faults_given_to_compare_reach_every_run(tmp_path):
+    argv = ["compare", "--robot", "paper_2dof", "--controllers", "vdc-ekf", "--duration", "0.2"]
+    argv += ["--delay", "3", "--dropout", "0.05:10", "--motor-fault", "1:0.1:0.5"]
+    assert main([*argv, "--out", str(tmp_path)]) == 0
+    report = json.loads((tmp_path / "metrics.json").read_text())["settings"]
+    assert report["sensor_faults"] == [
+        "Delay(ticks=3)",
+        "Dropout(start=0.05, ticks=10, period=None)",
+    ]
+    assert report["motor_faults"] == ["MotorFault(joint=1, start=0.1, fraction=0.5)"]
+    run = vdcpin.Result.load(tmp_path / "run_vdc-ekf.npz")
+    np.testing.assert_array_equal(run["u_applied"][100:, 1], 0.5 * run["u"][100:, 1])

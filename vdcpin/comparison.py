@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import json
 import math
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -52,6 +52,8 @@ class ComparisonSettings:
             the plant's drives and told to the controllers; ``None``: the robot's own.
         gains: A VDC gains file for the VDC controllers; by default
             :func:`~vdcpin.vdc.controller.find_gains`.
+        sensor_faults: Faults of the motor encoders (:mod:`vdcpin.faults`), for every run.
+        motor_faults: Faults of the motors (:class:`vdcpin.faults.MotorFault`).
     """
 
     controllers: tuple[str, ...] = ("vdc-ekf", "vdc", "ct-pd", "ct", "pd-gravity")
@@ -65,6 +67,8 @@ class ComparisonSettings:
     dphi_noise: float = 0.0
     torque_limit: float | tuple[float, ...] | None = None
     gains: str | None = None
+    sensor_faults: tuple = ()
+    motor_faults: tuple = ()
 
 
 @dataclass
@@ -118,7 +122,11 @@ def compare(
     results, entries = {}, {}
     for name in settings.controllers:
         setup = make_controller(name, robot, dt=settings.control_dt, **options)
-        sensors = Sensors(phi_noise=settings.phi_noise, dphi_noise=settings.dphi_noise)
+        sensors = Sensors(
+            phi_noise=settings.phi_noise,
+            dphi_noise=settings.dphi_noise,
+            faults=settings.sensor_faults,
+        )
         try:
             result = simulate(
                 robot,
@@ -130,6 +138,7 @@ def compare(
                 noise=sensors,
                 initial_q=start,
                 torque_limit=settings.torque_limit,
+                motor_faults=settings.motor_faults,
                 power_flows=True,  # a figure of the comparison
             )
         except SimulationDiverged as error:
@@ -141,7 +150,13 @@ def compare(
         entries[name] = report_entry(result, band=settings.band, after=settings.after)
     report = {
         "controllers": entries,
-        "settings": {**asdict(settings), "robot": robot.name, "trajectory_used": kind},
+        "settings": {
+            **asdict(replace(settings, sensor_faults=(), motor_faults=())),
+            "sensor_faults": [repr(fault) for fault in settings.sensor_faults],
+            "motor_faults": [repr(fault) for fault in settings.motor_faults],
+            "robot": robot.name,
+            "trajectory_used": kind,
+        },
     }
     return Comparison(robot, settings, results, report)
 

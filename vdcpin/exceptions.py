@@ -51,8 +51,10 @@ class SimulationDiverged(VdcpinError, FloatingPointError):
     Args:
         time: Simulated time at which the divergence was detected, in s.
         joint: Name of the first offending joint.
-        field: Name of the offending state component (``q``, ``v``, ``phi``, ...).
-        value: The offending value.
+        field: Name of the offending state component (``q``, ``v``, ``phi``, ...), or of the
+            block's input that stopped it.
+        value: The offending value; ``None`` when a block (an observer, a controller) stopped
+            on what the run fed it, ``reason`` then says what.
         signals: Whatever the caller logged up to the divergence (may be empty).
     """
 
@@ -61,7 +63,7 @@ class SimulationDiverged(VdcpinError, FloatingPointError):
         time: float,
         joint: str,
         field: str,
-        value: float,
+        value: float | None,
         *,
         signals: object | None = None,
         reason: str = "",
@@ -71,11 +73,12 @@ class SimulationDiverged(VdcpinError, FloatingPointError):
         self.field = field
         self.value = value
         self.signals = signals
-        detail = f" ({reason})" if reason else ""
-        super().__init__(
-            f"simulation diverged at t = {time:.6g} s: "
-            f"joint '{joint}', {field} = {value:.6g}{detail}"
-        )
+        where = f"simulation diverged at t = {time:.6g} s: joint '{joint}'"
+        if value is None:
+            super().__init__(f"{where}: {reason}")
+        else:
+            detail = f" ({reason})" if reason else ""
+            super().__init__(f"{where}, {field} = {value:.6g}{detail}")
 
 
 class ViewerError(VdcpinError, RuntimeError):

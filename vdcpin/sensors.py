@@ -53,6 +53,8 @@ class Sensors:
         link_sensors: Whether the link-side channels report the true state (otherwise NaN,
             read-only arrays shared by every measurement).
         seed: Seed of the noise generator.
+        faults: Faults of the motor encoders (:mod:`vdcpin.faults`: dropout, delay, a stuck
+            encoder), applied in order after noise and quantisation.
 
     The settings are read at construction: build new sensors to change them.
     """
@@ -65,6 +67,7 @@ class Sensors:
         phi_resolution: float = 0.0,
         link_sensors: bool = False,
         seed: int | None = 0,
+        faults: tuple = (),
     ) -> None:
         for name, value in (("phi_noise", phi_noise), ("dphi_noise", dphi_noise)):
             if np.any(np.asarray(value) < 0.0) or not np.all(np.isfinite(value)):
@@ -76,6 +79,7 @@ class Sensors:
         self.phi_resolution = float(phi_resolution)
         self.link_sensors = bool(link_sensors)
         self.seed = seed
+        self.faults = tuple(faults)
         self.rng = np.random.default_rng(seed)
         # decided once: measure() runs every control tick
         self._noisy_phi = bool(self.phi_noise.any())
@@ -83,13 +87,31 @@ class Sensors:
         self._blank: tuple[np.ndarray, np.ndarray] | None = None  # NaN channels (nq,), (nv,)
 
     def reset(self) -> None:
-        """Restart the noise sequence from the seed."""
+        """Restart the noise sequence from the seed, and every fault."""
         self.rng = np.random.default_rng(self.seed)
+        for fault in self.faults:
+            fault.reset()
+
+    def with_link_sensors(self) -> Sensors:
+        """The same motor encoders (noise, quantisation, faults) with true link channels."""
+        return Sensors(
+            phi_noise=self.phi_noise,
+            dphi_noise=self.dphi_noise,
+            phi_resolution=self.phi_resolution,
+            link_sensors=True,
+            seed=self.seed,
+            faults=self.faults,
+        )
 
     def measure(self, plant: FlexibleJointPlant) -> Measurement:
         """Read the plant's sensors."""
         phi, dphi = plant.phi, plant.dphi
         phi, dphi = self._spoil(phi, dphi)
+        if self.faults:
+            motors = np.array([phi, dphi])
+            for fault in self.faults:
+                fault.spoil(plant.t, motors)
+            phi, dphi = motors
         if self.link_sensors:
             K = plant.robot.stiffness
             q, v, tau = plant.q, plant.v, plant.tau
@@ -106,6 +128,8 @@ class Sensors:
         plant.copy_motors(motors)
         if self._noisy_phi or self._noisy_dphi or self.phi_resolution > 0.0:
             motors[0], motors[1] = self._spoil(motors[0], motors[1])
+        for fault in self.faults:
+            fault.spoil(plant.t, motors)
         return y
 
     def _spoil(self, phi: np.ndarray, dphi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

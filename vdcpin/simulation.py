@@ -146,6 +146,7 @@ def simulate(
     initial_q: np.ndarray | None = None,
     plant: FlexibleJointPlant | None = None,
     power_flows: bool = False,
+    motor_faults: tuple = (),
     progress: bool | None = None,
 ) -> Result:
     """Run a closed loop and log it.
@@ -172,6 +173,9 @@ def simulate(
         power_flows: Log the virtual power flows of a controller that has them (``p_link``,
             ``p_joint``): an RNEA of the plant's motion and the flows at every tick, about as
             much again as a VDC tick; off by default.
+        motor_faults: Faults of the motors (:class:`vdcpin.faults.MotorFault`), applied in
+            order to the torque after the drive's limit; ``u`` logs the commanded torque
+            (what the controller and the observer know), ``u_applied`` what the motors gave.
         progress: Show a progress bar; by default when stderr is a terminal and the run is long.
 
     Returns:
@@ -192,13 +196,8 @@ def simulate(
             )
     sensors = noise if noise is not None else Sensors()
     if observer is None and not sensors.link_sensors:
-        sensors = Sensors(
-            phi_noise=sensors.phi_noise,
-            dphi_noise=sensors.dphi_noise,
-            phi_resolution=sensors.phi_resolution,
-            link_sensors=True,
-            seed=sensors.seed,
-        )
+        sensors = sensors.with_link_sensors()
+    _check_fault_joints((*sensors.faults, *motor_faults), robot.joint_names)
     limit = _torque_limit(robot, torque_limit)
     set_limit = getattr(controller, "set_torque_limit", None)
     if set_limit is not None:  # the controller knows what the drives deliver
@@ -215,6 +214,8 @@ def simulate(
     nq, nv = model.nq, model.nv
     _check_references(references, times, list(model.names)[1:])
     sizes = {"q": nq, "u": nv}
+    if motor_faults:
+        sizes["u_applied"] = nv
     if observer is not None:
         sizes.update(q_hat=nq, v_hat=nv, tau_hat=nv, dtau_hat=nv)
     adaptive = hasattr(controller, "theta_hat")
@@ -228,6 +229,7 @@ def simulate(
     if adaptive:
         logs["theta_hat"] = np.empty((steps, *np.shape(controller.theta_hat)))
     q_log, state_log, u_log = logs["q"], logs["state"], logs["u"]
+    applied_log = logs.get("u_applied")
     theta_log = logs.get("theta_hat")
     if observer is not None:
         q_hat_log, v_hat_log, tau_hat_log, dtau_hat_log = (
@@ -308,15 +310,35 @@ def simulate(
                 parents = power.parents
             logged = k + 1
             u_d = None if disturbance is None else np.asarray(disturbance(t), dtype=float)
+            delivered = u
+            if applied_log is not None:
+                delivered = applied_log[k]
+                delivered[:] = u
+                for fault in motor_faults:
+                    fault.spoil(t, delivered)
             start = clock()
             if substeps is None:  # u held over the period
-                plant_steps += plant.advance(u, control_dt, u_d)
+                plant_steps += plant.advance(delivered, control_dt, u_d)
             else:
-                plant.step(u, plant_dt, u_d, steps=substeps)
+                plant.step(delivered, plant_dt, u_d, steps=substeps)
             spent_plant += clock() - start
             u_last = u
             if (k + 1) % every == 0:
                 _progress((k + 1) / steps, started)
+    except ConfigError as error:
+        if logged == 0:  # at the first tick: the blocks do not fit the run (a set-up error)
+            raise
+        # later, a block gave up on what the run fed it (a diverged filter, a NaN torque)
+        diverged = SimulationDiverged(
+            plant.t,
+            error.joint or robot.joint_names[0],
+            error.key or "state",
+            None,
+            reason=f"a block stopped on what the run fed it: {error}",
+        )
+        info.update(diverged=True, diverged_at=diverged.time, divergence=str(diverged))
+        diverged.signals = Result(_signals(model, times, references, logs, logged, parents), info)
+        raise diverged from error
     except SimulationDiverged as error:
         info.update(diverged=True, diverged_at=error.time, divergence=str(error))
         error.signals = Result(_signals(model, times, references, logs, logged, parents), info)
@@ -329,6 +351,17 @@ def simulate(
     info["wall_time"] = time.perf_counter() - started
     info["plant_steps"] = plant_steps if substeps is None else substeps * steps
     return Result(_signals(model, times, references, logs, logged, parents), info)
+
+
+def _check_fault_joints(faults: tuple, joints: list[str]) -> None:
+    """Every fault that names a joint by index names one of the robot's."""
+    for fault in faults:
+        joint = getattr(fault, "joint", None)
+        if joint is not None and not 0 <= int(joint) < len(joints):
+            raise ConfigError(
+                f"{type(fault).__name__}: joint index {joint} is not in 0..{len(joints) - 1}",
+                key="joint",
+            )
 
 
 def _check_references(references: Reference, times: np.ndarray, joints: list[str]) -> None:
@@ -368,6 +401,8 @@ def _signals(
     for row, name in enumerate(("v", "phi", "dphi", "tau")):
         signals[name] = np.ascontiguousarray(logs["state"][:ticks, row])
     signals["u"] = logs["u"][:ticks]
+    if "u_applied" in logs:
+        signals["u_applied"] = logs["u_applied"][:ticks]
     if "q_hat" in logs:
         for name in ("q_hat", "v_hat", "tau_hat", "dtau_hat"):
             signals[name] = logs[name][:ticks]

@@ -382,11 +382,12 @@ def test_a_filter_that_diverges_says_which_mode_and_what_to_change():
     robot = stiff_so101()
     _, trajectory, start = desired_motion(robot, "auto", 0.5)
     observer = IndirectEKF(robot, dt=1e-3, substeps=4)
-    with pytest.raises(vdcpin.ConfigError, match="key 'substeps'") as info:
+    with pytest.raises(vdcpin.SimulationDiverged, match="key 'substeps'") as info:
         simulate(
             robot, VDCController(robot, dt=1e-3), trajectory, duration=0.5, observer=observer,
             initial_q=start,
         )  # fmt: skip
     message = str(info.value)
     assert "fastest spring mode (3873 Hz)" in message and "omega h = 6.08" in message
-    assert "raise substeps" in message
+    assert "raise substeps" in message and info.value.field == "substeps"
+    assert info.value.signals.diverged and len(info.value.signals["t"]) == 5
