@@ -175,3 +175,21 @@ def test_metrics_of_a_simulated_run():
     np.testing.assert_allclose(metrics.rms, np.sqrt(np.mean((q_d - result["q"]) ** 2, axis=0)))
     assert metrics.duration == pytest.approx(0.05)
     assert metrics.control_energy == 0.0
+
+
+def test_metrics_read_block_by_block_are_the_metrics_of_the_whole(monkeypatch):
+    """Blocks of 7 ticks (the last one short) against one block: an excursion, an entry and a
+    late exit of the band, a torque peak after the window's start, fall inside blocks."""
+    from vdcpin import metrics as module
+
+    t = _times(2.0)
+    rng = np.random.default_rng(3)
+    e = np.column_stack([0.05 * np.exp(-t / 0.1), np.where((t > 1.2) & (t < 1.3), 0.01, 1e-4)])
+    e = e + 1e-5 * rng.standard_normal(e.shape)
+    u = np.column_stack([np.sin(7 * t), np.where(t > 1.5, 3.0, 1.0)])
+    whole = compute_metrics(_result(e, u=u, dphi=u), after=1.0)
+    monkeypatch.setattr(module, "BLOCK", 7)
+    blocks = compute_metrics(_result(e, u=u, dphi=u), after=1.0)
+    for name, value in whole.to_dict().items():
+        np.testing.assert_allclose(blocks.to_dict()[name], value, rtol=1e-12, err_msg=name)
+    assert whole.settling_time_stay[1] == pytest.approx(1.3, abs=DT)

@@ -99,57 +99,88 @@ def compute_metrics(
     for name in ("t", *_JOINT_SIGNALS):
         if name not in result.signals:
             raise ConfigError("the result does not log this signal", key=name)
-    t = np.asarray(result["t"], dtype=float)
-    if t.ndim != 1 or t.size < 2 or not np.all(np.diff(t) > 0.0):
+    t = result["t"]
+    if t.ndim != 1 or t.size < 2:
         raise ConfigError(f"needs at least two increasing ticks, got {t.size}", key="t")
-    e, u, dphi = (np.asarray(result[name], dtype=float) for name in _JOINT_SIGNALS)
-    for name, signal in zip(_JOINT_SIGNALS, (e, u, dphi), strict=True):
+    signals = [result[name] for name in _JOINT_SIGNALS]
+    for name, signal in zip(_JOINT_SIGNALS, signals, strict=True):
         if signal.ndim != 2 or signal.shape[0] != t.size:
             raise ConfigError(f"shape {signal.shape} is not ({t.size}, nv)", key=name)
     if not (math.isfinite(band) and band > 0.0):
         raise ConfigError(f"must be a positive angle in rad, got {band}", key="band")
-    dt = np.diff(t, append=2.0 * t[-1] - t[-2])
-    duration = float(dt.sum())
+    t0, last_dt = float(t[0]), float(t[-1] - t[-2])
+    duration = float(t[-1] - t0) + last_dt
     after = transient_end(duration, after)
-    steady = t - t[0] > after - 0.5 * dt
-    if not (after >= 0.0 and steady.any()):
+    sums = _Sums(signals[0].shape[1])
+    for start in range(0, t.size, BLOCK):  # a block at a time: a long run's arrays may be
+        stop = min(start + BLOCK, t.size)  # memory-mapped files (Result.load_stream)
+        times = np.asarray(t[start : min(stop + 1, t.size)], dtype=float)
+        dt = np.diff(times) if stop < t.size else np.append(np.diff(times), last_dt)
+        if not np.all(dt > 0.0):
+            raise ConfigError(f"needs at least two increasing ticks, got {t.size}", key="t")
+        e, u, dphi = (np.asarray(x[start:stop], dtype=float) for x in signals)
+        sums.add(start, times[: stop - start] - t0 > after - 0.5 * dt, dt, e, u, dphi, band)
+    if not (after >= 0.0 and sums.steady_time > 0.0):
         raise ConfigError(f"{after} s is not within the run's {duration:.6g} s", key="after")
-    square_norm = np.sum(e**2, axis=1)
     return Metrics(
-        rms=_rms(e**2, dt),  # eq. 61
-        rms_norm=float(_rms(square_norm, dt)),  # eq. 62
-        rms_after=_rms(e[steady] ** 2, dt[steady]),
-        rms_norm_after=float(_rms(square_norm[steady], dt[steady])),
-        settling_time=_entry_time(t, e, band),
-        settling_time_stay=_stay_time(t, e, band),
-        max_torque=np.max(np.abs(u), axis=0),
-        max_torque_after=np.max(np.abs(u[steady]), axis=0),
-        control_energy=float(dt @ np.sum(u**2, axis=1)),
-        max_motor_speed=np.max(np.abs(dphi), axis=0),
+        rms=np.sqrt(sums.square / duration),  # eq. 61
+        rms_norm=float(np.sqrt(sums.square.sum() / duration)),  # eq. 62
+        rms_after=np.sqrt(sums.square_after / sums.steady_time),
+        rms_norm_after=float(np.sqrt(sums.square_after.sum() / sums.steady_time)),
+        settling_time=np.where(sums.entered >= 0, _time_of(t, sums.entered) - t0, np.inf),
+        settling_time_stay=np.where(
+            sums.last_outside >= 0, _time_of(t, sums.last_outside + 1) - t0, 0.0
+        ),
+        max_torque=sums.max_torque,
+        max_torque_after=sums.max_torque_after,
+        control_energy=float(sums.energy),
+        max_motor_speed=sums.max_speed,
         duration=duration,
         band=float(band),
         after=float(after),
     )
 
 
-def _rms(square: np.ndarray, dt: np.ndarray) -> np.ndarray:
-    """:math:`\\sqrt{\\sum_k x_k \\Delta t_k / \\sum_k \\Delta t_k}` along the first axis."""
-    return np.sqrt(dt @ square / dt.sum())
+#: Ticks per block of :func:`compute_metrics`.
+BLOCK = 1 << 16
 
 
-def _entry_time(t: np.ndarray, e: np.ndarray, band: float) -> np.ndarray:
-    """Per joint, the first tick inside the band (inf if none is)."""
-    inside = np.abs(e) <= band
-    entered = np.append(t, np.inf)[np.where(inside.any(axis=0), np.argmax(inside, axis=0), -1)]
-    return entered - t[0]
+class _Sums:
+    """Running sums and extremes of :func:`compute_metrics` over blocks of ticks."""
+
+    def __init__(self, nv: int) -> None:
+        self.square, self.square_after = np.zeros(nv), np.zeros(nv)
+        self.steady_time = self.energy = 0.0
+        self.max_torque, self.max_torque_after = np.zeros(nv), np.zeros(nv)
+        self.max_speed = np.zeros(nv)
+        self.entered = np.full(nv, -1)  # first tick inside the band, per joint
+        self.last_outside = np.full(nv, -1)  # last tick outside it
+
+    def add(self, start, steady, dt, e, u, dphi, band) -> None:
+        """Ticks ``start .. start + len(dt)`` (``steady``: those in the after window)."""
+        square = e**2
+        self.square += dt @ square
+        self.square_after += dt[steady] @ square[steady]
+        self.steady_time += float(dt[steady].sum())
+        self.energy += float(dt @ np.sum(u**2, axis=1))
+        self.max_torque = np.maximum(self.max_torque, np.abs(u).max(axis=0))
+        if steady.any():
+            self.max_torque_after = np.maximum(
+                self.max_torque_after, np.abs(u[steady]).max(axis=0)
+            )
+        self.max_speed = np.maximum(self.max_speed, np.abs(dphi).max(axis=0))
+        inside = np.abs(e) <= band
+        first = np.where(inside.any(axis=0), start + np.argmax(inside, axis=0), -1)
+        self.entered = np.where(self.entered >= 0, self.entered, first)
+        outside = ~inside
+        last = start + len(dt) - 1 - np.argmax(outside[::-1], axis=0)
+        self.last_outside = np.where(outside.any(axis=0), last, self.last_outside)
 
 
-def _stay_time(t: np.ndarray, e: np.ndarray, band: float) -> np.ndarray:
-    """Per joint, the tick after the last one outside the band (inf if it is the last)."""
-    outside = np.abs(e) > band
-    last_outside = t.size - 1 - np.argmax(outside[::-1], axis=0)
-    settled = np.append(t, np.inf)[last_outside + 1] - t[0]
-    return np.where(outside.any(axis=0), settled, 0.0)
+def _time_of(t: np.ndarray, ticks: np.ndarray) -> np.ndarray:
+    """The times of the ``ticks`` (>= 0), s; ``inf`` for a tick past the last."""
+    times = np.asarray(t[np.clip(ticks, 0, t.size - 1)], dtype=float)
+    return np.where(ticks >= t.size, np.inf, times)
 
 
 def _finite_or_none(value: float | np.ndarray) -> float | list[float | None] | None:

@@ -21,6 +21,7 @@ from __future__ import annotations
 import sys
 import time
 from collections.abc import Callable
+from pathlib import Path
 from typing import Protocol
 
 import numpy as np
@@ -29,7 +30,7 @@ import pinocchio as pin
 from .config_file import positive_time
 from .exceptions import ConfigError, SimulationDiverged
 from .plant import FlexibleJointPlant
-from .result import Result
+from .result import Result, ResultWriter
 from .robot import Robot
 from .sensors import Sensors
 from .state import JointState
@@ -145,6 +146,8 @@ def simulate(
     torque_limit: float | np.ndarray | None = None,
     initial_q: np.ndarray | None = None,
     plant: FlexibleJointPlant | None = None,
+    stream: str | Path | None = None,
+    block: int = 10_000,
     power_flows: bool = False,
     motor_faults: tuple = (),
     progress: bool | None = None,
@@ -170,6 +173,12 @@ def simulate(
             default.
         plant: A plant to use as it is (its state is the initial state); overrides
             ``initial_q``.
+        stream: A directory to write the log to as the run goes, ``block`` ticks at a time
+            (:class:`vdcpin.result.ResultWriter`): memory then holds one block whatever the
+            run's length, and the :class:`Result` returned (or carried by a
+            :class:`SimulationDiverged`) is memory-mapped from those files
+            (:meth:`Result.load_stream`).
+        block: Ticks per block written when streaming.
         power_flows: Log the virtual power flows of a controller that has them (``p_link``,
             ``p_joint``): an RNEA of the plant's motion and the flows at every tick, about as
             much again as a VDC tick; off by default.
@@ -184,6 +193,8 @@ def simulate(
     """
     control_dt = float(controller.dt if control_dt is None else control_dt)
     steps, substeps = control_ticks(duration, control_dt, plant_dt)
+    if stream is not None and not int(block) >= 1:
+        raise ConfigError(f"must be at least one tick, got {block}", key="block")
     model = robot.model
     start_q = None  # the start at rest on the springs, set up in the loop's try block
     if plant is None:
@@ -208,11 +219,11 @@ def simulate(
     sensors.reset()
     show = progress if progress is not None else (sys.stderr.isatty() and steps > 2000)
     every = max(1, steps // 100) if show else steps + 1  # ticks between progress updates
-    # the loop's clock: the controller's sampling instants, whose references are known up front
-    times = plant.t + control_dt * np.arange(steps)
-    references = sample_references(trajectory, times)
+    # every signal preallocated for the run, or for a block of it when streamed to disk
+    rows = steps if stream is None else min(steps, int(block))
+    schedule = _Clock(trajectory, plant.t, control_dt, steps, rows, list(model.names)[1:])
+    times, references = schedule.block(0)  # sampled up front, a block at a time
     nq, nv = model.nq, model.nv
-    _check_references(references, times, list(model.names)[1:])
     sizes = {"q": nq, "u": nv}
     if motor_faults:
         sizes["u_applied"] = nv
@@ -223,11 +234,11 @@ def simulate(
     flows = power_flows and hasattr(controller, "virtual_power_flows")
     if flows:
         sizes.update(p_parent=nv, p_link_side=nv)  # one link per joint
-    # every signal preallocated for the whole run: a tick writes rows, it never allocates logs
-    logs = {name: np.empty((steps, size)) for name, size in sizes.items()}
-    logs["state"] = np.empty((steps, 4, nv))  # the plant's v, phi, dphi, tau, in one copy
+    writer = None if stream is None else ResultWriter(stream)
+    logs = {name: np.empty((rows, size)) for name, size in sizes.items()}
+    logs["state"] = np.empty((rows, 4, nv))  # the plant's v, phi, dphi, tau, in one copy
     if adaptive:
-        logs["theta_hat"] = np.empty((steps, *np.shape(controller.theta_hat)))
+        logs["theta_hat"] = np.empty((rows, *np.shape(controller.theta_hat)))
     q_log, state_log, u_log = logs["q"], logs["state"], logs["u"]
     applied_log = logs.get("u_applied")
     theta_log = logs.get("theta_hat")
@@ -243,18 +254,13 @@ def simulate(
         forces = [data.f[j] for j in range(1, model.njoints)]
     parents = None  # of the links in the power flows, known after the first tick
     lower, upper = -limit, limit
-    q_d, dq_d, ddq_d, ddd_q, dddd_q = (
-        references.q,
-        references.dq,
-        references.ddq,
-        references.dddq,
-        references.ddddq,
-    )
+    q_d, dq_d, ddq_d, ddd_q, dddd_q = schedule.fields(references)
     instants = times.tolist()  # Python floats: cheaper to hand out than NumPy scalars
     started = time.perf_counter()
     u_last = None
     plant_steps = 0  # the adaptive plant's, over the run
     logged = 0  # ticks whose rows are complete
+    base = 0  # the first tick of the block in memory
     info = {
         "robot": robot.name,
         "controller": type(controller).__name__,
@@ -273,7 +279,8 @@ def simulate(
             g = pin.computeGeneralizedGravity(model, model.createData(), start_q)
             plant.reset(q=start_q, phi=plant.joint_positions(start_q) + g / robot.stiffness)
         for k in range(steps):
-            t = instants[k]
+            r = k - base  # the row of the block in memory
+            t = instants[r]
             if observer is not None:
                 sensors.read_motors(plant, y)
                 start = clock()
@@ -282,37 +289,37 @@ def simulate(
             else:
                 m = sensors.measure(plant)
                 state = JointState(m.q, m.v, m.phi, m.dphi, m.tau, m.dtau)
-            reference = Reference.of(q_d[k], dq_d[k], ddq_d[k], ddd_q[k], dddd_q[k])
+            reference = Reference.of(q_d[r], dq_d[r], ddq_d[r], ddd_q[r], dddd_q[r])
             start = clock()
             command = controller.update(t, reference, state)
             spent_controller += clock() - start
-            u = u_log[k]  # a row the log keeps: u stays valid as u_last for the observer
+            u = u_log[r]  # a row the log keeps: u stays valid as u_last for the observer
             if limited:  # two ufuncs: np.clip with out= costs five times as much
                 np.maximum(command, lower, out=u)
                 np.minimum(u, upper, out=u)
             else:
                 u[:] = command
-            plant.copy_state(q_log[k], state_log[k])
+            plant.copy_state(q_log[r], state_log[r])
             if observer is not None:
-                q_hat_log[k], v_hat_log[k] = state.q, state.v
-                tau_hat_log[k], dtau_hat_log[k] = state.tau, state.dtau
+                q_hat_log[r], v_hat_log[r] = state.q, state.v
+                tau_hat_log[r], dtau_hat_log[r] = state.tau, state.dtau
             if copy_theta is not None:
-                copy_theta(theta_log[k])
+                copy_theta(theta_log[r])
             elif adaptive:
-                theta_log[k] = controller.theta_hat
+                theta_log[r] = controller.theta_hat
             if flows:
                 # the actual joint wrenches: RNEA at the plant's motion (ABA's acceleration)
-                pin.rnea(model, data, q_log[k], state_log[k, 0], plant.link_acceleration())
+                pin.rnea(model, data, q_log[r], state_log[r, 0], plant.link_acceleration())
                 for j, force in enumerate(forces):
                     wrenches[j] = force.np
                 power = controller.virtual_power_flows(wrenches)
-                parent_log[k], link_side_log[k] = power.parent_side, power.link_side
+                parent_log[r], link_side_log[r] = power.parent_side, power.link_side
                 parents = power.parents
             logged = k + 1
             u_d = None if disturbance is None else np.asarray(disturbance(t), dtype=float)
             delivered = u
             if applied_log is not None:
-                delivered = applied_log[k]
+                delivered = applied_log[r]
                 delivered[:] = u
                 for fault in motor_faults:
                     fault.spoil(t, delivered)
@@ -323,6 +330,13 @@ def simulate(
                 plant.step(delivered, plant_dt, u_d, steps=substeps)
             spent_plant += clock() - start
             u_last = u
+            if writer is not None and r == rows - 1:  # a full block: to disk
+                writer.append(_signals(model, times, references, logs, rows, parents))
+                base += rows
+                if base < steps:
+                    times, references = schedule.block(base)
+                    q_d, dq_d, ddq_d, ddd_q, dddd_q = schedule.fields(references)
+                    instants = times.tolist()
             if (k + 1) % every == 0:
                 _progress((k + 1) / steps, started)
     except ConfigError as error:
@@ -337,11 +351,15 @@ def simulate(
             reason=f"a block stopped on what the run fed it: {error}",
         )
         info.update(diverged=True, diverged_at=diverged.time, divergence=str(diverged))
-        diverged.signals = Result(_signals(model, times, references, logs, logged, parents), info)
+        diverged.signals = _finish(
+            model, times, references, logs, logged, parents, base, writer, info
+        )
         raise diverged from error
     except SimulationDiverged as error:
         info.update(diverged=True, diverged_at=error.time, divergence=str(error))
-        error.signals = Result(_signals(model, times, references, logs, logged, parents), info)
+        error.signals = _finish(
+            model, times, references, logs, logged, parents, base, writer, info
+        )
         raise
     info["block_time"] = {
         "plant": spent_plant,
@@ -350,7 +368,7 @@ def simulate(
     }
     info["wall_time"] = time.perf_counter() - started
     info["plant_steps"] = plant_steps if substeps is None else substeps * steps
-    return Result(_signals(model, times, references, logs, logged, parents), info)
+    return _finish(model, times, references, logs, logged, parents, base, writer, info)
 
 
 def _check_fault_joints(faults: tuple, joints: list[str]) -> None:
@@ -364,8 +382,32 @@ def _check_fault_joints(faults: tuple, joints: list[str]) -> None:
             )
 
 
+class _Clock:
+    """The loop's clock: the controller's sampling instants and their references, sampled a
+    block of ``rows`` ticks at a time (the whole run, unless it is streamed)."""
+
+    def __init__(self, trajectory, start, period, steps, rows, joints) -> None:
+        self.trajectory, self.start, self.period = trajectory, start, period
+        self.steps, self.rows, self.joints = steps, rows, joints
+
+    def block(self, first: int) -> tuple[np.ndarray, Reference]:
+        """The instants of ticks ``first ..`` (``rows`` of them, or up to the run's end), s,
+        and their references, checked."""
+        ticks = np.arange(first, min(first + self.rows, self.steps))
+        times = self.start + self.period * ticks
+        references = sample_references(self.trajectory, times)
+        _check_references(references, times, self.joints)
+        return times, references
+
+    @staticmethod
+    def fields(references: Reference) -> tuple[np.ndarray, ...]:
+        """``q, dq, ddq, dddq, ddddq`` of sampled references, rows per tick."""
+        return (references.q, references.dq, references.ddq, references.dddq, references.ddddq)
+
+
 def _check_references(references: Reference, times: np.ndarray, joints: list[str]) -> None:
-    """Once per run: every field of the sampled references is finite, one column per joint."""
+    """Once per block: every field of the sampled references is finite, one column per
+    joint."""
     for name in ("q", "dq", "ddq", "dddq", "ddddq"):
         value = np.asarray(getattr(references, name))
         if value.shape != (times.size, len(joints)):
@@ -384,6 +426,26 @@ def _check_references(references: Reference, times: np.ndarray, joints: list[str
             )
 
 
+def _finish(
+    model: pin.Model,
+    times: np.ndarray,
+    references: Reference,
+    logs: dict[str, np.ndarray],
+    logged: int,
+    parents: np.ndarray | None,
+    base: int,
+    writer: ResultWriter | None,
+    info: dict,
+) -> Result:
+    """The run's :class:`Result`: from the logs in memory, or the last block written out and
+    the streamed files opened."""
+    if writer is None:
+        return Result(_signals(model, times, references, logs, logged, parents), info)
+    if logged > base or base == 0:  # the last rows (or an empty run's signals)
+        writer.append(_signals(model, times, references, logs, logged - base, parents))
+    return writer.close(info)
+
+
 def _signals(
     model: pin.Model,
     times: np.ndarray,
@@ -392,8 +454,9 @@ def _signals(
     ticks: int,
     parents: np.ndarray | None,
 ) -> dict[str, np.ndarray]:
-    """The first ``ticks`` rows of the logs, with the signals derived from them for all ticks
-    at once: the tracking error ``e``, the estimation error ``e_hat`` and the net power flows."""
+    """The first ``ticks`` rows of the logs (and of the block's ``times`` and
+    ``references``), with the signals derived from them for all these ticks at once: the
+    tracking error ``e``, the estimation error ``e_hat`` and the net power flows."""
     q = logs["q"][:ticks]
     q_d = references.q[:ticks]  # (ticks, nv): _check_references saw to it
     e = _differences(model, q, _configurations(model, q_d))

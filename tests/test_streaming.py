@@ -1,0 +1,91 @@
+"""Long runs streamed to disk: the same result as in memory, and memory that stays flat."""
+
+from __future__ import annotations
+
+import tracemalloc
+
+import numpy as np
+import pytest
+from builders import with_elasticity
+
+import vdcpin
+from vdcpin.baselines import PDGravity
+from vdcpin.observers import IndirectEKF
+from vdcpin.result import Result
+from vdcpin.simulation import simulate
+from vdcpin.trajectories import paper_trajectory
+from vdcpin.vdc.controller import VDCController
+
+
+def paper_run(**options) -> Result:
+    robot = vdcpin.load_robot("paper_2dof")
+    controller, observer = VDCController(robot, dt=1e-3), IndirectEKF(robot, dt=1e-3)
+    return simulate(
+        robot, controller, paper_trajectory(), duration=0.25, observer=observer, **options
+    )
+
+
+def test_a_streamed_run_is_the_run_in_memory_block_by_block(tmp_path):
+    """Blocks of 64 ticks (250 ticks: the last block short): every signal, the info, and the
+    files reopened later, equal the run kept in memory."""
+    memory = paper_run(power_flows=True)
+    streamed = paper_run(power_flows=True, stream=tmp_path / "run", block=64)
+    assert set(streamed.signals) == set(memory.signals)
+    for name, value in memory.signals.items():
+        np.testing.assert_array_equal(streamed[name], value, err_msg=name)
+        assert isinstance(streamed[name], np.memmap), name
+    reopened = Result.load_stream(tmp_path / "run")
+    np.testing.assert_array_equal(reopened["e"], memory["e"])
+    assert reopened.info["plant_steps"] == memory.info["plant_steps"]
+    with pytest.raises(vdcpin.ConfigError, match="key 'block'"):
+        paper_run(stream=tmp_path / "other", block=0)
+
+
+def test_a_streamed_run_that_diverges_keeps_its_ticks_on_disk(tmp_path):
+    robot = vdcpin.load_robot("paper_2dof")
+    push = lambda t: np.array([5e5, 0.0])  # noqa: E731
+    with pytest.raises(vdcpin.SimulationDiverged) as info:
+        simulate(
+            robot, VDCController(robot, dt=1e-3), paper_trajectory(), duration=1.0,
+            disturbance=push, stream=tmp_path / "run", block=3,
+        )  # fmt: skip
+    kept = Result.load_stream(tmp_path / "run")
+    assert kept.diverged and len(kept["t"]) == len(info.value.signals["t"]) > 3
+    soft = with_elasticity(vdcpin.load_robot("paper_2dof", gravity=[0, -9.81, 0]), stiffness=10.0)
+    with pytest.raises(vdcpin.SimulationDiverged) as info:  # before the first tick
+        simulate(soft, PDGravity(soft, dt=1e-3), paper_trajectory(), duration=0.1,
+                 stream=tmp_path / "empty")  # fmt: skip
+    assert len(Result.load_stream(tmp_path / "empty")["t"]) == 0
+
+
+class Idle:
+    """A controller block that commands no torque, every 10 ms."""
+
+    dt = 1e-2
+
+    def reset(self) -> None:
+        """Nothing to forget."""
+
+    def update(self, t, reference, state) -> np.ndarray:
+        return np.zeros(2)
+
+
+def peak_bytes(duration: float, directory) -> int:
+    """Peak of the memory Python and NumPy allocate during a streamed run (after the first
+    ones: the compiled kernels and the models are loaded once)."""
+    robot = vdcpin.load_robot("paper_2dof")
+    controller = Idle()
+    tracemalloc.start()
+    simulate(robot, controller, paper_trajectory(), duration=duration, stream=directory, block=500)
+    peak = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
+    return peak
+
+
+def test_a_streamed_run_ten_times_longer_needs_no_more_memory(tmp_path):
+    """60 s and 600 s at 100 Hz (6,000 and 60,000 ticks) in blocks of 500: the peaks are
+    within 10 % (measured 271.2 and 271.2 kB; the 600 s run in memory peaks at 17.8 MB)."""
+    peak_bytes(1.0, tmp_path / "warm")
+    short, long = peak_bytes(60.0, tmp_path / "short"), peak_bytes(600.0, tmp_path / "long")
+    assert long < 1.1 * short, (short, long)
+    assert len(Result.load_stream(tmp_path / "long")["t"]) == 60_000
