@@ -48,3 +48,18 @@ def with_elasticity(robot: vdcpin.Robot, **changes) -> vdcpin.Robot:
     """The robot with some elastic arrays replaced (scalars broadcast)."""
     arrays = {k: np.broadcast_to(v, (robot.nv,)).astype(float) for k, v in changes.items()}
     return dataclasses.replace(robot, elasticity=dataclasses.replace(robot.elasticity, **arrays))
+
+
+def paper_vdc_ekf_run(duration: float, **options) -> vdcpin.Result:
+    """The paper's case run by ``simulate``: VDC on the indirect EKF at 1 kHz, eq. (59),
+    ``options`` passed on (sensors, faults, limits, streaming, ...)."""
+    from vdcpin.observers import IndirectEKF
+    from vdcpin.simulation import simulate
+    from vdcpin.trajectories import paper_trajectory
+    from vdcpin.vdc.controller import VDCController
+
+    robot = vdcpin.load_robot("paper_2dof")
+    controller, observer = VDCController(robot, dt=1e-3), IndirectEKF(robot, dt=1e-3)
+    return simulate(
+        robot, controller, paper_trajectory(), duration=duration, observer=observer, **options
+    )

@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from builders import paper_vdc_ekf_run
 
 import vdcpin
 from vdcpin.faults import Delay, Dropout, MotorFault, StuckEncoder
-from vdcpin.observers import IndirectEKF
 from vdcpin.plant import FlexibleJointPlant
 from vdcpin.sensors import Sensors
 from vdcpin.simulation import simulate
@@ -92,16 +92,8 @@ def test_a_weak_motor_delivers_its_fraction_of_the_command_from_its_start():
 def test_under_a_long_delay_the_run_tracks_or_stops_naming_time_and_joint_never_nan():
     robot = vdcpin.load_robot("paper_2dof")
     for ticks in (2, 40):
-        sensors = Sensors(faults=(Delay(ticks=ticks),))
         try:
-            result = simulate(
-                robot,
-                VDCController(robot, dt=1e-3),
-                paper_trajectory(),
-                duration=1.0,
-                observer=IndirectEKF(robot, dt=1e-3),
-                noise=sensors,
-            )
+            result = paper_vdc_ekf_run(1.0, noise=Sensors(faults=(Delay(ticks=ticks),)))
         except vdcpin.SimulationDiverged as error:
             assert ticks == 40 and 0.0 < error.time < 1.0 and error.joint in robot.joint_names
             result = error.signals

@@ -6,11 +6,10 @@ import tracemalloc
 
 import numpy as np
 import pytest
-from builders import with_elasticity
+from builders import paper_vdc_ekf_run, with_elasticity
 
 import vdcpin
 from vdcpin.baselines import PDGravity
-from vdcpin.observers import IndirectEKF
 from vdcpin.result import Result
 from vdcpin.simulation import simulate
 from vdcpin.trajectories import paper_trajectory
@@ -18,11 +17,7 @@ from vdcpin.vdc.controller import VDCController
 
 
 def paper_run(**options) -> Result:
-    robot = vdcpin.load_robot("paper_2dof")
-    controller, observer = VDCController(robot, dt=1e-3), IndirectEKF(robot, dt=1e-3)
-    return simulate(
-        robot, controller, paper_trajectory(), duration=0.25, observer=observer, **options
-    )
+    return paper_vdc_ekf_run(0.25, **options)
 
 
 def test_a_streamed_run_is_the_run_in_memory_block_by_block(tmp_path):

@@ -376,18 +376,9 @@ def test_the_kernels_check_every_input_the_state_module_names():
 
 def saturated_paper_run(limit: np.ndarray | None) -> dict[str, np.ndarray]:
     """The paper's case (VDC on the indirect EKF, 5 s), torque limits applied by simulate."""
-    from vdcpin.observers import IndirectEKF
-    from vdcpin.simulation import simulate
+    from builders import paper_vdc_ekf_run
 
-    robot = vdcpin.load_robot("paper_2dof")
-    result = simulate(
-        robot,
-        VDCController(robot, dt=1e-3),
-        paper_trajectory(),
-        duration=5.0,
-        observer=IndirectEKF(robot, dt=1e-3),
-        torque_limit=limit,
-    )
+    result = paper_vdc_ekf_run(5.0, torque_limit=limit)
     return {name: result[name] for name in ("t", "e", "u")}
 
 
