@@ -450,3 +450,62 @@ def test_the_fastest_spring_mode_of_one_joint_is_its_closed_form(tmp_path):
     assert fastest_spring_mode(robot) == pytest.approx(
         np.sqrt(500.0 * (1 / M + 1 / 0.2)), rel=1e-12
     )
+
+
+def inertial_xml(mass: float, com: str, inertia: tuple[float, ...]) -> str:
+    ixx, iyy, izz, ixy, ixz, iyz = inertia
+    return (
+        f'<inertial><origin xyz="{com}"/><mass value="{mass}"/><inertia ixx="{ixx}" '
+        f'iyy="{iyy}" izz="{izz}" ixy="{ixy}" ixz="{ixz}" iyz="{iyz}"/></inertial>'
+    )
+
+
+def test_a_sidecar_gives_the_mass_properties_a_urdf_lacks(tmp_path):
+    """A kinematics-only URDF plus the sidecar's links section is the robot of the same URDF
+    with those <inertial> elements, as Pinocchio reads it: a tool on a fixed joint included."""
+    masses = {
+        "l1": (2.0, [0.1, 0.0, 0.02], (0.02, 0.03, 0.04, 0.001, 0.0, 0.002)),
+        "l2": (1.0, [0.2, 0.01, 0.0], (0.01, 0.012, 0.015, 0.0, 0.001, 0.0)),
+        "tool": (0.3, [0.0, 0.0, 0.05], (0.001, 0.001, 0.0015, 0.0, 0.0, 0.0)),
+    }
+    tool_joint = (
+        '<joint name="mount" type="fixed"><parent link="l2"/><child link="tool"/>'
+        '<origin xyz="0.3 0 0" rpy="0 0.5 0"/></joint>'
+    )
+    joints = (
+        joint_xml("j1", "revolute", "base", "l1")
+        + joint_xml("j2", "revolute", "l1", "l2", axis="0 1 0")
+        + tool_joint
+    )
+    bare = write_urdf(
+        tmp_path, "".join(f'<link name="{n}"/>' for n in masses) + joints, "bare.urdf"
+    )
+    full_links = "".join(
+        f'<link name="{n}">{inertial_xml(m, " ".join(map(str, c)), i)}</link>'
+        for n, (m, c, i) in masses.items()
+    )
+    full = write_urdf(tmp_path, full_links + joints, "full.urdf")
+    joint_entry = {"stiffness": 1e3, "motor_inertia": 0.1, "motor_friction": 0.0}
+    elastic = {
+        "joints": {"j1": joint_entry, "j2": joint_entry},
+        "links": {n: {"mass": m, "com": c, "inertia": list(i)} for n, (m, c, i) in masses.items()},
+    }
+    given = vdcpin.load_robot(bare, elastic=elastic)
+    reference = vdcpin.load_robot(full, elastic={"joints": elastic["joints"]})
+    for a, b in zip(given.model.inertias, reference.model.inertias, strict=True):
+        np.testing.assert_allclose(a.toDynamicParameters(), b.toDynamicParameters(), atol=1e-12)
+    assert given.model.inertias[2].mass == pytest.approx(1.3)  # the tool rides on joint 2
+    with pytest.raises(vdcpin.ConfigError, match="link 'l1' has an <inertial> in the URDF"):
+        vdcpin.load_robot(full, elastic=elastic)
+    bad = {
+        **elastic,
+        "links": {"l1": {"mass": 1.0, "com": [0, 0, 0], "inertia": [1, 1, 3, 0, 0, 0]}},
+    }
+    with pytest.raises(vdcpin.ConfigError, match="key 'inertia'.*not the inertia of a body"):
+        vdcpin.load_robot(bare, elastic=bad)
+    bad["links"] = {"l1": {"com": [0, 0, 0], "inertia": [1, 1, 1, 0, 0, 0]}}
+    with pytest.raises(vdcpin.ConfigError, match="key 'mass'"):
+        vdcpin.load_robot(bare, elastic=bad)
+    bad["links"] = {"elbow": masses["l1"]}
+    with pytest.raises(vdcpin.ConfigError, match="elbow"):
+        vdcpin.load_robot(bare, elastic=bad)

@@ -36,11 +36,10 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
-from .config_file import check_keys, check_names, number, read_yaml
+from .config_file import check_keys, check_names, number
 from .exceptions import ConfigError
 
 #: Keys a joint entry (or ``defaults``) may hold.
@@ -53,7 +52,9 @@ JOINT_KEYS = (
     "link_damping",
     "torque_limit",
 )
-TOP_KEYS = ("robot", "gravity", "defaults", "joints")
+TOP_KEYS = ("robot", "gravity", "defaults", "joints", "links")
+#: Keys of a link entry of a sidecar: what a URDF without ``<inertial>`` elements lacks.
+LINK_KEYS = ("mass", "com", "inertia")
 
 #: Natural frequency of the default spring against the link's own inertia, in Hz.
 DEFAULT_FREQUENCY_HZ = 15.0
@@ -172,12 +173,74 @@ def parse_elasticity(
     return JointElasticity(*(c.copy() for c in columns), source=file), gravity
 
 
-def load_elasticity(
-    path: Path, chain: list[str], known_joints: set[str]
-) -> tuple[JointElasticity, np.ndarray | None]:
-    """Read and validate a sidecar file (safe YAML loading); see :func:`parse_elasticity`."""
-    data = read_yaml(path, "sidecar")
-    return parse_elasticity(data, chain, known_joints, file=str(path))
+@dataclass(frozen=True)
+class LinkInertia:
+    """A link's mass properties, given by a sidecar where the URDF has none.
+
+    Attributes:
+        mass: kg.
+        com: Centre of mass in the link frame, m, size 3.
+        inertia: Rotational inertia about the centre of mass, link frame axes, kg·m²:
+            ``ixx, iyy, izz, ixy, ixz, iyz``.
+    """
+
+    mass: float
+    com: np.ndarray
+    inertia: np.ndarray
+
+    @property
+    def matrix(self) -> np.ndarray:
+        """The 3×3 rotational inertia about the centre of mass, kg·m²."""
+        ixx, iyy, izz, ixy, ixz, iyz = self.inertia
+        return np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
+
+
+def parse_link_inertias(data: object, links: list[str], file: str) -> dict[str, LinkInertia]:
+    """The ``links`` section of a sidecar: per link ``mass`` (kg, > 0), ``com`` (3 numbers,
+    m) and ``inertia`` (6 numbers, kg·m²), each checked: the inertia must be that of a body
+    (its principal moments positive and each at most the sum of the other two).
+
+    Args:
+        data: The sidecar document.
+        links: The URDF's link names.
+        file: Name reported in errors.
+    """
+    top = check_keys(data, file, None, TOP_KEYS)
+    entries = check_names(top.get("links"), file, links, "link", "links")
+    inertias = {}
+    for name, entry in entries.items():
+        entry = check_keys(entry, file, name, LINK_KEYS)
+        for key in LINK_KEYS:
+            if key not in entry:
+                raise ConfigError(f"missing value of link '{name}'", file=file, key=key)
+        mass = number(entry["mass"], file, None, "mass")
+        com, inertia = (
+            _numbers(entry[key], size, file, name, key)
+            for key, size in (("com", 3), ("inertia", 6))
+        )
+        link = LinkInertia(mass, com, inertia)
+        moments = np.linalg.eigvalsh(link.matrix)
+        if not mass > 0.0:
+            raise ConfigError(
+                f"link '{name}': must be positive, got {mass}", file=file, key="mass"
+            )
+        if not (moments.min() > 0.0 and 2.0 * moments.max() <= moments.sum() * (1 + 1e-12)):
+            raise ConfigError(
+                f"link '{name}': not the inertia of a body (principal moments {moments}: each "
+                "must be positive and at most the sum of the other two)",
+                file=file,
+                key="inertia",
+            )
+        inertias[name] = link
+    return inertias
+
+
+def _numbers(value: object, size: int, file: str, link: str, key: str) -> np.ndarray:
+    if not isinstance(value, list) or len(value) != size:
+        raise ConfigError(
+            f"link '{link}': must be a list of {size} numbers, got {value!r}", file=file, key=key
+        )
+    return np.array([number(x, file, None, key) for x in value])
 
 
 def default_elasticity(joint_inertia: np.ndarray) -> JointElasticity:

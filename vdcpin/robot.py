@@ -11,7 +11,14 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-from .elastic import JointElasticity, default_elasticity, load_elasticity, parse_elasticity
+from .config_file import read_yaml
+from .elastic import (
+    JointElasticity,
+    LinkInertia,
+    default_elasticity,
+    parse_elasticity,
+    parse_link_inertias,
+)
 from .exceptions import ConfigError, DefaultElasticityWarning, RobotModelError
 from .robot_sources import RobotSource, bundled_robots_dir, resolve_source
 from .urdf_tree import inspect_urdf
@@ -167,7 +174,7 @@ def check_mass(model: pin.Model, file: str) -> None:
         )
         raise RobotModelError(
             f"moves no mass or inertia ({what}); add <inertial> elements with a mass and an "
-            "inertia to the URDF",
+            "inertia to the URDF, or give them in the sidecar's links section",
             file=file,
             joint=names[i],
         )
@@ -197,9 +204,10 @@ def _find_sidecar(source: RobotSource) -> Path | None:
 
 
 def _build_model(
-    source: RobotSource, chain: list[str]
+    source: RobotSource, chain: list[str], links: Mapping[str, LinkInertia]
 ) -> tuple[pin.Model, pin.Model | None, tuple[str, ...]]:
-    """Pinocchio model of ``chain``, other joints locked at neutral.
+    """Pinocchio model of ``chain`` with the mass properties ``links`` adds (to links the URDF
+    gives none), other joints locked at neutral.
 
     Returns:
         The model, the full model (``None`` if no joint was locked) and the locked joints.
@@ -210,6 +218,12 @@ def _build_model(
         raise RobotModelError(
             f"Pinocchio cannot build it: {error}", file=str(source.urdf_path)
         ) from error
+    for name, link in links.items():  # onto the joint that moves the link, where it sits
+        frame = full.frames[full.getFrameId(name, pin.BODY)]
+        body = pin.Inertia(link.mass, link.com, link.matrix)
+        full.inertias[frame.parentJoint] = full.inertias[frame.parentJoint] + frame.placement.act(
+            body
+        )
     locked = [name for name in list(full.names)[1:] if name not in chain]
     model = full
     if locked:
@@ -230,8 +244,11 @@ def _build_model(
     return model, (full if locked else None), tuple(locked)
 
 
-def _default_robot(source: RobotSource, tip: str | None) -> tuple[Robot, set[str]]:
-    """The robot of ``source`` up to ``tip``, with the default elasticity.
+def _default_robot(
+    source: RobotSource, tip: str | None, sidecar: object = None, file: str = "<elastic>"
+) -> tuple[Robot, set[str]]:
+    """The robot of ``source`` up to ``tip``, with the default elasticity and the mass
+    properties of the ``links`` section of the ``sidecar`` document, if any.
 
     Returns:
         The robot and the names of every moving joint of its URDF (locked ones included).
@@ -240,7 +257,16 @@ def _default_robot(source: RobotSource, tip: str | None) -> tuple[Robot, set[str
     tip = tip if tip is not None else source.default_tip
     chain = tree.chain_to(tip) if tip is not None else tree.serial_chain()
     tree.check_chain(chain)
-    model, full, locked = _build_model(source, chain)
+    links = {} if sidecar is None else parse_link_inertias(sidecar, tree.links, file)
+    for name in links:
+        if name not in tree.massless_links:
+            raise ConfigError(
+                f"link '{name}' has an <inertial> in the URDF; the sidecar gives only what the "
+                "URDF lacks",
+                file=file,
+                key="links",
+            )
+    model, full, locked = _build_model(source, chain, links)
     check_mass(model, str(source.urdf_path))
     robot = Robot(
         name=source.name,
@@ -297,23 +323,25 @@ def load_robot(
         The robot.
     """
     robot_source = resolve_source(source)
-    robot, known = _default_robot(robot_source, tip)
-    sidecar_gravity = None
-    if isinstance(elastic, Mapping):
-        elasticity, sidecar_gravity = parse_elasticity(elastic, robot.joint_names, known)
-    else:
+    sidecar, file, found = elastic, "<elastic>", isinstance(elastic, Mapping)
+    if not found:
         path = Path(elastic) if elastic is not None else _find_sidecar(robot_source)
-        if path is None:
-            elasticity = robot.elasticity
-            tip_option = f" --tip {robot.tip}" if robot.tip != robot_source.default_tip else ""
-            warnings.warn(
-                f"{robot_source.name}: no elasticity sidecar found; using vdcpin's defaults "
-                f"(write one with `vdcpin init-elastic {source}{tip_option}`)",
-                DefaultElasticityWarning,
-                stacklevel=2,
-            )
-        else:
-            elasticity, sidecar_gravity = load_elasticity(path, robot.joint_names, known)
+        found = path is not None
+        sidecar = read_yaml(path, "sidecar") if found else None  # an empty file reads as None
+        file = str(path)
+    robot, known = _default_robot(robot_source, tip, sidecar, file)
+    sidecar_gravity = None
+    if not found:
+        elasticity = robot.elasticity
+        tip_option = f" --tip {robot.tip}" if robot.tip != robot_source.default_tip else ""
+        warnings.warn(
+            f"{robot_source.name}: no elasticity sidecar found; using vdcpin's defaults "
+            f"(write one with `vdcpin init-elastic {source}{tip_option}`)",
+            DefaultElasticityWarning,
+            stacklevel=2,
+        )
+    else:
+        elasticity, sidecar_gravity = parse_elasticity(sidecar, robot.joint_names, known, file)
     chosen = gravity if gravity is not None else sidecar_gravity
     if chosen is not None:
         robot.model.gravity = pin.Motion(_gravity_vector(chosen), np.zeros(3))

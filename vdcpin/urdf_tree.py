@@ -46,6 +46,7 @@ class UrdfTree:
         joints: Every joint by name.
         child_joints: For each link, the joints that hang from it.
         parent_joint: For each link but the root, the joint above it.
+        massless_links: The links without an ``<inertial>`` element or with zero mass.
     """
 
     path: Path
@@ -53,6 +54,7 @@ class UrdfTree:
     joints: dict[str, UrdfJoint]
     child_joints: dict[str, list[str]]
     parent_joint: dict[str, str]
+    massless_links: frozenset[str] = frozenset()
 
     @property
     def links(self) -> list[str]:
@@ -226,4 +228,7 @@ def inspect_urdf(path: Path) -> UrdfTree:
             "their joints form a loop",
             file=str(path),
         )
-    return UrdfTree(Path(path), roots[0], joints, child_joints, ordered)
+    massless = frozenset(
+        link.name for link in robot.links if link.inertial is None or not link.inertial.mass
+    )
+    return UrdfTree(Path(path), roots[0], joints, child_joints, ordered, massless)
