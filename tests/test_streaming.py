@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import tracemalloc
+from dataclasses import fields
 
 import numpy as np
 import pytest
@@ -84,3 +85,26 @@ def test_a_streamed_run_ten_times_longer_needs_no_more_memory(tmp_path):
     short, long = peak_bytes(60.0, tmp_path / "short"), peak_bytes(600.0, tmp_path / "long")
     assert long < 1.1 * short, (short, long)
     assert len(Result.load_stream(tmp_path / "long")["t"]) == 60_000
+
+
+@pytest.mark.parametrize("stream", [False, True])
+def test_a_log_of_every_kth_tick_keeps_those_ticks_and_the_metrics_of_every_one(stream, tmp_path):
+    """Every 7th tick kept (blocks of 50: 50 is no multiple of 7); the metrics computed as
+    the run went equal those of the whole log, and are what compute_metrics gives for it."""
+    from vdcpin.metrics import compute_metrics
+
+    full = paper_run()
+    where = {"stream": tmp_path / "run"} if stream else {}
+    kept = paper_run(log_every=7, block=50, after=0.1, **where)
+    assert len(kept["t"]) == 36  # ticks 0, 7, ..., 245 of 250
+    for name, value in full.signals.items():
+        np.testing.assert_array_equal(kept[name], value[::7], err_msg=name)
+    expected, got = compute_metrics(full, after=0.1), compute_metrics(kept, after=0.1)
+    for item in fields(got):
+        np.testing.assert_allclose(
+            getattr(got, item.name), getattr(expected, item.name), rtol=1e-12, err_msg=item.name
+        )
+    with pytest.raises(vdcpin.ConfigError, match="logged every 7th tick.*after 0.1 s"):
+        compute_metrics(kept, after=0.2)
+    with pytest.raises(vdcpin.ConfigError, match="key 'log_every'"):
+        paper_run(log_every=0)

@@ -106,12 +106,13 @@ def compute_metrics(
     for name, signal in zip(_JOINT_SIGNALS, signals, strict=True):
         if signal.ndim != 2 or signal.shape[0] != t.size:
             raise ConfigError(f"shape {signal.shape} is not ({t.size}, nv)", key=name)
-    if not (math.isfinite(band) and band > 0.0):
-        raise ConfigError(f"must be a positive angle in rad, got {band}", key="band")
     t0, last_dt = float(t[0]), float(t[-1] - t[-2])
-    duration = float(t[-1] - t0) + last_dt
-    after = transient_end(duration, after)
-    sums = _Sums(signals[0].shape[1])
+    stored = result.info.get("metrics")
+    if stored is not None:  # a log of every k-th tick: the run computed them on every tick
+        return _stored_metrics(stored, band, after)
+    totals = MetricsAccumulator(
+        signals[0].shape[1], t.size, float(t[-1] - t0) + last_dt, band=band, after=after
+    )
     for start in range(0, t.size, BLOCK):  # a block at a time: a long run's arrays may be
         stop = min(start + BLOCK, t.size)  # memory-mapped files (Result.load_stream)
         times = np.asarray(t[start : min(stop + 1, t.size)], dtype=float)
@@ -119,45 +120,55 @@ def compute_metrics(
         if not np.all(dt > 0.0):
             raise ConfigError(f"needs at least two increasing ticks, got {t.size}", key="t")
         e, u, dphi = (np.asarray(x[start:stop], dtype=float) for x in signals)
-        sums.add(start, times[: stop - start] - t0 > after - 0.5 * dt, dt, e, u, dphi, band)
-    if not (after >= 0.0 and sums.steady_time > 0.0):
-        raise ConfigError(f"{after} s is not within the run's {duration:.6g} s", key="after")
-    return Metrics(
-        rms=np.sqrt(sums.square / duration),  # eq. 61
-        rms_norm=float(np.sqrt(sums.square.sum() / duration)),  # eq. 62
-        rms_after=np.sqrt(sums.square_after / sums.steady_time),
-        rms_norm_after=float(np.sqrt(sums.square_after.sum() / sums.steady_time)),
-        settling_time=np.where(sums.entered >= 0, _time_of(t, sums.entered) - t0, np.inf),
-        settling_time_stay=np.where(
-            sums.last_outside >= 0, _time_of(t, sums.last_outside + 1) - t0, 0.0
-        ),
-        max_torque=sums.max_torque,
-        max_torque_after=sums.max_torque_after,
-        control_energy=float(sums.energy),
-        max_motor_speed=sums.max_speed,
-        duration=duration,
-        band=float(band),
-        after=float(after),
-    )
+        totals.add(times[: stop - start], dt, e, u, dphi)
+    return totals.metrics()
 
 
 #: Ticks per block of :func:`compute_metrics`.
 BLOCK = 1 << 16
 
 
-class _Sums:
-    """Running sums and extremes of :func:`compute_metrics` over blocks of ticks."""
+class MetricsAccumulator:
+    """:func:`compute_metrics` of a run handed in consecutive blocks of ticks: what a run
+    that logs only every k-th tick computes on every tick as it goes.
 
-    def __init__(self, nv: int) -> None:
+    Args:
+        nv: Joints.
+        ticks: Ticks of the whole run.
+        duration: :math:`T = \\sum_k \\Delta t_k`, s.
+        band: As for :func:`compute_metrics`.
+        after: As for :func:`compute_metrics`.
+    """
+
+    def __init__(
+        self,
+        nv: int,
+        ticks: int,
+        duration: float,
+        *,
+        band: float = 1.15e-3,
+        after: float | None = None,
+    ) -> None:
+        if not (math.isfinite(band) and band > 0.0):
+            raise ConfigError(f"must be a positive angle in rad, got {band}", key="band")
+        self.band, self.ticks, self.duration = float(band), ticks, duration
+        self.after = transient_end(duration, after)
         self.square, self.square_after = np.zeros(nv), np.zeros(nv)
         self.steady_time = self.energy = 0.0
         self.max_torque, self.max_torque_after = np.zeros(nv), np.zeros(nv)
         self.max_speed = np.zeros(nv)
-        self.entered = np.full(nv, -1)  # first tick inside the band, per joint
-        self.last_outside = np.full(nv, -1)  # last tick outside it
+        self.entered = np.full(nv, np.inf)  # time of the first tick inside the band
+        self.last_outside = np.full(nv, -1)  # the last tick outside it, and the next time
+        self.next_time = np.zeros(nv)
+        self.count, self.t0 = 0, math.nan
 
-    def add(self, start, steady, dt, e, u, dphi, band) -> None:
-        """Ticks ``start .. start + len(dt)`` (``steady``: those in the after window)."""
+    def add(
+        self, t: np.ndarray, dt: np.ndarray, e: np.ndarray, u: np.ndarray, dphi: np.ndarray
+    ) -> None:
+        """The next ticks: times ``t`` and their ``dt`` (s), ``e``, ``u``, ``dphi`` rows."""
+        if self.count == 0:
+            self.t0 = float(t[0])
+        steady = t - self.t0 > self.after - 0.5 * dt
         square = e**2
         self.square += dt @ square
         self.square_after += dt[steady] @ square[steady]
@@ -169,18 +180,61 @@ class _Sums:
                 self.max_torque_after, np.abs(u[steady]).max(axis=0)
             )
         self.max_speed = np.maximum(self.max_speed, np.abs(dphi).max(axis=0))
-        inside = np.abs(e) <= band
-        first = np.where(inside.any(axis=0), start + np.argmax(inside, axis=0), -1)
-        self.entered = np.where(self.entered >= 0, self.entered, first)
+        inside = np.abs(e) <= self.band
+        first = np.where(inside.any(axis=0), t[np.argmax(inside, axis=0)], np.inf)
+        self.entered = np.where(np.isfinite(self.entered), self.entered, first)
         outside = ~inside
-        last = start + len(dt) - 1 - np.argmax(outside[::-1], axis=0)
-        self.last_outside = np.where(outside.any(axis=0), last, self.last_outside)
+        last = len(t) - 1 - np.argmax(outside[::-1], axis=0)
+        moved = outside.any(axis=0)
+        self.last_outside = np.where(moved, self.count + last, self.last_outside)
+        self.next_time = np.where(moved, t[last] + dt[last], self.next_time)
+        self.count += len(t)
+
+    def metrics(self) -> Metrics:
+        """The metrics of the ticks added (all ``ticks`` of the run)."""
+        if not (self.after >= 0.0 and self.steady_time > 0.0):
+            raise ConfigError(
+                f"{self.after} s is not within the run's {self.duration:.6g} s", key="after"
+            )
+        settled = np.where(self.last_outside >= self.ticks - 1, np.inf, self.next_time)
+        return Metrics(
+            rms=np.sqrt(self.square / self.duration),  # eq. 61
+            rms_norm=float(np.sqrt(self.square.sum() / self.duration)),  # eq. 62
+            rms_after=np.sqrt(self.square_after / self.steady_time),
+            rms_norm_after=float(np.sqrt(self.square_after.sum() / self.steady_time)),
+            settling_time=self.entered - self.t0,
+            settling_time_stay=np.where(self.last_outside >= 0, settled - self.t0, 0.0),
+            max_torque=self.max_torque,
+            max_torque_after=self.max_torque_after,
+            control_energy=float(self.energy),
+            max_motor_speed=self.max_speed,
+            duration=self.duration,
+            band=self.band,
+            after=float(self.after),
+        )
 
 
-def _time_of(t: np.ndarray, ticks: np.ndarray) -> np.ndarray:
-    """The times of the ``ticks`` (>= 0), s; ``inf`` for a tick past the last."""
-    times = np.asarray(t[np.clip(ticks, 0, t.size - 1)], dtype=float)
-    return np.where(ticks >= t.size, np.inf, times)
+def _stored_metrics(stored: dict, band: float, after: float | None) -> Metrics:
+    """The metrics a run computed on every tick, if asked with the ``band`` and ``after`` it
+    used."""
+    after = transient_end(stored["duration"], after)
+    if band != stored["band"] or after != stored["after"]:
+        raise ConfigError(
+            f"this run logged every {stored['log_every']}th tick; its metrics were computed "
+            f"as it ran, with band {stored['band']} rad and after {stored['after']} s: ask for "
+            "those, or run it again with the ones wanted",
+            key="band" if band != stored["band"] else "after",
+        )
+    values = {}
+    for item in fields(Metrics):
+        value = stored[item.name]
+        array = np.array(value, dtype=float) if isinstance(value, list) else value
+        values[item.name] = (
+            np.where(np.isnan(array), np.inf, array)
+            if isinstance(value, list)
+            else (math.inf if value is None else value)
+        )
+    return Metrics(**values)
 
 
 def _finite_or_none(value: float | np.ndarray) -> float | list[float | None] | None:

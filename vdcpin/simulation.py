@@ -29,6 +29,7 @@ import pinocchio as pin
 
 from .config_file import positive_time
 from .exceptions import ConfigError, SimulationDiverged
+from .metrics import MetricsAccumulator
 from .plant import FlexibleJointPlant
 from .result import Result, ResultWriter
 from .robot import Robot
@@ -148,6 +149,9 @@ def simulate(
     plant: FlexibleJointPlant | None = None,
     stream: str | Path | None = None,
     block: int = 10_000,
+    log_every: int = 1,
+    band: float = 1.15e-3,
+    after: float | None = None,
     power_flows: bool = False,
     motor_faults: tuple = (),
     progress: bool | None = None,
@@ -178,7 +182,14 @@ def simulate(
             run's length, and the :class:`Result` returned (or carried by a
             :class:`SimulationDiverged`) is memory-mapped from those files
             (:meth:`Result.load_stream`).
-        block: Ticks per block written when streaming.
+        block: Ticks per block written when streaming (or kept, with ``log_every``).
+        log_every: Log every k-th tick only (the first, the (k+1)-th, ...). The metrics are
+            still computed on every tick, as the run goes, into ``info["metrics"]``, with
+            ``band`` and ``after`` (:func:`vdcpin.metrics.compute_metrics`, which returns them
+            for this run when asked with the same).
+        band: Settling band of those metrics, rad.
+        after: Start of their after-transient window, s (by default as for
+            :func:`vdcpin.metrics.compute_metrics`).
         power_flows: Log the virtual power flows of a controller that has them (``p_link``,
             ``p_joint``): an RNEA of the plant's motion and the flows at every tick, about as
             much again as a VDC tick; off by default.
@@ -193,8 +204,10 @@ def simulate(
     """
     control_dt = float(controller.dt if control_dt is None else control_dt)
     steps, substeps = control_ticks(duration, control_dt, plant_dt)
-    if stream is not None and not int(block) >= 1:
+    if not int(block) >= 1:
         raise ConfigError(f"must be at least one tick, got {block}", key="block")
+    if not int(log_every) >= 1:
+        raise ConfigError(f"must be at least 1 (every tick), got {log_every}", key="log_every")
     model = robot.model
     start_q = None  # the start at rest on the springs, set up in the loop's try block
     if plant is None:
@@ -219,8 +232,8 @@ def simulate(
     sensors.reset()
     show = progress if progress is not None else (sys.stderr.isatty() and steps > 2000)
     every = max(1, steps // 100) if show else steps + 1  # ticks between progress updates
-    # every signal preallocated for the run, or for a block of it when streamed to disk
-    rows = steps if stream is None else min(steps, int(block))
+    # every signal preallocated for the run, or for a block of it (streamed, or decimated)
+    rows = steps if stream is None and log_every == 1 else min(steps, int(block))
     schedule = _Clock(trajectory, plant.t, control_dt, steps, rows, list(model.names)[1:])
     times, references = schedule.block(0)  # sampled up front, a block at a time
     nq, nv = model.nq, model.nv
@@ -234,7 +247,10 @@ def simulate(
     flows = power_flows and hasattr(controller, "virtual_power_flows")
     if flows:
         sizes.update(p_parent=nv, p_link_side=nv)  # one link per joint
-    writer = None if stream is None else ResultWriter(stream)
+    sink = None  # where full blocks go: a file writer, or the decimated log in memory
+    if stream is not None or log_every > 1:
+        totals = MetricsAccumulator(nv, steps, steps * control_dt, band=band, after=after)
+        sink = _Sink(ResultWriter(stream) if stream is not None else None, int(log_every), totals)
     logs = {name: np.empty((rows, size)) for name, size in sizes.items()}
     logs["state"] = np.empty((rows, 4, nv))  # the plant's v, phi, dphi, tau, in one copy
     if adaptive:
@@ -330,8 +346,8 @@ def simulate(
                 plant.step(delivered, plant_dt, u_d, steps=substeps)
             spent_plant += clock() - start
             u_last = u
-            if writer is not None and r == rows - 1:  # a full block: to disk
-                writer.append(_signals(model, times, references, logs, rows, parents))
+            if sink is not None and r == rows - 1:  # a full block: out of memory
+                sink.append(_signals(model, times, references, logs, rows, parents), base)
                 base += rows
                 if base < steps:
                     times, references = schedule.block(base)
@@ -352,14 +368,12 @@ def simulate(
         )
         info.update(diverged=True, diverged_at=diverged.time, divergence=str(diverged))
         diverged.signals = _finish(
-            model, times, references, logs, logged, parents, base, writer, info
+            model, times, references, logs, logged, parents, base, sink, info
         )
         raise diverged from error
     except SimulationDiverged as error:
         info.update(diverged=True, diverged_at=error.time, divergence=str(error))
-        error.signals = _finish(
-            model, times, references, logs, logged, parents, base, writer, info
-        )
+        error.signals = _finish(model, times, references, logs, logged, parents, base, sink, info)
         raise
     info["block_time"] = {
         "plant": spent_plant,
@@ -368,7 +382,7 @@ def simulate(
     }
     info["wall_time"] = time.perf_counter() - started
     info["plant_steps"] = plant_steps if substeps is None else substeps * steps
-    return _finish(model, times, references, logs, logged, parents, base, writer, info)
+    return _finish(model, times, references, logs, logged, parents, base, sink, info)
 
 
 def _check_fault_joints(faults: tuple, joints: list[str]) -> None:
@@ -434,16 +448,49 @@ def _finish(
     logged: int,
     parents: np.ndarray | None,
     base: int,
-    writer: ResultWriter | None,
+    sink: _Sink | None,
     info: dict,
 ) -> Result:
-    """The run's :class:`Result`: from the logs in memory, or the last block written out and
-    the streamed files opened."""
-    if writer is None:
+    """The run's :class:`Result`: from the logs in memory, or the last block handed to the
+    ``sink`` and its result."""
+    if sink is None:
         return Result(_signals(model, times, references, logs, logged, parents), info)
     if logged > base or base == 0:  # the last rows (or an empty run's signals)
-        writer.append(_signals(model, times, references, logs, logged - base, parents))
-    return writer.close(info)
+        sink.append(_signals(model, times, references, logs, logged - base, parents), base)
+    return sink.close(info)
+
+
+class _Sink:
+    """Where a run's blocks of ticks go when it is streamed or logs every k-th tick: the
+    metrics take every tick, the log (a file ``writer``, or memory) every ``every``-th."""
+
+    def __init__(self, writer: ResultWriter | None, every: int, totals) -> None:
+        self.writer, self.every, self.totals = writer, every, totals
+        self.kept: list[dict[str, np.ndarray]] = []
+
+    def append(self, signals: dict[str, np.ndarray], first: int) -> None:
+        """A block of ticks ``first ..``, every signal at every tick."""
+        t = signals["t"]
+        if len(t):
+            dt = np.full(len(t), self.totals.duration / self.totals.ticks)
+            self.totals.add(t, dt, signals["e"], signals["u"], signals["dphi"])
+        offset = -first % self.every  # the ticks logged are the multiples of every
+        kept = {name: value[offset :: self.every] for name, value in signals.items()}
+        if self.writer is not None:
+            self.writer.append(kept)
+        else:
+            self.kept.append({name: value.copy() for name, value in kept.items()})
+
+    def close(self, info: dict) -> Result:
+        """The run: the files opened, or the kept rows joined; with a log of every k-th tick
+        the metrics of every tick in ``info["metrics"]``."""
+        if self.every > 1 and not info["diverged"]:
+            info["metrics"] = {**self.totals.metrics().to_dict(), "log_every": self.every}
+        info["log_every"] = self.every
+        if self.writer is not None:
+            return self.writer.close(info)
+        names = self.kept[0]
+        return Result({n: np.concatenate([b[n] for b in self.kept]) for n in names}, info)
 
 
 def _signals(
