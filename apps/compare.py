@@ -66,6 +66,12 @@ def register(commands: argparse._SubParsersAction) -> None:
         metavar="JOINT:START:FRACTION",
         help="a motor that delivers FRACTION of its torque from START on",
     )
+    parser.add_argument(
+        "--log-every",
+        type=int,
+        default=1,
+        help="keep every k-th tick of each run (the metrics still take every tick)",
+    )
     parser.add_argument("--out", default="out/compare", help="directory of the results")
     parser.add_argument("--html", help="also write the 3-D playback as one HTML file")
     parser.add_argument(
@@ -118,6 +124,7 @@ def run(args: argparse.Namespace) -> int:
         phi_noise=args.phi_noise,
         dphi_noise=args.dphi_noise,
         torque_limit=_numbers(args.torque_limit),
+        log_every=args.log_every,
         sensor_faults=_sensor_faults(args),
         motor_faults=_faults(MotorFault, "motor_fault", args.motor_fault, (int, float, float)),
     )

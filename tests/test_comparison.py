@@ -172,3 +172,16 @@ def test_faults_given_to_compare_reach_every_run(tmp_path):
     assert report["motor_faults"] == ["MotorFault(joint=1, start=0.1, fraction=0.5)"]
     run = vdcpin.Result.load(tmp_path / "run_vdc-ekf.npz")
     np.testing.assert_array_equal(run["u_applied"][100:, 1], 0.5 * run["u"][100:, 1])
+
+
+def test_a_comparison_that_logs_every_tenth_tick_reports_the_metrics_of_every_tick(tmp_path):
+    argv = ["compare", "--robot", "paper_2dof", "--controllers", "vdc-ekf,ct", "--duration"]
+    argv += ["0.3"]
+    reports = []
+    for every in ("1", "10"):
+        out = tmp_path / every
+        assert main([*argv, "--log-every", every, "--out", str(out)]) == 0
+        reports.append(json.loads((out / "metrics.json").read_text())["controllers"])
+        assert len(vdcpin.Result.load(out / "run_ct.npz")["t"]) == 300 // int(every)
+    assert numbers(reports[1]) == pytest.approx(numbers(reports[0]), rel=1e-12)
+    assert json.dumps(reports[1]).count("null") == json.dumps(reports[0]).count("null")

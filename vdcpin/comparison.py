@@ -52,6 +52,7 @@ class ComparisonSettings:
             the plant's drives and told to the controllers; ``None``: the robot's own.
         gains: A VDC gains file for the VDC controllers; by default
             :func:`~vdcpin.vdc.controller.find_gains`.
+        log_every: Keep every k-th tick of each run (the metrics still take every tick).
         sensor_faults: Faults of the motor encoders (:mod:`vdcpin.faults`), for every run.
         motor_faults: Faults of the motors (:class:`vdcpin.faults.MotorFault`).
     """
@@ -67,6 +68,7 @@ class ComparisonSettings:
     dphi_noise: float = 0.0
     torque_limit: float | tuple[float, ...] | None = None
     gains: str | None = None
+    log_every: int = 1
     sensor_faults: tuple = ()
     motor_faults: tuple = ()
 
@@ -139,6 +141,9 @@ def compare(
                 initial_q=start,
                 torque_limit=settings.torque_limit,
                 motor_faults=settings.motor_faults,
+                log_every=settings.log_every,
+                band=settings.band,
+                after=settings.after,
                 power_flows=True,  # a figure of the comparison
             )
         except SimulationDiverged as error:
