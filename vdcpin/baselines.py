@@ -53,7 +53,7 @@ import pinocchio as pin
 
 from .config_file import check_keys, number, positive_time, read_yaml
 from .exceptions import ConfigError
-from .robot import Robot
+from .robot import Robot, effective_inertia
 from .robot_sources import bundled_robots_dir
 from .state import JointState
 from .trajectories import Reference
@@ -87,10 +87,7 @@ def default_baseline_gains(robot: Robot) -> BaselineGains:
     (damping ratio 1.5), :math:`K_d = 20 (I + J)`: close to the paper's CT+PD gains on its arm
     (1900, 500, 110 for :math:`I + J \\approx 4.2` kg·m²).
     """
-    model = robot.model
-    mass = pin.crba(model, model.createData(), pin.neutral(model))
-    inertia = 1.0 / np.linalg.inv(np.triu(mass) + np.triu(mass, 1).T).diagonal()
-    total = inertia + robot.motor_inertia
+    total = effective_inertia(robot.model) + robot.motor_inertia
     return BaselineGains(400.0 * total, 60.0 * total, 20.0 * total)
 
 

@@ -10,7 +10,6 @@ at the start of a run; times are the plant's, in s; joints are indices in ``0 ..
 from __future__ import annotations
 
 import math
-from collections import deque
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -21,6 +20,14 @@ from .exceptions import ConfigError
 def _check(condition: bool, key: str, message: str) -> None:
     if not condition:
         raise ConfigError(message, key=key)
+
+
+def _check_start(start: float) -> None:
+    _check(math.isfinite(start) and start >= 0.0, "start", f"must be a time >= 0 s, got {start}")
+
+
+def _check_joint(joint: int) -> None:
+    _check(int(joint) >= 0, "joint", f"must be a joint index >= 0, got {joint}")
 
 
 @dataclass
@@ -37,12 +44,13 @@ class Dropout:
     start: float
     ticks: int
     period: float | None = None
-    _held: np.ndarray | None = field(default=None, init=False, repr=False)
+    _held: np.ndarray | None = field(default=None, init=False, repr=False)  # the last reading
+    _seen: bool = field(default=False, init=False, repr=False)
     _left: int = field(default=0, init=False, repr=False)
     _next: float = field(default=math.nan, init=False, repr=False)
 
     def __post_init__(self) -> None:
-        _check(math.isfinite(self.start) and self.start >= 0.0, "start", "must be a time >= 0 s")
+        _check_start(self.start)
         _check(int(self.ticks) >= 1, "ticks", f"must be at least 1, got {self.ticks}")
         if self.period is not None:
             _check(self.period > 0.0, "period", f"must be a positive time, got {self.period}")
@@ -50,19 +58,22 @@ class Dropout:
 
     def reset(self) -> None:
         """Back to before the first dropout."""
-        self._held, self._left, self._next = None, 0, float(self.start)
+        self._seen, self._left, self._next = False, 0, float(self.start)
 
     def spoil(self, t: float, motors: np.ndarray) -> None:
         """Apply to the readings ``motors`` (shape ``(2, nv)``: :math:`\\phi`, :math:`\\dot
         \\phi`) taken at ``t``, in place."""
-        if self._left == 0 and t >= self._next and self._held is not None:
+        if self._left == 0 and t >= self._next and self._seen:
             self._left = int(self.ticks)
             self._next = math.inf if self.period is None else self._next + self.period
         if self._left > 0:
             motors[...] = self._held
             self._left -= 1
-        else:
-            self._held = motors.copy()
+            return
+        if self._held is None or self._held.shape != motors.shape:
+            self._held = np.empty_like(motors)  # once: no tick allocates
+        self._held[...] = motors
+        self._seen = True
 
 
 @dataclass
@@ -74,21 +85,24 @@ class Delay:
     """
 
     ticks: int
-    _past: deque = field(default_factory=deque, init=False, repr=False)
+    _past: np.ndarray | None = field(default=None, init=False, repr=False)  # a ring of them
+    _count: int = field(default=0, init=False, repr=False)
 
     def __post_init__(self) -> None:
         _check(int(self.ticks) >= 1, "ticks", f"must be at least 1, got {self.ticks}")
 
     def reset(self) -> None:
         """Forget the readings in transit."""
-        self._past.clear()
+        self._count = 0
 
     def spoil(self, t: float, motors: np.ndarray) -> None:
         """As :meth:`Dropout.spoil`."""
-        self._past.append(motors.copy())
-        while len(self._past) > int(self.ticks) + 1:
-            self._past.popleft()
-        motors[...] = self._past[0]
+        size = int(self.ticks) + 1
+        if self._past is None or self._past.shape[1:] != motors.shape:
+            self._past = np.empty((size, *motors.shape))  # once: no tick allocates
+        self._past[self._count % size] = motors
+        self._count += 1
+        motors[...] = self._past[max(self._count - size, 0) % size]
 
 
 @dataclass
@@ -106,8 +120,8 @@ class StuckEncoder:
     _angle: float | None = field(default=None, init=False, repr=False)
 
     def __post_init__(self) -> None:
-        _check(int(self.joint) >= 0, "joint", f"must be a joint index >= 0, got {self.joint}")
-        _check(math.isfinite(self.start) and self.start >= 0.0, "start", "must be a time >= 0 s")
+        _check_joint(self.joint)
+        _check_start(self.start)
 
     def reset(self) -> None:
         """Unstick."""
@@ -138,8 +152,8 @@ class MotorFault:
     fraction: float
 
     def __post_init__(self) -> None:
-        _check(int(self.joint) >= 0, "joint", f"must be a joint index >= 0, got {self.joint}")
-        _check(math.isfinite(self.start) and self.start >= 0.0, "start", "must be a time >= 0 s")
+        _check_joint(self.joint)
+        _check_start(self.start)
         _check(0.0 <= self.fraction <= 1.0, "fraction", f"must be in [0, 1], got {self.fraction}")
 
     def spoil(self, t: float, u: np.ndarray) -> None:

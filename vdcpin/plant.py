@@ -67,10 +67,10 @@ class PlantEnergy:
 class FlexibleJointPlant:
     """Simulated flexible-joint robot.
 
-    Two integrators: :meth:`step`, classical RK4 at a fixed step, and :meth:`advance`, the
-    same RK4 with an embedded third-order error estimate, which chooses its own steps to keep the
-    estimated local
-    error of every state component below ``tolerance`` (relative to 1 + its size).
+    Two integrators over the same RK4 stages: :meth:`step`, at a fixed step, and
+    :meth:`advance`, with an embedded third-order error estimate, which chooses its own steps
+    to keep the estimated local error of every state component below ``tolerance`` (relative
+    to 1 + its size).
 
     Args:
         robot: The robot to simulate.
@@ -123,11 +123,6 @@ class FlexibleJointPlant:
         self._q = self._qs[kernels.Q]
         self._y = self._w[kernels.W_Y : kernels.W_Y + 3]  # v, phi, dphi
         self._torque = self._w[kernels.W_TORQUE : kernels.W_TORQUE + 3]  # spring, joint, u
-        # ABA's inputs (q, v) at RK4 stages 1, 2, 3: the stage buffers 0, 1, 0
-        self._stage_inputs = [
-            (self._qs[kernels.Q_STAGE + i], self._w[kernels.W_STAGE + 3 * i + kernels.V])
-            for i in range(2)
-        ]
         self._joint_torque = self._torque[kernels.JOINT]
         self._nv = nv
         self._no_disturbance = np.zeros(nv)
@@ -335,24 +330,24 @@ class FlexibleJointPlant:
         u, disturbance = self._inputs(u, u_d)
         h = positive_time(dt, "dt")
         model, data, refs, joint_torque = self.model, self._data, self._refs, self._joint_torque
-        begin, next_stage, aba = kernels.begin, kernels.next_stage, pin.aba
-        (q1, v1), (q2, v2) = self._stage_inputs  # stages 1 and 3, stage 2
-        q0, v0 = self._q, self._y[kernels.V]
+        qs, vs = self._pair_inputs
         for _ in range(steps):
-            # the RK4 stages, the last one ends the step
-            if begin(u, disturbance, self._acc, h, refs) >= 0:
-                self._vector("u", u, self._nv)  # raises naming the joint
-            aba(model, data, q1, v1, joint_torque)
-            next_stage(1, refs)
-            aba(model, data, q2, v2, joint_torque)
-            next_stage(2, refs)
-            aba(model, data, q1, v1, joint_torque)
-            bad = next_stage(3, refs)
+            self._stages(u, disturbance, h)
+            pin.aba(model, data, qs, vs, joint_torque)  # at the new state: the next first stage
+            bad = kernels.pair_accept(refs)
             self._t += h
             if bad >= 0:
                 self._raise_at(bad)
-            # eq. (24) at the new state: the next step's first stage
-            self._acc[:] = aba(model, data, q0, v0, joint_torque)
+
+    def _stages(self, u: np.ndarray, u_d: np.ndarray, h: float) -> None:
+        """RK4's stages 0-3 of a step of ``h`` (ABA at stages 1-3), up to the new state."""
+        if kernels.pair_begin(u, u_d, h, self._refs) >= 0:
+            self._vector("u", u, self._nv)  # raises naming the joint
+        model, data, refs, joint_torque = self.model, self._data, self._refs, self._joint_torque
+        qs, vs = self._pair_inputs
+        for k in range(1, kernels.PAIR_STAGES - 1):
+            pin.aba(model, data, qs, vs, joint_torque)
+            kernels.pair_next(k, refs)
 
     def advance(self, u: np.ndarray, duration: float, u_d: np.ndarray | None = None) -> int:
         """Advance the state by ``duration`` with the motor torque ``u`` held, in steps the
@@ -383,24 +378,14 @@ class FlexibleJointPlant:
         remaining = positive_time(duration, "duration")
         end = self._t + remaining
         model, data, refs, joint_torque = self.model, self._data, self._refs, self._joint_torque
-        begin, next_stage, error, aba = (
-            kernels.pair_begin,
-            kernels.pair_next,
-            kernels.pair_error,
-            pin.aba,
-        )
         qs, vs = self._pair_inputs
         accepted = 0
         while remaining > 0.0:
             last = self._h >= remaining * (1.0 - 1e-12)
             h = remaining if last else self._h
-            if begin(u, disturbance, h, refs) >= 0:
-                self._vector("u", u, self._nv)  # raises naming the joint
-            for k in range(1, kernels.PAIR_STAGES - 1):
-                aba(model, data, qs, vs, joint_torque)
-                next_stage(k, refs)
-            aba(model, data, qs, vs, joint_torque)
-            norm = error(refs)
+            self._stages(u, disturbance, h)
+            pin.aba(model, data, qs, vs, joint_torque)  # the fifth stage, at the new state
+            norm = kernels.pair_error(refs)
             if norm <= 1.0:
                 bad = kernels.pair_accept(refs)
                 accepted += 1

@@ -1,22 +1,25 @@
 r"""Per-joint arithmetic of the flexible-joint plant, compiled with numba.
 
-Pinocchio computes the link accelerations (ABA); these kernels do everything else of one RK4
-stage in one call over arrays allocated once: the spring torque, the motor acceleration, the
-stage slopes, the next stage's state on the configuration manifold, and the final combination
-with its divergence check. They are compiled once and cached on disk.
+Pinocchio computes the link accelerations (ABA); these kernels do everything else of one
+Runge-Kutta stage in one call over arrays allocated once: the spring torque, the motor
+acceleration, the stage slopes, the next stage's state on the configuration manifold, and the
+new state with its divergence check (and, for the error-controlled steps, the error estimate).
+One tableau serves both of the plant's integrators: classical RK4 (:data:`PAIR_A`), whose
+error-controlled steps add a fifth stage at the new state (:data:`PAIR_E`). They are compiled
+once and cached on disk.
 
 A step's kernels take the plant's two work arrays whole, ``w`` (``W_ROWS``, nv) and ``qs``
 (``Q_ROWS``, nq), and slice them into the arrays below themselves: numba's dispatch costs per
-argument, and a plant step makes five kernel calls. Rows of ``w``: ``y`` from ``W_Y``,
-``torque`` from ``W_TORQUE``, the two stage states (ping-pong) from ``W_STAGE``, ``params`` from
-``W_PARAMS``, ``slopes`` from ``W_SLOPES``, work space at ``W_SCRATCH``, the sane bounds of
-each joint's speed and deflection at ``W_BOUNDS`` and ``W_BOUNDS + 1``, the step length at
-``W_STEP``; rows of ``qs``: the configuration ``Q``, the two stage configurations from
-``Q_STAGE``, work space ``Q_SCRATCH``.
+argument. Rows of ``w``: ``y`` from ``W_Y``, ``torque`` from ``W_TORQUE``, ``params`` from
+``W_PARAMS``, work space at ``W_SCRATCH``, the sane bounds of each joint's speed and deflection
+at ``W_BOUNDS`` and ``W_BOUNDS + 1``, the step length at ``W_STEP``, the stages' ``slopes``
+from ``W_PAIR_SLOPES``, the state of the stage to come from ``W_PAIR_STAGE``, the link
+acceleration at the state at ``W_ACC`` and the tolerance at ``W_TOL``; rows of ``qs``: the
+configuration ``Q`` and the stage's from ``Q_PAIR_STAGE``.
 
-The plant calls them through :func:`begin` and :func:`next_stage`, which take the work arrays,
-``layout`` and Pinocchio's ``data.ddq`` by address (``refs``, see :data:`REFS`): two or four
-arguments a call instead of six.
+The plant calls them through :func:`pair_begin`, :func:`pair_next`, :func:`pair_error` and
+:func:`pair_accept`, which take the work arrays, ``layout`` and Pinocchio's ``data.ddq`` by
+address (``refs``, see :data:`REFS`): one to four arguments a call instead of six.
 
 Arrays (``nv`` joints, ``nq`` configuration entries):
 
@@ -27,7 +30,7 @@ Arrays (``nv`` joints, ``nq`` configuration entries):
 - ``y`` (3, nv): :math:`\dot q`, :math:`\phi`, :math:`\dot\phi`.
 - ``torque`` (3, nv): the spring torque :math:`K\delta`, the joint torque :math:`K\delta - D\dot q`
   given to ABA, and the applied motor torque :math:`u + u_d`.
-- ``slopes`` (4, 4, nv): per stage, the rates of :math:`q` (tangent), :math:`\dot q`,
+- ``slopes`` (5, 4, nv): per stage, the rates of :math:`q` (tangent), :math:`\dot q`,
   :math:`\phi`, :math:`\dot\phi`.
 
 Integration on the manifold is what ``pinocchio.integrate`` does for these joints: addition, or
@@ -47,18 +50,15 @@ K_, D_, F_, J_INV, LIMIT = 0, 1, 2, 3, 4  # rows of params
 V, PHI, DPHI = 0, 1, 2  # rows of y
 SPRING, JOINT, U = 0, 1, 2  # rows of torque
 # y and torque adjacent: the state and its spring torque are one block of 4 rows for a log
-W_Y, W_TORQUE, W_STAGE, W_PARAMS, W_SLOPES, W_SCRATCH, W_BOUNDS = 0, 3, 6, 12, 17, 33, 34
-W_STEP = 36  # [h, ...]: the step length, which :func:`begin` stores for :func:`next_stage`
-# the embedded pair: the slopes of its five stages (5 x 4 rows), its stage state (3 rows: v,
-# phi, dphi), the link acceleration at the state (its first stage, kept across a rejected
-# step), and the error tolerance (first entry) with the joint of the last step's worst error
-# (second entry)
-W_PAIR_SLOPES, W_PAIR_STAGE, W_ACC, W_TOL = 37, 57, 60, 61
-W_ROWS = 62
-Q, Q_STAGE, Q_SCRATCH, Q_PAIR_STAGE, Q_ROWS = 0, 1, 3, 4, 5
-RK4_WEIGHTS = np.array([1.0, 2.0, 2.0, 1.0]) / 6.0
-RK4_NODES = np.array([0.5, 0.5, 1.0])
-# The embedded pair of :func:`pair_begin`: classical RK4 with a fifth stage at the new state,
+W_Y, W_TORQUE, W_PARAMS, W_SCRATCH, W_BOUNDS = 0, 3, 6, 11, 12
+W_STEP = 14  # [h, ...]: the step length, which :func:`pair_begin` stores for the stages
+# the slopes of the five stages (5 x 4 rows), the state of the stage to come (3 rows: v, phi,
+# dphi), the link acceleration at the state (the first stage, kept across a rejected step),
+# and the error tolerance (first entry) with the joint of the last step's worst error (second)
+W_PAIR_SLOPES, W_PAIR_STAGE, W_ACC, W_TOL = 15, 35, 38, 39
+W_ROWS = 40
+Q, Q_PAIR_STAGE, Q_ROWS = 0, 1, 2
+# The tableau of both integrators: classical RK4, with a fifth stage at the new state,
 # first same as last (the next step's first stage: four ABA calls a step, as RK4), whose
 # weights (1/6, 1/3, 1/3, 0, 1/6) make a third-order solution (they meet the four order
 # conditions of order 3); the difference of the two is the error estimate, h (k_3 - k_4) / 6.
@@ -74,7 +74,7 @@ PAIR_A = np.array(
 PAIR_E = np.array([0.0, 0.0, 0.0, 1 / 6, -1 / 6])
 PAIR_STAGES = 5
 PAIR_ORDER = 3  # of the error estimate's lower solution: the step adapts with 1 / (order + 1)
-# entries of ``refs``, the integers :func:`begin` and :func:`next_stage` take: nv, nq, then the
+# entries of ``refs``, the integers the step kernels take: nv, nq, then the
 # addresses of ``w``, ``qs`` (float64), ``layout`` (int64) and Pinocchio's ``data.ddq``
 # (float64, nv), all C-ordered; the caller keeps them alive and in place
 NV, NQ, W_ADDRESS, QS_ADDRESS, LAYOUT_ADDRESS, DDQ_ADDRESS = range(6)
@@ -141,64 +141,8 @@ def stage_slopes(k, ys, a, params, torque, slopes) -> None:
 
 @nb.njit(cache=True)
 def _parts(w):
-    """Views of the work array: ``torque``, ``params``, ``slopes`` (4, 4, nv), ``scratch``."""
-    torque = w[W_TORQUE : W_TORQUE + 3]
-    params = w[W_PARAMS : W_PARAMS + 5]
-    slopes = w[W_SLOPES : W_SLOPES + 16].reshape((4, 4, w.shape[1]))
-    return torque, params, slopes, w[W_SCRATCH]
-
-
-@nb.njit(cache=True)
-def stage(k, h, a, qs, w, layout) -> int:
-    """Slopes of RK4 stage ``k`` from its link acceleration ``a``; then, for ``k < 3``, the
-    state of stage ``k + 1`` and its torques, for ``k = 3`` the step's end (:func:`_finish`,
-    whose result it returns; -1 otherwise).
-
-    Stage 0 starts from the state, stage ``k > 0`` from stage buffer ``(k - 1) % 2``, and
-    stage ``k`` writes buffer ``k % 2``:
-    :math:`y_{k+1} = y_0 + c h\\,\\kappa_k`, :math:`q_{k+1} = q_0 \\oplus c h\\,\\dot q_k`.
-    """
-    torque, params, slopes, scratch = _parts(w)
-    y0 = w[W_Y : W_Y + 3]
-    ys = y0 if k == 0 else w[W_STAGE + 3 * ((k - 1) % 2) : W_STAGE + 3 * ((k - 1) % 2) + 3]
-    stage_slopes(k, ys, a, params, torque, slopes)
-    if k == 3:
-        return _finish(h, qs, w, layout)
-    y_next = w[W_STAGE + 3 * (k % 2) : W_STAGE + 3 * (k % 2) + 3]
-    q_next = qs[Q_STAGE + k % 2]
-    ch = RK4_NODES[k] * h
-    for j in range(a.size):
-        for row in range(3):  # y rows v, phi, dphi have the slopes 1, 2, 3
-            y_next[row, j] = y0[row, j] + ch * slopes[k, row + 1, j]
-        scratch[j] = ch * slopes[k, 0, j]
-    integrate(qs[Q], scratch, layout, q_next)
-    torques(q_next, y_next, layout, params, torque)
-    return -1
-
-
-@nb.njit(cache=True)
-def _finish(h, qs, w, layout) -> int:
-    """Combine the four stages into the new state, in place; then check it.
-
-    Returns:
-        -1 if every value is finite and within its bound (speed, deflection), else the flat
-        index ``row * nv + j`` of the first offending value (rows: v, dphi, deflection).
-    """
-    torque, params, slopes, scratch = _parts(w)
-    y, q, q_scratch = w[W_Y : W_Y + 3], qs[Q], qs[Q_SCRATCH]
-    n = y.shape[1]
-    scratch[:] = 0.0
-    for s in range(4):
-        wt = RK4_WEIGHTS[s] * h
-        for j in range(n):
-            scratch[j] += wt * slopes[s, 0, j]
-            y[V, j] += wt * slopes[s, 1, j]
-            y[PHI, j] += wt * slopes[s, 2, j]
-            y[DPHI, j] += wt * slopes[s, 3, j]
-    q_scratch[:] = q
-    integrate(q_scratch, scratch, layout, q)
-    torques(q, y, layout, params, torque)
-    return _check(w, y, torque, params)
+    """Views of the work array: ``torque``, ``params``, ``scratch``."""
+    return w[W_TORQUE : W_TORQUE + 3], w[W_PARAMS : W_PARAMS + 5], w[W_SCRATCH]
 
 
 @nb.njit(cache=True)
@@ -229,33 +173,7 @@ def _work(refs):
     return w, qs, layout
 
 
-@nb.njit(cache=True)
-def begin(u, u_d, a, h, refs) -> int:
-    """A step's start: the motor torque (:func:`motor_torque`), then RK4 stage 0 from the link
-    acceleration ``a`` at the state (:func:`stage`); stores ``h`` for :func:`next_stage`.
-
-    Returns:
-        -1, or the index of the first non-finite ``u`` entry: then nothing but the applied
-        torques before it has changed.
-    """
-    w, qs, layout = _work(refs)
-    bad = motor_torque(u, u_d, w[W_PARAMS : W_PARAMS + 5], w[W_TORQUE : W_TORQUE + 3])
-    if bad >= 0:
-        return bad
-    w[W_STEP, 0] = h
-    return stage(0, h, a, qs, w, layout)
-
-
-@nb.njit(cache=True)
-def next_stage(k, refs) -> int:
-    """:func:`stage` ``k > 0``, from the link acceleration Pinocchio last wrote to
-    ``data.ddq`` and the step length :func:`begin` stored."""
-    w, qs, layout = _work(refs)
-    a = nb.carray(address(refs[DDQ_ADDRESS]), refs[NV], np.float64)
-    return stage(k, w[W_STEP, 0], a, qs, w, layout)
-
-
-# --- the embedded pair with error control (PAIR_A, PAIR_E) ------------------------------
+# --- the steps: RK4 (PAIR_A), with an error estimate (PAIR_E) ---------------------------
 
 
 @nb.njit(cache=True)
@@ -272,7 +190,7 @@ def _pair_stage(k, a, qs, w, layout) -> None:
     """Slopes of stage ``k`` from its link acceleration ``a``; for all but the last the state
     of stage ``k + 1``, :math:`y_0 + h \\sum_j a_{k+1,j} \\kappa_j` (on the manifold for
     :math:`q`), and its torques."""
-    torque, params, _, scratch = _parts(w)
+    torque, params, scratch = _parts(w)
     slopes, ys, q_stage = _pair_parts(w, qs)
     y0 = w[W_Y : W_Y + 3]
     stage_slopes(k, y0 if k == 0 else ys, a, params, torque, slopes)
@@ -350,8 +268,8 @@ def pair_error(refs) -> float:
 
 @nb.njit(cache=True)
 def pair_accept(refs) -> int:
-    """Take the new state (the higher-order solution), its link acceleration as the next step's
-    first stage; then check it as :func:`_finish` does (-1, or the offending index)."""
+    """Take the new state (RK4's solution), its link acceleration (Pinocchio's last result) as
+    the next step's first stage; then check it (:func:`_check`: -1, or the offending index)."""
     w, qs, layout = _work(refs)
     _, ys, q_stage = _pair_parts(w, qs)
     y, torque, params = w[W_Y : W_Y + 3], w[W_TORQUE : W_TORQUE + 3], w[W_PARAMS : W_PARAMS + 5]

@@ -64,9 +64,9 @@ class ReproductionSettings:
         cutoff_hz: Cut-off of the paper's filters when ``derivatives="filtered"``, Hz.
         derivative_model: The parameters the model-based derivatives use: ``"nominal"``
             (the URDF's: Table 1) or ``"estimate"`` (VDC's current estimates).
-        initial_estimates: :math:`\\hat\theta(0)` as a multiple of Table 1's parameters (1:
+        initial_estimates: :math:`\\hat\\theta(0)` as a multiple of Table 1's parameters (1:
             the true values; the paper does not say).
-        adaptation_rate: :math:`\rho` of every parameter, overriding Table 3's; ``None``:
+        adaptation_rate: :math:`\\rho` of every parameter, overriding Table 3's; ``None``:
             Table 3 (50 on all ten parameters of each link).
         motor_side: What VDC reads of the EKF's motor side: ``"filtered"`` (its estimate
             :math:`\\hat\\phi, \\hat{\\dot\\phi}`) or ``"measured"`` (the encoders).

@@ -125,6 +125,19 @@ def model_default_elasticity(model: pin.Model) -> JointElasticity:
     return default_elasticity(1.0 / inverse.diagonal())
 
 
+def neutral_mass_matrix(model: pin.Model) -> np.ndarray:
+    """The joint-space mass matrix :math:`M(q_0)` at the neutral posture, symmetric (CRBA fills
+    its upper triangle), kg·m² (kg)."""
+    mass = pin.crba(model, model.createData(), pin.neutral(model))
+    return np.triu(mass) + np.triu(mass, 1).T
+
+
+def effective_inertia(model: pin.Model) -> np.ndarray:
+    """Each joint's effective inertia :math:`1 / (M^{-1})_{ii}` at the neutral posture: what
+    the joint moves when the others are free, kg·m² (kg)."""
+    return 1.0 / np.linalg.inv(neutral_mass_matrix(model)).diagonal()
+
+
 def fastest_spring_mode(robot: Robot) -> float:
     """The highest natural frequency of the flexible robot linearised at its neutral posture
     without friction, rad/s: the largest :math:`\\omega` with
@@ -136,11 +149,9 @@ def fastest_spring_mode(robot: Robot) -> float:
 
     What sets the step a discretisation of the robot needs (:class:`vdcpin.observers.EKF`
     chooses its substeps from it)."""
-    model = robot.model
-    mass = pin.crba(model, model.createData(), pin.neutral(model))
-    mass = np.triu(mass) + np.triu(mass, 1).T
-    n = model.nv
+    n = robot.model.nv
     zero = np.zeros((n, n))
+    mass = neutral_mass_matrix(robot.model)
     inertia = np.block([[mass, zero], [zero, np.diag(robot.motor_inertia)]])
     K = np.diag(robot.stiffness)
     squared = np.linalg.eigvals(np.linalg.solve(inertia, np.block([[K, -K], [-K, K]])))
@@ -156,9 +167,7 @@ def check_mass(model: pin.Model, file: str) -> None:
             carries that have no mass (no ``<inertial>``), or saying that :math:`M` is
             singular.
     """
-    data = model.createData()
-    mass = pin.crba(model, data, pin.neutral(model))
-    mass = np.triu(mass) + np.triu(mass, 1).T
+    mass = neutral_mass_matrix(model)
     scale = max(float(np.abs(mass).max()), 1e-300)
     names = list(model.names)
     bodies = {frame.parentJoint: frame.name for frame in model.frames if frame.type == pin.BODY}

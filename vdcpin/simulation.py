@@ -10,10 +10,11 @@ the controller computes :math:`u`; the plant integrates over the period with :ma
 (zero-order hold) and the disturbance :math:`u_d` added: in the steps its error control
 chooses (the default), or in ``control_dt / plant_dt`` fixed RK4 steps.
 
-A tick costs what the blocks cost and little more: the references of every tick are sampled
-before the run (vectorised for every trajectory of :mod:`vdcpin.trajectories`), every signal is
-written into arrays preallocated for the run, and the signals that follow from logged ones
-(tracking and estimation errors, net power flows) are computed for all ticks at the end.
+A tick costs what the blocks cost and little more: the references are sampled ahead
+(vectorised for every trajectory of :mod:`vdcpin.trajectories`), every signal is written into
+arrays preallocated ahead, and the signals that follow from logged ones (tracking and
+estimation errors, net power flows) are computed for many ticks at once: all of the run, or
+one block of it at a time when the run is streamed to disk or logs every k-th tick.
 """
 
 from __future__ import annotations
@@ -249,7 +250,9 @@ def simulate(
         sizes.update(p_parent=nv, p_link_side=nv)  # one link per joint
     sink = None  # where full blocks go: a file writer, or the decimated log in memory
     if stream is not None or log_every > 1:
-        totals = MetricsAccumulator(nv, steps, steps * control_dt, band=band, after=after)
+        totals = None  # the full log (streamed) holds every tick: no metrics as it goes
+        if log_every > 1:
+            totals = MetricsAccumulator(nv, steps, steps * control_dt, band=band, after=after)
         sink = _Sink(ResultWriter(stream) if stream is not None else None, int(log_every), totals)
     logs = {name: np.empty((rows, size)) for name, size in sizes.items()}
     logs["state"] = np.empty((rows, 4, nv))  # the plant's v, phi, dphi, tau, in one copy
@@ -464,14 +467,16 @@ class _Sink:
     """Where a run's blocks of ticks go when it is streamed or logs every k-th tick: the
     metrics take every tick, the log (a file ``writer``, or memory) every ``every``-th."""
 
-    def __init__(self, writer: ResultWriter | None, every: int, totals) -> None:
+    def __init__(
+        self, writer: ResultWriter | None, every: int, totals: MetricsAccumulator | None
+    ) -> None:
         self.writer, self.every, self.totals = writer, every, totals
         self.kept: list[dict[str, np.ndarray]] = []
 
     def append(self, signals: dict[str, np.ndarray], first: int) -> None:
         """A block of ticks ``first ..``, every signal at every tick."""
         t = signals["t"]
-        if len(t):
+        if self.totals is not None and len(t):
             dt = np.full(len(t), self.totals.duration / self.totals.ticks)
             self.totals.add(t, dt, signals["e"], signals["u"], signals["dphi"])
         offset = -first % self.every  # the ticks logged are the multiples of every
@@ -484,7 +489,7 @@ class _Sink:
     def close(self, info: dict) -> Result:
         """The run: the files opened, or the kept rows joined; with a log of every k-th tick
         the metrics of every tick in ``info["metrics"]``."""
-        if self.every > 1 and not info["diverged"]:
+        if self.totals is not None and not info["diverged"]:
             info["metrics"] = {**self.totals.metrics().to_dict(), "log_every": self.every}
         info["log_every"] = self.every
         if self.writer is not None:

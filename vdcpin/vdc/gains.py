@@ -59,7 +59,7 @@ import pinocchio as pin
 
 from ..config_file import check_keys, check_names, number, read_yaml
 from ..exceptions import ConfigError
-from ..robot import Robot
+from ..robot import Robot, effective_inertia
 from .joints import JointGains
 from .parameters import nominal_parameters, parameter_bands
 from .spatial import NUM_PARAMETERS
@@ -129,8 +129,7 @@ def link_names(model: pin.Model) -> list[str]:
 def default_gains(robot: Robot) -> VDCGains:
     """Gains for any robot from the rules of the module docstring."""
     model = robot.model
-    mass = pin.crba(model, model.createData(), pin.neutral(model))
-    inertia = 1.0 / np.linalg.inv(np.triu(mass) + np.triu(mass, 1).T).diagonal()
+    inertia = effective_inertia(model)
     k_I = 2500.0 * inertia
     ones = np.ones(robot.nv)
     joints = JointGains(

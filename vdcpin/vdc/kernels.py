@@ -926,13 +926,19 @@ def step_rate(value, s, rate, lower, upper, dt):
     where the step stays inside the bounds, else :math:`(\theta^\pm - \hat\theta)/\Delta t`
     towards the bound it reaches (``dt = 0``: the rate at the instant), per second. Fed
     forward, it is the derivative of the estimate the tick goes on with."""
-    r = projected_rate(value, s, rate, lower, upper)
-    reached = value + r * dt
+    return _rate_to_bound(value, projected_rate(value, s, rate, lower, upper), lower, upper, dt)
+
+
+@njit(**_INLINE)
+def _rate_to_bound(value, rate, lower, upper, dt):
+    r"""``rate`` (:math:`\rho\kappa s`), or, where a step of ``dt`` at it leaves the bounds,
+    the rate that reaches the bound."""
+    reached = value + rate * dt
     if reached > upper:
         return (upper - value) / dt
     if reached < lower:
         return (lower - value) / dt
-    return r
+    return rate
 
 
 _SCALAR4 = ["float64(float64, float64, float64, float64)"]
@@ -1243,8 +1249,9 @@ def _joint_law(
     if ``frozen`` (the anti-windup, :func:`_winds_up`)."""
     k_I = 0.0 if frozen else law[i, LAW_KI]
     k = law[i, LAW_STIFFNESS]
-    free = projected_rate(ts, s, k_I, law[i, LAW_TS_LO], law[i, LAW_TS_HI])
-    dts = step_rate(ts, s, k_I, law[i, LAW_TS_LO], law[i, LAW_TS_HI], dt)
+    lower, upper = law[i, LAW_TS_LO], law[i, LAW_TS_HI]
+    free = projected_rate(ts, s, k_I, lower, upper)
+    dts = _rate_to_bound(ts, free, lower, upper, dt)  # as step_rate, the free rate kept
     # (21) runs on while the P gate is open and the step stays inside the bounds
     ddts = k_I * ds if free != 0.0 and dts == free else 0.0
     k_p = law[i, LAW_KP]
