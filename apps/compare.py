@@ -72,6 +72,12 @@ def register(commands: argparse._SubParsersAction) -> None:
         default=1,
         help="keep every k-th tick of each run (the metrics still take every tick)",
     )
+    parser.add_argument(
+        "--stream",
+        action="store_true",
+        help="write each run's log to OUT/run_<controller>/ as it goes (memory stays flat "
+        "for long runs)",
+    )
     parser.add_argument("--out", default="out/compare", help="directory of the results")
     parser.add_argument("--html", help="also write the 3-D playback as one HTML file")
     parser.add_argument(
@@ -125,6 +131,7 @@ def run(args: argparse.Namespace) -> int:
         dphi_noise=args.dphi_noise,
         torque_limit=_numbers(args.torque_limit),
         log_every=args.log_every,
+        stream=args.stream,
         sensor_faults=_sensor_faults(args),
         motor_faults=_faults(MotorFault, "motor_fault", args.motor_fault, (int, float, float)),
     )

@@ -63,3 +63,16 @@ def paper_vdc_ekf_run(duration: float, **options) -> vdcpin.Result:
     return simulate(
         robot, controller, paper_trajectory(), duration=duration, observer=observer, **options
     )
+
+
+def reference_defaults(model: pin.Model) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The documented default stiffness, motor inertia and motor friction of ``model``
+    (vdcpin.elastic), from Pinocchio's mass matrix at the neutral posture and the gravity
+    torque bound (tested on its own against Pinocchio's gravity)."""
+    mass = pin.crba(model, model.createData(), pin.neutral(model))
+    mass = np.triu(mass) + np.triu(mass, 1).T
+    free, locked = 1.0 / np.linalg.inv(mass).diagonal(), mass.diagonal()
+    inertia = np.maximum(np.sqrt(free * locked), 1e-3)
+    omega = 2.0 * np.pi * 15.0
+    stiffness = np.maximum(inertia * omega**2, vdcpin.robot.gravity_torque_bound(model) / 0.05)
+    return stiffness, inertia, 0.2 * np.sqrt(stiffness * inertia)

@@ -150,6 +150,28 @@ def test_an_interrupted_comparison_keeps_the_runs_that_finished(tmp_path, monkey
     assert not (tmp_path / "run_ct.npz").exists()
 
 
+def test_a_streamed_comparison_keeps_each_run_on_disk_with_the_same_figures(tmp_path):
+    argv = ["compare", "--robot", "paper_2dof", "--controllers", "vdc-ekf,ct", "--duration"]
+    argv += ["0.3"]
+    assert main([*argv, "--out", str(tmp_path / "memory")]) == 0
+    assert main([*argv, "--stream", "--out", str(tmp_path / "disk")]) == 0
+    reports = [
+        json.loads((tmp_path / where / "metrics.json").read_text())["controllers"]
+        for where in ("memory", "disk")
+    ]
+    assert numbers(reports[1]) == pytest.approx(numbers(reports[0]), rel=1e-12)
+    for name in ("vdc-ekf", "ct"):
+        kept = vdcpin.Result.load(tmp_path / "memory" / f"run_{name}.npz")
+        streamed = vdcpin.Result.load_stream(tmp_path / "disk" / f"run_{name}")
+        np.testing.assert_array_equal(streamed["e"], kept["e"])
+    assert not list((tmp_path / "disk").glob("*.npz"))
+
+
+def test_a_streamed_comparison_needs_a_directory():
+    with pytest.raises(vdcpin.ConfigError, match="key 'stream'"):
+        compare(vdcpin.load_robot("paper_2dof"), ComparisonSettings(stream=True))
+
+
 def test_torque_limits_given_to_compare_clip_every_controller(tmp_path):
     argv = ["compare", "--robot", "paper_2dof", "--controllers", "vdc-ekf,ct-pd-stable"]
     argv += ["--torque-limit", "70,21.7", "--duration", "0.2", "--out", str(tmp_path)]

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 import warnings
 from pathlib import Path
 
@@ -10,6 +9,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 import yaml
+from builders import reference_defaults
 
 import vdcpin
 from vdcpin.elastic import parse_elasticity
@@ -300,29 +300,13 @@ def test_parse_elasticity_keeps_chain_order():
 # -- defaults without a sidecar ---------------------------------------------------------------
 
 
-def reference_defaults(urdf_path: Path, chain: list[str] | None = None):
-    """The documented defaults, computed from Pinocchio's own model."""
-    model = pin.buildModelFromUrdf(str(urdf_path))
-    if chain is not None:
-        locked = [model.getJointId(n) for n in list(model.names)[1:] if n not in chain]
-        model = pin.buildReducedModel(model, locked, pin.neutral(model))
-    mass = pin.crba(model, model.createData(), pin.neutral(model))
-    effective = 1.0 / np.linalg.inv(np.triu(mass) + np.triu(mass, 1).T).diagonal()
-    inertia = np.maximum(effective, 1e-3)
-    omega = 2.0 * math.pi * 15.0
-    stiffness = inertia * omega**2
-    friction = 2.0 * 0.1 * np.sqrt(stiffness * inertia)
-    np.testing.assert_allclose(friction, 0.2 * inertia * omega)
-    return stiffness, inertia, friction
-
-
 def test_robot_without_sidecar_warns_and_gets_the_defaults():
     with pytest.warns(
         UserWarning, match=r"xarm7: no elasticity sidecar found.*init-elastic xarm7"
     ) as record:
         robot = vdcpin.load_robot("xarm7")
     assert record[0].filename == __file__  # the warning points at the caller of load_robot
-    stiffness, inertia, friction = reference_defaults(robot.urdf_path)
+    stiffness, inertia, friction = reference_defaults(pin.buildModelFromUrdf(str(robot.urdf_path)))
     np.testing.assert_allclose(robot.stiffness, stiffness, rtol=1e-12)
     np.testing.assert_allclose(robot.motor_inertia, inertia, rtol=1e-12)
     np.testing.assert_allclose(robot.motor_friction, friction, rtol=1e-12)
@@ -344,7 +328,7 @@ def test_light_link_gets_the_inertia_floor(tmp_path):
     with pytest.warns(UserWarning, match="light: no elasticity sidecar"):
         robot = vdcpin.load_robot(urdf)
     np.testing.assert_array_equal(robot.motor_inertia, [1e-3])
-    np.testing.assert_allclose(robot.stiffness, reference_defaults(urdf)[0])
+    np.testing.assert_allclose(robot.stiffness, reference_defaults(robot.model)[0])
 
 
 def test_branching_robot_without_sidecar_hints_the_tip():

@@ -6,9 +6,9 @@ import warnings
 from pathlib import Path
 
 import numpy as np
-import pinocchio as pin
 import pytest
 import yaml
+from builders import reference_defaults
 
 import vdcpin
 from vdcpin.apps.cli import main
@@ -23,13 +23,10 @@ def load_quietly(source, **kwargs) -> vdcpin.Robot:
 
 def assert_defaults(robot: vdcpin.Robot) -> None:
     """The robot's elasticity is the default of vdcpin.elastic.default_elasticity."""
-    mass = pin.crba(robot.model, robot.model.createData(), pin.neutral(robot.model))
-    effective = 1.0 / np.linalg.inv(np.triu(mass) + np.triu(mass, 1).T).diagonal()
-    inertia = np.maximum(effective, 1e-3)
-    omega = 2.0 * np.pi * 15.0
+    stiffness, inertia, friction = reference_defaults(robot.model)
     np.testing.assert_allclose(robot.motor_inertia, inertia, rtol=1e-5)
-    np.testing.assert_allclose(robot.stiffness, inertia * omega**2, rtol=1e-5)
-    np.testing.assert_allclose(robot.motor_friction, 0.2 * inertia * omega, rtol=1e-5)
+    np.testing.assert_allclose(robot.stiffness, stiffness, rtol=1e-5)
+    np.testing.assert_allclose(robot.motor_friction, friction, rtol=1e-5)
     np.testing.assert_array_equal(robot.link_damping, np.zeros(robot.nv))
     assert np.all(np.isinf(robot.torque_limit))
 

@@ -12,8 +12,8 @@ from vdcpin.loop_bench import REFERENCE_DT, LoopRow, bench_loop, format_loop_tab
 
 #: Largest link-position difference of a 0.5 s VDC+EKF run at the plant's default error
 #: control from the same run at a fixed 1e-5 s step, rad: measured 3.9e-8, 2.8e-8, 1.0e-7 and
-#: 1.7e-7; each bound is at most 2.5 times that, all well inside the documented 1e-6.
-DEVIATION_BOUNDS = {"paper_2dof": 1e-7, "ur5": 7e-8, "panda": 2.5e-7, "kinova": 4e-7}
+#: 7.0e-8; each bound is at most 2.5 times that, all well inside the documented 1e-6.
+DEVIATION_BOUNDS = {"paper_2dof": 1e-7, "ur5": 7e-8, "panda": 2.5e-7, "kinova": 1.75e-7}
 
 
 @pytest.mark.parametrize("name", list(DEVIATION_BOUNDS))
@@ -21,7 +21,9 @@ def test_the_default_plant_keeps_the_link_motion_of_a_fine_fixed_step_run(name):
     row = bench_loop(vdcpin.load_robot(name), "vdc-ekf", duration=0.5, runs=1)
     assert REFERENCE_DT == 1e-5
     assert row.deviation < DEVIATION_BOUNDS[name], row.deviation
-    assert row.plant_steps_per_tick < 1.5  # not a fine step in disguise
+    # not a fine step in disguise: 1.00-1.02, and 1.50 on kinova, whose default springs
+    # hold its weight at 0.05 rad and resonate up to 87 Hz
+    assert row.plant_steps_per_tick < 2.0
 
 
 def test_bench_loop_splits_each_run_into_its_blocks_and_the_loop(tmp_path, capsys):

@@ -9,10 +9,11 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 import pytest
+from builders import mixed_model, reference_defaults
 
 import vdcpin
 from vdcpin.benchmarks import chain_robot
-from vdcpin.robot import fastest_spring_mode, load_robot_with_defaults, model_default_elasticity
+from vdcpin.robot import fastest_spring_mode, load_robot_with_defaults
 
 PANDA_ARM = [f"panda_joint{i}" for i in range(1, 8)]
 BAXTER_LEFT_ARM = ["left_s0", "left_s1", "left_e0", "left_e1", "left_w0", "left_w1", "left_w2"]
@@ -392,12 +393,117 @@ def _fastest_mode_hz(model: pin.Model, elasticity) -> float:
     return float(np.sqrt(squared.max()) / (2 * np.pi))
 
 
-@pytest.mark.parametrize("links", [2, 8, 32])
-def test_default_springs_keep_long_chains_slow(links):
-    """Scaled to the effective inertias, a chain's fastest spring mode stays within a few
-    times the 15 Hz design frequency at any length (the diagonal of M gave 2.5 kHz at 32)."""
-    model = chain_robot(links).model
-    assert _fastest_mode_hz(model, model_default_elasticity(model)) < 45.0
+def _sampled_gravity(model: pin.Model, samples: int = 2000) -> np.ndarray:
+    """The largest |g_i(q)| over random postures inside the joint limits (±π where none)."""
+    rng = np.random.default_rng(0)
+    data = model.createData()
+    lower, upper = vdcpin.trajectories.joint_limits(model)
+    lower, upper = np.maximum(lower, -np.pi), np.minimum(upper, np.pi)
+    worst = np.zeros(model.nv)
+    for _ in range(samples):
+        q = pin.integrate(model, pin.neutral(model), rng.uniform(lower, upper))
+        worst = np.maximum(worst, np.abs(pin.computeGeneralizedGravity(model, data, q)))
+    return worst
+
+
+BOUND_ROBOTS = ["ur5", "panda", "kinova", "z1", "so101", "xarm7", "talos_left_arm", "baxter"]
+
+
+def _limited_mixed_model() -> pin.Model:
+    """Every joint type, random axes, gravity off every axis; joints within ±0.5."""
+    model = mixed_model()
+    model.lowerPositionLimit, model.upperPositionLimit = (
+        -0.5 * np.ones(model.nq),
+        0.5 * np.ones(model.nq),
+    )
+    return model
+
+
+@pytest.mark.parametrize("name", [*BOUND_ROBOTS, "chain16", "chain32", "mixed"])
+def test_gravity_torque_bound_holds_in_every_posture_and_is_tight(robots, name):
+    """Never below Pinocchio's gravity torque at sampled postures, and, on real arms and the
+    benchmark chains, at most 4 times the worst of them (measured 1.0-2.6; 4.2 on the first
+    joint of the random mixed model, whose offsets point every way)."""
+    if name == "mixed":
+        model = _limited_mixed_model()
+    elif name.startswith("chain"):
+        model = chain_robot(int(name[5:])).model
+        model.lowerPositionLimit[:], model.upperPositionLimit[:] = -np.inf, np.inf  # every posture
+    else:
+        model = robots[name].model
+    bound, worst = vdcpin.robot.gravity_torque_bound(model), _sampled_gravity(model)
+    assert np.all(bound >= worst - 1e-9 * worst.max())
+    loaded = worst > 1e-3 * worst.max()
+    assert name == "mixed" or np.all(bound[loaded] <= 4.0 * worst[loaded])
+    assert np.all(bound[~loaded] <= 1e-3 * worst.max())  # the vertical base axes: zero
+
+
+def test_gravity_torque_bound_of_an_outstretched_planar_arm_is_its_closed_form():
+    """Two links turning about horizontal axes: the worst torque, outstretched, exactly;
+    a third joint about the vertical after them gets no factor of its own (its axis tilts)."""
+    model = pin.Model()
+    lengths, masses, centres = (0.5, 0.4, 0.3), (2.0, 1.5, 1.0), (0.2, 0.15, 0.1)
+    parent = 0
+    for k, joint in enumerate((pin.JointModelRY(), pin.JointModelRY(), pin.JointModelRZ())):
+        offset = np.array([lengths[k - 1] if k else 0.0, 0.0, 0.0])
+        parent = model.addJoint(parent, joint, pin.SE3(np.eye(3), offset), f"j{k}")
+        com = np.array([centres[k], 0.0, 0.0])
+        model.appendBodyToJoint(
+            parent, pin.Inertia(masses[k], com, 1e-3 * np.eye(3)), pin.SE3.Identity()
+        )
+    g = 9.81
+    expected = [
+        g
+        * (
+            masses[0] * centres[0]
+            + masses[1] * (lengths[0] + centres[1])
+            + masses[2] * (lengths[0] + lengths[1] + centres[2])
+        ),
+        g * (masses[1] * centres[1] + masses[2] * (lengths[1] + centres[2])),
+        g * masses[2] * centres[2],
+    ]
+    bound = vdcpin.robot.gravity_torque_bound(model)
+    np.testing.assert_allclose(bound, expected, rtol=1e-12)
+    data = model.createData()  # outstretched along x: the first two are reached
+    np.testing.assert_allclose(
+        np.abs(pin.computeGeneralizedGravity(model, data, np.zeros(3)))[:2],
+        expected[:2],
+        rtol=1e-12,
+    )
+
+
+@pytest.mark.parametrize("name", [*BOUND_ROBOTS, "so100", "ur10", "chain16", "chain32", "chain64"])
+def test_default_springs_hold_every_robot_up(name):
+    """The static deflection g_i(q) / K_i of the default springs is at most 0.05 rad at every
+    sampled posture."""
+    tip = ROBOTS.get(name, (None,))[0]
+    robot = (
+        chain_robot(int(name[5:]))
+        if name.startswith("chain")
+        else load_robot_with_defaults(name, tip=tip)
+    )
+    assert np.max(_sampled_gravity(robot.model) / robot.stiffness) <= 0.05
+
+
+def test_default_springs_follow_the_gravity_the_robot_is_loaded_with():
+    """Twice Earth's gravity: the springs the weight sizes are twice as stiff."""
+    with pytest.warns(UserWarning, match="no elasticity sidecar"):
+        robot = vdcpin.load_robot("xarm7", gravity=[0.0, 0.0, -19.62])
+    np.testing.assert_allclose(robot.stiffness, reference_defaults(robot.model)[0], rtol=1e-12)
+    earth = load_robot_with_defaults("xarm7")
+    assert np.any(robot.stiffness > 1.9 * earth.stiffness)
+
+
+@pytest.mark.parametrize("links", [2, 8, 32, 64])
+def test_default_springs_of_long_chains_stay_between_the_control_rates(links):
+    """Sized to the geometric mean of the free and locked inertias, a chain's fastest spring
+    mode stays below the 500 Hz a 1 kHz controller can see (measured 467 Hz at 64 links;
+    the locked inertia gave 8.3 kHz, and VDC then lost the chain at rest), and its base
+    springs are stiffer than the free inertia alone would make them."""
+    robot = chain_robot(links)
+    assert _fastest_mode_hz(robot.model, robot.elasticity) < 500.0
+    free = vdcpin.elastic.default_elasticity(vdcpin.robot.effective_inertia(robot.model))
+    assert np.all(robot.stiffness >= free.stiffness)
 
 
 POINT_MASS = (  # a mass on its joint's axis (the z axis through the link origin), no inertia

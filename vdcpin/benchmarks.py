@@ -76,10 +76,18 @@ class SpeedRow:
         return entry
 
 
+#: Position limit of every joint of :func:`chain_robot`, rad.
+CHAIN_JOINT_RANGE = 0.15
+
+
 def chain_robot(n: int) -> Robot:
     """A serial chain of ``n`` revolute links (axes alternating z, y), default elasticity.
 
-    Each link is a 1 kg, 0.2 m slender body; the next joint sits at its end.
+    Each link is a 1 kg, 0.2 m slender body; the next joint sits at its end. Each joint
+    turns within ±``CHAIN_JOINT_RANGE`` rad, as a hyper-redundant arm's short-range joints
+    do: ``vdcpin compare``'s excitation (half of that room, on every joint) is then a motion
+    a 64-link chain on its default springs can follow; at ±π, the default's room for an
+    unlimited joint, no controller keeps a 16-link chain's springs within a radian.
     """
     model = pin.Model()
     parent = 0
@@ -90,6 +98,8 @@ def chain_robot(n: int) -> Robot:
         inertia = pin.Inertia(1.0, np.array([0.1, 0.0, 0.0]), np.diag([1e-3, 4e-3, 4e-3]))
         model.appendBodyToJoint(parent, inertia, pin.SE3.Identity())
         model.addBodyFrame(f"link{k + 1}", parent, pin.SE3.Identity(), 0)
+    model.lowerPositionLimit = np.full(n, -CHAIN_JOINT_RANGE)
+    model.upperPositionLimit = np.full(n, CHAIN_JOINT_RANGE)
     return Robot(f"chain{n}", model, model_default_elasticity(model), urdf_path=None)
 
 

@@ -55,6 +55,9 @@ class ComparisonSettings:
         log_every: Keep every k-th tick of each run (the metrics still take every tick).
         sensor_faults: Faults of the motor encoders (:mod:`vdcpin.faults`), for every run.
         motor_faults: Faults of the motors (:class:`vdcpin.faults.MotorFault`).
+        stream: Write each run's log to ``run_<name>/`` under the output directory as the
+            run goes (:class:`vdcpin.result.ResultWriter`), so that memory stays flat
+            whatever the duration; the results are then memory-mapped from there.
     """
 
     controllers: tuple[str, ...] = ("vdc-ekf", "vdc", "ct-pd", "ct", "pd-gravity")
@@ -71,6 +74,7 @@ class ComparisonSettings:
     log_every: int = 1
     sensor_faults: tuple = ()
     motor_faults: tuple = ()
+    stream: bool = False
 
 
 @dataclass
@@ -109,10 +113,13 @@ def compare(
     Args:
         robot: The robot, plant and controllers alike.
         settings: The runs; :class:`ComparisonSettings` by default.
-        out: A directory where each run is saved (``run_<name>.npz``) as soon as it ends, so
-            that an interrupted comparison keeps the runs that finished.
+        out: A directory where each run is saved (``run_<name>.npz``, or ``run_<name>/``
+            when streamed) as soon as it ends, so that an interrupted comparison keeps the
+            runs that finished.
     """
     settings = settings or ComparisonSettings()
+    if settings.stream and out is None:
+        raise ConfigError("a streamed comparison needs an output directory", key="stream")
     control_ticks(settings.duration, settings.control_dt, settings.plant_dt, least=2)
     require_distinct(settings.controllers)
     options = {} if settings.gains is None else {"gains": load_gains(settings.gains, robot)}
@@ -142,6 +149,7 @@ def compare(
                 torque_limit=settings.torque_limit,
                 motor_faults=settings.motor_faults,
                 log_every=settings.log_every,
+                stream=out / f"run_{name}" if settings.stream else None,
                 band=settings.band,
                 after=settings.after,
                 power_flows=True,  # a figure of the comparison
@@ -149,7 +157,7 @@ def compare(
         except SimulationDiverged as error:
             result = error.signals
         result.info["controller"] = name
-        if out is not None:
+        if out is not None and not settings.stream:  # a streamed run is on disk already
             result.save(out / f"run_{name}.npz")
         results[name] = result
         entries[name] = report_entry(result, band=settings.band, after=settings.after)
@@ -234,8 +242,8 @@ def write_comparison(comparison: Comparison, out: Path) -> list[Path]:
         written += plot_topic(
             results, signal, out / f"{signal}", panel_names=panels, range_from=start
         )
-    for name, result in results.items():
-        written.append(result.save(out / f"run_{name}.npz"))
+    if not comparison.settings.stream:  # a streamed run is in run_<name>/ already
+        written += [result.save(out / f"run_{name}.npz") for name, result in results.items()]
     return written
 
 

@@ -58,6 +58,8 @@ LINK_KEYS = ("mass", "com", "inertia")
 
 #: Natural frequency of the default spring against the link's own inertia, in Hz.
 DEFAULT_FREQUENCY_HZ = 15.0
+#: Largest static deflection of a default spring under gravity, rad (m).
+DEFAULT_MAX_DEFLECTION = 0.05
 #: Default motor friction as a fraction of the critical damping of the motor on its spring.
 DEFAULT_FRICTION_RATIO = 0.1
 #: Floor of the default reflected motor inertia (kg·m² or kg), for very light distal links.
@@ -243,28 +245,37 @@ def _numbers(value: object, size: int, file: str, link: str, key: str) -> np.nda
     return np.array([number(x, file, None, key) for x in value])
 
 
-def default_elasticity(joint_inertia: np.ndarray) -> JointElasticity:
-    """Defaults for a robot without a sidecar, scaled to its own inertia.
+def default_elasticity(
+    joint_inertia: np.ndarray, gravity_torque: np.ndarray | None = None
+) -> JointElasticity:
+    r"""Defaults for a robot without a sidecar, scaled to its own inertia and weight.
 
-    With :math:`M_i` the effective inertia of joint :math:`i` (:math:`1/(M^{-1})_{ii}` at the
-    neutral posture, :func:`vdcpin.robot.model_default_elasticity`):
+    With :math:`J_i` the design inertia of joint :math:`i` (the geometric mean of its inertia
+    with the other joints free and locked, :func:`vdcpin.robot.design_inertia`) and
+    :math:`\bar g_i` a bound of its gravity torque over every posture
+    (:func:`vdcpin.robot.gravity_torque_bound`):
 
     .. math::
 
-        J_i = \\max(M_i, J_{min}), \\quad
-        K_i = J_i (2\\pi f_n)^2, \\quad
-        f_i = 2\\zeta \\sqrt{K_i J_i}
+        I_i = \max(J_i, J_{min}), \quad
+        K_i = \max\left(I_i (2\pi f_n)^2,\ \bar g_i / \delta_{max}\right), \quad
+        f_i = 2\zeta \sqrt{K_i I_i}
 
-    with :math:`f_n` = ``DEFAULT_FREQUENCY_HZ`` (15 Hz), :math:`\\zeta` =
-    ``DEFAULT_FRICTION_RATIO`` (0.1) and :math:`J_{min}` = ``DEFAULT_MIN_INERTIA``
-    (10⁻³ kg·m²): a geared motor whose reflected inertia is that of its link and a spring that
-    resonates at 15 Hz against the link, no link damping, no torque limit.
+    with :math:`f_n` = ``DEFAULT_FREQUENCY_HZ`` (15 Hz), :math:`\delta_{max}` =
+    ``DEFAULT_MAX_DEFLECTION`` (0.05 rad), :math:`\zeta` = ``DEFAULT_FRICTION_RATIO`` (0.1)
+    and :math:`J_{min}` = ``DEFAULT_MIN_INERTIA`` (10⁻³ kg·m²): a geared motor whose
+    reflected inertia is that of its link, a spring that resonates near 15 Hz against the
+    link and that sags by at most 0.05 rad under gravity in any posture (the static
+    deflection :math:`g_i(q) / K_i`), no link damping, no torque limit.
 
     Args:
-        joint_inertia: Effective inertia of each joint, kg·m² (kg).
+        joint_inertia: Design inertia of each joint, kg·m² (kg).
+        gravity_torque: Bound of each joint's gravity torque, N·m (N); none by default.
     """
     inertia = np.maximum(np.asarray(joint_inertia, dtype=float), DEFAULT_MIN_INERTIA)
     stiffness = inertia * (2.0 * math.pi * DEFAULT_FREQUENCY_HZ) ** 2
+    if gravity_torque is not None:
+        stiffness = np.maximum(stiffness, np.asarray(gravity_torque) / DEFAULT_MAX_DEFLECTION)
     friction = 2.0 * DEFAULT_FRICTION_RATIO * np.sqrt(stiffness * inertia)
     n = inertia.size
     return JointElasticity(

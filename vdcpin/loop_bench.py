@@ -101,13 +101,13 @@ def bench_loop(
     row = {"robot": robot.name, "controller": controller, "duration": duration, "runs": runs}
     try:
         results = [_run(robot, controller, duration) for _ in range(runs)]
+        reference = _run(robot, controller, duration, plant_dt=REFERENCE_DT)
     except SimulationDiverged as error:
         return LoopRow(**row, diverged_at=error.time)
     best = min(results, key=lambda result: result.info["wall_time"])
     wall, blocks = best.info["wall_time"], best.info["block_time"]
     spent = sum(blocks.values())
     per_ms = 1e6 / (1e3 * duration)  # s of wall time -> µs per simulated ms
-    reference = _run(robot, controller, duration, plant_dt=REFERENCE_DT)
     return LoopRow(
         **row,
         real_time_factor=duration / wall,

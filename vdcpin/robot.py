@@ -117,12 +117,10 @@ class Robot:
 
 
 def model_default_elasticity(model: pin.Model) -> JointElasticity:
-    """:func:`vdcpin.elastic.default_elasticity` for ``model``: each joint's effective inertia
-    :math:`1/(M^{-1})_{ii}` at the neutral posture (the inertia the joint moves when the other
-    joints are free; the diagonal :math:`M_{ii}` would make far joints' springs so stiff that a
-    long chain's fastest mode runs at kHz)."""
-    inverse = pin.computeMinverse(model, model.createData(), pin.neutral(model))
-    return default_elasticity(1.0 / inverse.diagonal())
+    r""":func:`vdcpin.elastic.default_elasticity` for ``model``: each joint's design inertia
+    :math:`\sqrt{M^{free}_i M^{locked}_i}` (:func:`design_inertia`) and its gravity torque
+    bound (:func:`gravity_torque_bound`, with the model's gravity)."""
+    return default_elasticity(design_inertia(model), gravity_torque_bound(model))
 
 
 def neutral_mass_matrix(model: pin.Model) -> np.ndarray:
@@ -136,6 +134,89 @@ def effective_inertia(model: pin.Model) -> np.ndarray:
     """Each joint's effective inertia :math:`1 / (M^{-1})_{ii}` at the neutral posture: what
     the joint moves when the others are free, kg·m² (kg)."""
     return 1.0 / np.linalg.inv(neutral_mass_matrix(model)).diagonal()
+
+
+def design_inertia(model: pin.Model) -> np.ndarray:
+    r"""The inertia a default spring is sized against, kg·m² (kg):
+
+    .. math::
+
+        J_i = \sqrt{M^{free}_i \, M^{locked}_i}, \qquad
+        M^{free}_i = 1 / (M^{-1})_{ii}, \quad M^{locked}_i = M_{ii}
+
+    at the neutral posture. A spring :math:`K_i = J_i \omega_n^2` then resonates at
+    :math:`\omega_n (M^{free}_i / M^{locked}_i)^{\mp 1/4}` against the joint's inertia with
+    the other joints free or locked, the two frequencies every mode of the chain lies near,
+    geometrically centred on :math:`\omega_n`. Either inertia alone fails long chains: sized
+    to the free inertia, a base spring carrying a 32-link chain is so soft that any motion
+    stretches it beyond a radian; sized to the locked one, a 64-link chain's fastest mode runs
+    at 8 kHz, far past what a 1 kHz controller can see, and VDC loses it even at rest.
+    """
+    return np.sqrt(effective_inertia(model) * np.diag(neutral_mass_matrix(model)))
+
+
+def gravity_torque_bound(model: pin.Model) -> np.ndarray:
+    r"""An upper bound of each joint's gravity torque over every posture, N·m (N):
+
+    .. math::
+
+        \bar g_i = \|g\| \, s_i \sum_{k \succeq i} m_k \, \bar r_{ik}
+        \;\ge\; \max_q |g_i(q)|
+
+    over the bodies :math:`k` that joint :math:`i` carries, with :math:`\bar r_{ik}` a
+    bound of the distance from body :math:`k`'s centre of mass to joint :math:`i`'s axis (the
+    distance from the axis of the first point beyond it, then, by the triangle inequality,
+    every further joint offset, prismatic travel (its largest finite limit) and the centre of
+    mass offset; :math:`\bar r_{ik} = 1` for a prismatic joint :math:`i`, whose torque is a
+    force), and :math:`s_i = \sin\angle(a_i, g)` where the axis :math:`a_i` keeps its
+    angle to gravity in every posture (every revolute joint before it turns about the
+    vertical), else 1. A joint turning about the vertical gets 0. Bounds over every posture,
+    not just the joint range: conservative, 1.0-2.5 times the worst sampled torque on the
+    bundled robots and the benchmark chains.
+    """
+    data = model.createData()
+    pin.computeJointJacobians(model, data, pin.neutral(model))
+    gravity = np.asarray(model.gravity.linear, dtype=float)
+    weight = float(np.linalg.norm(gravity))
+    if weight == 0.0:
+        return np.zeros(model.nv)
+    down = gravity / weight
+    prismatic, axis, travel = {}, {}, {}
+    for j in range(1, model.njoints):
+        v = model.joints[j].idx_v
+        jacobian = np.reshape(pin.getJointJacobian(model, data, j, pin.LOCAL), (6, model.nv))
+        motion = jacobian[:, v]  # [linear; angular]
+        prismatic[j] = bool(np.linalg.norm(motion[3:]) < 1e-12)
+        local = motion[:3] if prismatic[j] else motion[3:]
+        axis[j] = local / np.linalg.norm(local)  # in the joint's frame
+        q = model.joints[j].idx_q
+        limits = np.abs([model.lowerPositionLimit[q], model.upperPositionLimit[q]])
+        travel[j] = float(limits.max()) if prismatic[j] and np.all(limits < 1e10) else 0.0
+    bound = np.zeros(model.nv)
+    for i in range(1, model.njoints):
+        world_axis = data.oMi[i].rotation @ axis[i]
+        vertical = all(  # so that the axis keeps its angle to gravity
+            prismatic[a] or np.linalg.norm(np.cross(data.oMi[a].rotation @ axis[a], down)) < 1e-9
+            for a in _path(model, 0, i)[:-1]
+        )
+        factor = float(np.linalg.norm(np.cross(world_axis, down))) if vertical else 1.0
+        moment = 0.0
+        for k in range(i, model.njoints):
+            path = _path(model, i, k)
+            if path is None:
+                continue
+            mass = model.inertias[k].mass
+            if prismatic[i]:
+                moment += mass
+                continue
+            points = [model.jointPlacements[j].translation for j in path]
+            points.append(model.inertias[k].lever)
+            first = points[0]
+            distance = np.linalg.norm(first - (first @ axis[i]) * axis[i])
+            distance += sum(np.linalg.norm(p) for p in points[1:]) + sum(travel[j] for j in path)
+            moment += mass * distance
+        bound[model.joints[i].idx_v] = weight * factor * moment
+    return bound
 
 
 def fastest_spring_mode(robot: Robot) -> float:
@@ -174,7 +255,7 @@ def check_mass(model: pin.Model, file: str) -> None:
     for i in range(1, model.njoints):
         if mass[model.joints[i].idx_v, model.joints[i].idx_v] > 1e-12 * scale:
             continue
-        carried = [j for j in range(i, model.njoints) if _carries(model, i, j)]
+        carried = [j for j in range(i, model.njoints) if _path(model, i, j) is not None]
         empty = [bodies.get(j, names[j]) for j in carried if model.inertias[j].mass <= 0.0]
         what = (
             f"the links it carries have no mass: {', '.join(empty)}"
@@ -197,11 +278,14 @@ def check_mass(model: pin.Model, file: str) -> None:
         ) from None
 
 
-def _carries(model: pin.Model, joint: int, other: int) -> bool:
-    """Whether ``joint`` moves ``other`` (it is ``other`` or an ancestor of it)."""
+def _path(model: pin.Model, joint: int, other: int) -> list[int] | None:
+    """The joints after ``joint`` up to ``other``, outwards, or ``None`` if ``joint`` does
+    not move ``other`` (``0``, the universe, moves every joint)."""
+    path = []
     while other > joint:
+        path.append(other)
         other = model.parents[other]
-    return other == joint
+    return path[::-1] if other == joint else None
 
 
 def _find_sidecar(source: RobotSource) -> Path | None:
@@ -354,6 +438,8 @@ def load_robot(
     chosen = gravity if gravity is not None else sidecar_gravity
     if chosen is not None:
         robot.model.gravity = pin.Motion(_gravity_vector(chosen), np.zeros(3))
+        if not found:  # the default springs hold the robot up under this gravity
+            elasticity = model_default_elasticity(robot.model)
     return replace(robot, elasticity=elasticity)
 
 

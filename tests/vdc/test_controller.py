@@ -9,9 +9,11 @@ import pinocchio as pin
 import pytest
 
 import vdcpin
+from vdcpin.benchmarks import chain_robot
+from vdcpin.metrics import compute_metrics
 from vdcpin.plant import FlexibleJointPlant
 from vdcpin.state import JointState
-from vdcpin.trajectories import Reference, Sinusoid, paper_trajectory
+from vdcpin.trajectories import Reference, Sinusoid, default_excitation, paper_trajectory
 from vdcpin.vdc import RigidLinkChain
 from vdcpin.vdc.controller import VDCController
 from vdcpin.vdc.derivatives import ModelDerivatives
@@ -396,3 +398,23 @@ def test_with_motors_that_saturate_vdc_leaves_the_limits_early_and_tracks_as_unl
     after = free["t"] >= 1.0
     rms_free, rms_limited = (np.sqrt(np.mean(r["e"][after] ** 2, axis=0)) for r in (free, limited))
     assert np.all(rms_limited < 1.2 * rms_free), (rms_limited, rms_free)
+
+
+@pytest.mark.parametrize(("links", "bound"), [(16, 1e-4), (32, 3e-4)])
+def test_long_chains_under_gravity_start_at_rest_and_track(links, bound):
+    """The benchmark chain with its default springs, outstretched under gravity, from rest
+    (springs holding the weight) on a 0.05 rad excitation of every joint for 1 s: the
+    after-transient RMS of |e| (the last 0.5 s) measured 0.9e-4 at 16 links and 2.0e-4 at
+    32. With springs sized to the free inertia alone, the 32-link chain's base spring
+    stretched beyond a radian."""
+    robot = chain_robot(links)
+    trajectory = default_excitation(robot, duration=1.0, ramp=0.5, max_half_range=0.05)
+    result = vdcpin.simulate(
+        robot,
+        VDCController(robot, dt=1e-3),
+        trajectory,
+        duration=1.0,
+        initial_q=pin.integrate(robot.model, pin.neutral(robot.model), trajectory.start),
+    )
+    metrics = compute_metrics(result, after=0.5)
+    assert np.linalg.norm(metrics.rms_after) < bound
