@@ -16,6 +16,7 @@ from vdcpin.comparison import (
 from vdcpin.exceptions import ConfigError
 from vdcpin.faults import Delay, Dropout, MotorFault, StuckEncoder
 from vdcpin.robot import load_robot
+from vdcpin.simulation import HOLDS
 
 
 def register(commands: argparse._SubParsersAction) -> None:
@@ -65,6 +66,13 @@ def register(commands: argparse._SubParsersAction) -> None:
         "--motor-fault",
         metavar="JOINT:START:FRACTION",
         help="a motor that delivers FRACTION of its torque from START on",
+    )
+    parser.add_argument(
+        "--hold",
+        default=defaults.hold,
+        choices=HOLDS,
+        help="how the motors hold each command over its period: zoh (zero-order, the "
+        "paper's) or extrapolated (to the middle of the period, no half-period delay)",
     )
     parser.add_argument(
         "--log-every",
@@ -131,6 +139,7 @@ def run(args: argparse.Namespace) -> int:
         dphi_noise=args.dphi_noise,
         torque_limit=_numbers(args.torque_limit),
         log_every=args.log_every,
+        hold=args.hold,
         stream=args.stream,
         sensor_faults=_sensor_faults(args),
         motor_faults=_faults(MotorFault, "motor_fault", args.motor_fault, (int, float, float)),

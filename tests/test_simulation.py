@@ -89,6 +89,32 @@ def test_each_ticks_torque_is_held_over_its_period_and_the_next_tick_sees_the_re
         assert result.info["plant_steps"] > ticks
 
 
+def test_an_extrapolated_hold_gives_the_motors_the_command_at_mid_period():
+    """u_0 as commanded, then 3/2 u_k - 1/2 u_(k-1), clipped after; the plant gets what is
+    logged (a plant held by hand with those torques ends where the run does)."""
+    robot = vdcpin.load_robot("paper_2dof")
+    plant, by_hand = FlexibleJointPlant(robot), FlexibleJointPlant(robot)
+    result = simulate(
+        robot,
+        TickTorque(dt=2e-3),
+        paper_trajectory(),
+        duration=0.1,
+        hold="extrapolated",
+        plant=plant,
+        torque_limit=[2.5, 10.0],
+    )
+    commands = np.array([[3.0 * np.sin(k), -2.0 * np.cos(0.7 * k)] for k in range(50)])
+    held = np.vstack([commands[:1], 1.5 * commands[1:] - 0.5 * commands[:-1]])
+    np.testing.assert_allclose(result["u"], np.clip(held, [-2.5, -10.0], [2.5, 10.0]), rtol=1e-15)
+    assert np.any(np.abs(held[:, 0]) > 2.5)  # the limit was met
+    for u in result["u"]:
+        hold_by_hand(by_hand, u, None)
+    np.testing.assert_array_equal(plant.q, by_hand.q)
+    assert result.info["hold"] == "extrapolated"
+    with pytest.raises(vdcpin.ConfigError, match="key 'hold'"):
+        simulate(robot, TickTorque(dt=2e-3), paper_trajectory(), duration=0.1, hold="foh")
+
+
 def test_torque_limit_clips_what_is_applied_and_logged():
     robot = vdcpin.load_robot("paper_2dof")
     result = simulate(

@@ -55,6 +55,7 @@ class ComparisonSettings:
         log_every: Keep every k-th tick of each run (the metrics still take every tick).
         sensor_faults: Faults of the motor encoders (:mod:`vdcpin.faults`), for every run.
         motor_faults: Faults of the motors (:class:`vdcpin.faults.MotorFault`).
+        hold: How the motors hold each command (:data:`vdcpin.simulation.HOLDS`).
         stream: Write each run's log to ``run_<name>/`` under the output directory as the
             run goes (:class:`vdcpin.result.ResultWriter`), so that memory stays flat
             whatever the duration; the results are then memory-mapped from there.
@@ -74,6 +75,7 @@ class ComparisonSettings:
     log_every: int = 1
     sensor_faults: tuple = ()
     motor_faults: tuple = ()
+    hold: str = "zoh"
     stream: bool = False
 
 
@@ -148,6 +150,7 @@ def compare(
                 initial_q=start,
                 torque_limit=settings.torque_limit,
                 motor_faults=settings.motor_faults,
+                hold=settings.hold,
                 log_every=settings.log_every,
                 stream=out / f"run_{name}" if settings.stream else None,
                 band=settings.band,

@@ -10,6 +10,9 @@ name                      controller (observer)
 ``ct-pd-stable``          our stabilised CT+PD
 ``ct``                    rigid computed torque with the motor inertia as armature
 ``pd-gravity``            motor PD with on-line gravity compensation
+``fl``                    exact feedback linearisation of the flexible-joint model
+``sp``                    singular-perturbation composite control
+``torque-pd``             motor PD with joint-torque feedback (Albu-Schäffer et al. 2007)
 ========================  =====================================================================
 
 Baselines read the full state; ``+ekf`` after a baseline's name (``ct-pd-stable+ekf``) feeds
@@ -20,23 +23,12 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from .baselines import (
-    ComputedTorquePD,
-    PDGravity,
-    RigidComputedTorque,
-    StabilisedComputedTorquePD,
-)
+from .baselines import BASELINE_CLASSES
 from .exceptions import ConfigError
 from .observers import DirectEKF, IndirectEKF
 from .robot import Robot
 from .vdc.controller import VDCController
 
-BASELINE_CLASSES = {
-    "ct-pd": ComputedTorquePD,
-    "ct-pd-stable": StabilisedComputedTorquePD,
-    "ct": RigidComputedTorque,
-    "pd-gravity": PDGravity,
-}
 CONTROLLER_NAMES = ("vdc-ekf", "vdc-direct-ekf", "vdc", *BASELINE_CLASSES)
 
 

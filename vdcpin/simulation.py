@@ -39,6 +39,9 @@ from .state import JointState
 from .trajectories import Reference, Trajectory, sample_references
 from .vdc.links import VirtualPowerFlows
 
+#: How the motors may hold a command over its period (:func:`simulate`'s ``hold``).
+HOLDS = ("zoh", "extrapolated")
+
 
 class Controller(Protocol):
     """What :func:`simulate` needs of a controller.
@@ -155,6 +158,7 @@ def simulate(
     after: float | None = None,
     power_flows: bool = False,
     motor_faults: tuple = (),
+    hold: str = "zoh",
     progress: bool | None = None,
 ) -> Result:
     """Run a closed loop and log it.
@@ -197,6 +201,11 @@ def simulate(
         motor_faults: Faults of the motors (:class:`vdcpin.faults.MotorFault`), applied in
             order to the torque after the drive's limit; ``u`` logs the commanded torque
             (what the controller and the observer know), ``u_applied`` what the motors gave.
+        hold: How the motors hold each command over its period: ``"zoh"`` (default, the
+            paper's), or ``"extrapolated"``, the command extrapolated to the middle of the
+            period, :math:`u = \\tfrac32 u_k - \\tfrac12 u_{k-1}`, which takes out the
+            half-period delay of a zero-order hold (Åström & Wittenmark, *Computer-Controlled
+            Systems*, 3rd ed., 1997, sec. 8.2); ``u`` logs what the motors were given.
         progress: Show a progress bar; by default when stderr is a terminal and the run is long.
 
     Returns:
@@ -209,6 +218,8 @@ def simulate(
         raise ConfigError(f"must be at least one tick, got {block}", key="block")
     if not int(log_every) >= 1:
         raise ConfigError(f"must be at least 1 (every tick), got {log_every}", key="log_every")
+    if hold not in HOLDS:
+        raise ConfigError(f"must be one of {', '.join(HOLDS)}, got {hold!r}", key="hold")
     model = robot.model
     start_q = None  # the start at rest on the springs, set up in the loop's try block
     if plant is None:
@@ -277,6 +288,7 @@ def simulate(
     instants = times.tolist()  # Python floats: cheaper to hand out than NumPy scalars
     started = time.perf_counter()
     u_last = None
+    previous = None if hold == "zoh" else np.empty(robot.nv)  # the last command, extrapolated
     plant_steps = 0  # the adaptive plant's, over the run
     logged = 0  # ticks whose rows are complete
     base = 0  # the first tick of the block in memory
@@ -287,6 +299,7 @@ def simulate(
         "control_dt": control_dt,
         "plant_dt": plant_dt,
         "duration": duration,
+        "hold": hold,
         "diverged": False,
     }
     clock = time.perf_counter
@@ -312,6 +325,10 @@ def simulate(
             start = clock()
             command = controller.update(t, reference, state)
             spent_controller += clock() - start
+            if previous is not None:
+                held = 1.5 * command - 0.5 * previous if k else command
+                previous[:] = command
+                command = held
             u = u_log[r]  # a row the log keeps: u stays valid as u_last for the observer
             if limited:  # two ufuncs: np.clip with out= costs five times as much
                 np.maximum(command, lower, out=u)
