@@ -6,6 +6,7 @@ import argparse
 from dataclasses import fields
 from pathlib import Path
 
+from vdcpin.comparison import controller_names
 from vdcpin.reproduction import (
     ReproductionSettings,
     choice_effects,
@@ -39,7 +40,9 @@ def register(commands: argparse._SubParsersAction) -> None:
             f"--{item.name.replace('_', '-')}", type=kind, default=value, help=text
         )
     parser.add_argument(
-        "--controllers", default=",".join(defaults.controllers), help="comma-separated names"
+        "--controllers",
+        default=",".join(defaults.controllers),
+        help=f"comma-separated names: {controller_names()}",
     )
     parser.add_argument(
         "--choices",

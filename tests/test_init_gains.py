@@ -10,6 +10,7 @@ import yaml
 
 import vdcpin
 from vdcpin.apps.cli import main
+from vdcpin.baselines import BASELINE_CLASSES, read_baseline_gains
 from vdcpin.vdc.gains import default_gains, load_gains
 
 
@@ -41,3 +42,18 @@ def test_a_tree_needs_its_tip_and_a_file_is_not_overwritten(tmp_path, capsys):
     assert "exists already; pass --force" in capsys.readouterr().err
     arguments = ["init-gains", "baxter", "--tip", "left_gripper", "-o", str(output), "--force"]
     assert main(arguments) == 0
+
+
+@pytest.mark.parametrize("name", ["paper_2dof", "ur5"])
+def test_the_written_baselines_file_reads_back_as_every_baselines_defaults(tmp_path, name):
+    output = tmp_path / "arm.baselines.yaml"
+    assert main(["init-gains", name, "--baselines", "-o", str(output)]) == 0
+    robot = vdcpin.load_robot(name)
+    assert set(yaml.safe_load(output.read_text())) == {"robot", *BASELINE_CLASSES}
+    for baseline in BASELINE_CLASSES.values():
+        written = read_baseline_gains(robot, baseline, output)
+        expected = baseline.default_gains(robot)
+        for item in fields(expected):
+            np.testing.assert_array_equal(
+                getattr(written, item.name), getattr(expected, item.name)
+            )

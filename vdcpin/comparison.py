@@ -61,7 +61,16 @@ class ComparisonSettings:
             whatever the duration; the results are then memory-mapped from there.
     """
 
-    controllers: tuple[str, ...] = ("vdc-ekf", "vdc", "ct-pd", "ct", "pd-gravity")
+    controllers: tuple[str, ...] = (
+        "vdc-ekf",
+        "vdc",
+        "fl",
+        "sp",
+        "torque-pd",
+        "ct-pd",
+        "ct",
+        "pd-gravity",
+    )
     trajectory: str = "auto"
     duration: float = 5.0
     control_dt: float = 1e-3

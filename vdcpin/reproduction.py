@@ -71,6 +71,8 @@ class ReproductionSettings:
         motor_side: What VDC reads of the EKF's motor side: ``"filtered"`` (its estimate
             :math:`\\hat\\phi, \\hat{\\dot\\phi}`) or ``"measured"`` (the encoders).
         ct_pd_reading: Accelerations of eq. (60): ``"actual"`` or ``"desired"``.
+        hold: How the motors hold each command: ``"zoh"`` (a zero-order hold, as a digital
+            controller's output is) or ``"extrapolated"`` (:func:`vdcpin.simulation.simulate`).
         controllers: The runs.
         choices_fixed_elsewhere: Open choices settled in the robot's files, for the record.
     """
@@ -88,7 +90,15 @@ class ReproductionSettings:
     adaptation_rate: float | None = None
     motor_side: str = "filtered"
     ct_pd_reading: str = "actual"
-    controllers: tuple[str, ...] = ("vdc-ekf", "ct-pd", "ct-pd-stable")
+    hold: str = "zoh"
+    controllers: tuple[str, ...] = (
+        "vdc-ekf",
+        "ct-pd",
+        "ct-pd-stable",
+        "fl+ekf",
+        "sp+ekf",
+        "torque-pd+ekf",
+    )
     choices_fixed_elsewhere: dict = field(
         default_factory=lambda: {
             "I_o": "about the centre of mass (robots/paper_2dof.urdf)",
@@ -149,6 +159,7 @@ def reproduce(settings: ReproductionSettings | None = None) -> Reproduction:
                 duration=settings.duration,
                 plant_dt=settings.plant_dt,
                 observer=setup.observer,
+                hold=settings.hold,
             )
         except SimulationDiverged as error:
             result = error.signals

@@ -81,7 +81,9 @@ class Baseline:
 
 
 def desired_torque(baseline: Baseline, reference: Reference, h: float = 1e-4):
-    r""":math:`\tau_d = \mathrm{RNEA}(q_d, \dot q_d, \ddot q_d)` and its two time derivatives,
+    r""":math:`\tau_d = \mathrm{RNEA}(q_d, \dot q_d, \ddot q_d) + D\dot q_d` (the torque the
+    links need along the reference, their viscous friction included) and its two time
+    derivatives,
     central differences of RNEA at :math:`t \pm h` on the Taylor expansion of the reference from
     its four derivatives (three RNEA calls; within 10⁻⁶ and 10⁻⁴ of the exact rates).
 
@@ -97,4 +99,22 @@ def desired_torque(baseline: Baseline, reference: Reference, h: float = 1e-4):
         return pin.rnea(baseline.model, baseline.data, baseline._configuration(q), dq, ddq)
 
     mid, plus, minus = tau_d(0.0), tau_d(h), tau_d(-h)
-    return mid, (plus - minus) / (2 * h), (plus - 2 * mid + minus) / h**2
+    D = baseline.robot.link_damping
+    return (
+        mid + D * r.dq,
+        (plus - minus) / (2 * h) + D * r.ddq,
+        (plus - 2 * mid + minus) / h**2 + D * r.dddq,
+    )
+
+
+def motor_reference(baseline: Baseline, reference: Reference):
+    r"""The motor motion that transmits :math:`\tau_d` through the springs,
+    :math:`\phi_d = q_d + K^{-1}\tau_d`, and its two rates (:func:`desired_torque`'s).
+
+    Returns:
+        ``(tau_d, dtau_d, phi_d, dphi_d, ddphi_d)``: N·m, N·m/s, rad, rad/s, rad/s².
+    """
+    tau_d, dtau_d, ddtau_d = desired_torque(baseline, reference)
+    K = baseline.K
+    phi_d = reference.q + tau_d / K
+    return tau_d, dtau_d, phi_d, reference.dq + dtau_d / K, reference.ddq + ddtau_d / K

@@ -71,10 +71,11 @@ import numpy as np
 import pinocchio as pin
 
 from ..dynamics_rates import RneaRates, flow_rates
+from ..exceptions import ConfigError
 from ..robot import Robot, effective_inertia
 from ..state import JointState
 from ..trajectories import Reference
-from .base import Baseline, desired_torque
+from .base import Baseline, desired_torque, motor_reference
 
 #: Damping ratio the default fast gains give the spring modes.
 DEFAULT_DAMPING_RATIO = 0.7
@@ -130,6 +131,17 @@ def _fast_mode(robot: Robot, motor: np.ndarray) -> np.ndarray:
     return np.sqrt(robot.stiffness * (1.0 / motor + 1.0 / effective_inertia(robot.model)))
 
 
+def _require_positive(baseline: Baseline, key: str) -> None:
+    """A ConfigError naming the joint and the gain where a gain the law divides by (or needs
+    to be stable) is not positive."""
+    values = getattr(baseline.gains, key)
+    for name, value in zip(baseline.robot.joint_names, values, strict=True):
+        if not value > 0.0:
+            raise ConfigError(
+                f"{baseline.name}: must be positive, got {value}", joint=name, key=key
+            )
+
+
 class FeedbackLinearisation(Baseline):
     """Exact feedback linearisation, ``fl`` (see the module docstring).
 
@@ -144,6 +156,7 @@ class FeedbackLinearisation(Baseline):
 
     def __init__(self, robot: Robot, gains: FLGains | None = None, *, dt: float) -> None:
         super().__init__(robot, gains, dt=dt)
+        _require_positive(self, "poles")
         self.D = robot.link_damping
         self._rates = RneaRates(robot.model, self.D)
         p = self.gains.poles
@@ -228,6 +241,10 @@ class TorqueFeedbackPD(Baseline):
     name = "torque-pd"
     Gains = TorquePDGains
 
+    def __init__(self, robot: Robot, gains: TorquePDGains | None = None, *, dt: float) -> None:
+        super().__init__(robot, gains, dt=dt)
+        _require_positive(self, "B_ratio")
+
     @classmethod
     def default_gains(cls, robot: Robot) -> TorquePDGains:
         """:math:`B_\\theta = J / 2`; :math:`K_p = 400 (I + B_\\theta)`, :math:`K_v = 60 (I +
@@ -243,10 +260,7 @@ class TorqueFeedbackPD(Baseline):
     def _torques(self, t: float, reference: Reference, state: JointState) -> np.ndarray:
         """Motor torques, N·m."""
         g = self.gains
-        tau_d, dtau_d, ddtau_d = desired_torque(self, reference)
-        phi_d = reference.q + tau_d / self.K
-        dphi_d = reference.dq + dtau_d / self.K
-        ddphi_d = reference.ddq + ddtau_d / self.K
+        tau_d, dtau_d, phi_d, dphi_d, ddphi_d = motor_reference(self, reference)
         B = g.B_ratio * self.J
         u_theta = tau_d + B * ddphi_d + g.K_p * (phi_d - state.phi) + g.K_v * (dphi_d - state.dphi)
         feedback = state.tau + g.D_tau * (state.dtau - dtau_d) / self.K

@@ -105,6 +105,6 @@ def baselines_template(robot: Robot, classes: dict[str, type]) -> str:
         gains = baseline.default_gains(robot)
         lines.append(f"{name}:")
         for field in fields(gains):
-            values = ", ".join(f"{x:.6g}" for x in getattr(gains, field.name))
+            values = ", ".join(repr(float(x)) for x in getattr(gains, field.name))  # exact
             lines.append(f"  {field.name}: [{values}]")
     return "\n".join(lines) + "\n"

@@ -50,7 +50,7 @@ from ..exceptions import ConfigError
 from ..robot import Robot, effective_inertia
 from ..state import JointState
 from ..trajectories import Reference
-from .base import Baseline, desired_torque
+from .base import Baseline, motor_reference
 from .gains import BaselineGains
 
 
@@ -130,10 +130,7 @@ class StabilisedComputedTorquePD(_Rigid):
     def _torques(self, t: float, reference: Reference, state: JointState) -> np.ndarray:
         """Motor torques, N·m."""
         g = self.gains
-        tau_d, dtau_d, ddtau_d = desired_torque(self, reference)
-        phi_d = reference.q + tau_d / self.K
-        dphi_d = reference.dq + dtau_d / self.K
-        ddphi_d = reference.ddq + ddtau_d / self.K
+        tau_d, _, phi_d, dphi_d, ddphi_d = motor_reference(self, reference)
         deflection_rate = (state.v - state.dphi) - (reference.dq - dphi_d)
         return (
             tau_d
