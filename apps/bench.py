@@ -33,14 +33,16 @@ def register(commands: argparse._SubParsersAction) -> None:
         description="Cost of the VDC tick, the EKF updates and the plant step beside "
         "pinocchio.rnea and pinocchio.aba, measured in the same run; 'loop': closed-loop runs, "
         "where their time goes and how far the plant's default steps are from a fine fixed "
-        "step; with no PART, all of these and the real-time factor of the paper's case.",
+        "step; 'sweep': the Dask path of a sweep against the same runs in process, and two "
+        "workers against one; with no PART, all but 'sweep' and the real-time factor of the "
+        "paper's case.",
     )
     parser.add_argument(
         "parts",
         nargs="*",
-        choices=[[], *PARTS, "loop"],
+        choices=[[], *PARTS, "loop", "sweep"],
         metavar="PART",
-        help=f"what to measure, among {', '.join(PARTS)}, loop (default: all)",
+        help=f"what to measure, among {', '.join(PARTS)}, loop, sweep (default: all but sweep)",
     )
     parser.add_argument(
         "--loop",
@@ -55,6 +57,9 @@ def register(commands: argparse._SubParsersAction) -> None:
     )
     parser.add_argument(
         "--chains", default="2,4,8,16,32,64", help="comma-separated chain lengths (links)"
+    )
+    parser.add_argument(
+        "--sweep-runs", type=int, default=40, help="runs of the sweep benchmark (default 40)"
     )
     parser.add_argument("--budget", type=float, default=0.1, help="seconds per repeat")
     parser.add_argument(
@@ -80,6 +85,12 @@ def run(args: argparse.Namespace) -> int:
             ]
         print(format_loop_table(rows))
         report["loop"] = [row.to_dict() for row in rows]
+    if "sweep" in parts:
+        from vdcpin.studies.throughput import bench_sweep  # Dask only when asked
+
+        figures = bench_sweep(runs=args.sweep_runs)
+        print(figures.text())
+        report["sweep"] = figures.to_dict()
     if args.json:
         args.json.parent.mkdir(parents=True, exist_ok=True)
         args.json.write_text(json.dumps(report, indent=2))

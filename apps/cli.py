@@ -7,14 +7,14 @@ import sys
 
 from vdcpin.exceptions import VdcpinError
 
-from . import bench, compare, demo, init_elastic, init_gains, reproduce, view
+from . import bench, compare, demo, init_elastic, init_gains, reproduce, sweep, tune, view
 
 
 def main(argv: list[str] | None = None) -> int:
     """Run ``vdcpin COMMAND ...``; a user error prints one line and exits with status 2."""
     parser = argparse.ArgumentParser(prog="vdcpin", description=__doc__)
     commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
-    for module in (reproduce, compare, demo, init_elastic, init_gains, bench, view):
+    for module in (reproduce, compare, tune, sweep, demo, init_elastic, init_gains, bench, view):
         module.register(commands)
     args = parser.parse_args(argv)
     try:

@@ -30,6 +30,11 @@ def register(commands: argparse._SubParsersAction) -> None:
         "--gains", help="VDC gains file (default: <urdf stem>.gains.yaml beside the URDF, or ours)"
     )
     parser.add_argument(
+        "--baseline-gains",
+        help="baselines file, a block per baseline (default: <urdf stem>.baselines.yaml beside "
+        "the URDF, or ours, or the defaults)",
+    )
+    parser.add_argument(
         "--controllers", default=",".join(defaults.controllers), help=controller_names()
     )
     parser.add_argument("--trajectory", default=defaults.trajectory, choices=TRAJECTORIES)
@@ -135,6 +140,7 @@ def run(args: argparse.Namespace) -> int:
         plant_dt=args.plant_dt,
         after=args.after,
         gains=args.gains,
+        baseline_gains=args.baseline_gains,
         phi_noise=args.phi_noise,
         dphi_noise=args.dphi_noise,
         torque_limit=_numbers(args.torque_limit),

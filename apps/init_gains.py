@@ -30,7 +30,8 @@ def run(args: argparse.Namespace) -> int:
     (they set ``lambda_tau`` and ``k_phi``)."""
     robot = load_robot(args.source, elastic=args.elastic, tip=args.tip)
     if args.baselines:
-        text = baselines_template(robot, BASELINE_CLASSES)
+        defaults = {name: cls.default_gains(robot) for name, cls in BASELINE_CLASSES.items()}
+        text = baselines_template(robot, defaults)
         return write_template(text, args.output, f"{robot.name}.baselines.yaml", args.force)
     text = gains_template(robot, default_gains(robot))
     return write_template(text, args.output, f"{robot.name}.gains.yaml", args.force)

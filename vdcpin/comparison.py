@@ -52,6 +52,8 @@ class ComparisonSettings:
             the plant's drives and told to the controllers; ``None``: the robot's own.
         gains: A VDC gains file for the VDC controllers; by default
             :func:`~vdcpin.vdc.controller.find_gains`.
+        baseline_gains: A baselines file for the baselines (a block each); by default
+            :func:`~vdcpin.baselines.gains.find_baselines_file`.
         log_every: Keep every k-th tick of each run (the metrics still take every tick).
         sensor_faults: Faults of the motor encoders (:mod:`vdcpin.faults`), for every run.
         motor_faults: Faults of the motors (:class:`vdcpin.faults.MotorFault`).
@@ -81,6 +83,7 @@ class ComparisonSettings:
     dphi_noise: float = 0.0
     torque_limit: float | tuple[float, ...] | None = None
     gains: str | None = None
+    baseline_gains: str | None = None
     log_every: int = 1
     sensor_faults: tuple = ()
     motor_faults: tuple = ()
@@ -134,6 +137,7 @@ def compare(
     control_ticks(settings.duration, settings.control_dt, settings.plant_dt, least=2)
     require_distinct(settings.controllers)
     options = {} if settings.gains is None else {"gains": load_gains(settings.gains, robot)}
+    options["baseline_gains"] = settings.baseline_gains
     for name in settings.controllers:  # every name checked before the runs
         make_controller(name, robot, dt=settings.control_dt, **options)
     kind, trajectory, start = desired_motion(robot, settings.trajectory, settings.duration)

@@ -22,8 +22,9 @@ it the indirect EKF's estimate instead.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
 
-from .baselines import BASELINE_CLASSES
+from .baselines import BASELINE_CLASSES, read_baseline_gains
 from .exceptions import ConfigError
 from .observers import DirectEKF, IndirectEKF
 from .robot import Robot
@@ -49,7 +50,13 @@ def require_distinct(names: tuple[str, ...]) -> None:
 
 
 def make_controller(
-    name: str, robot: Robot, *, dt: float, observer_options: dict | None = None, **vdc_options
+    name: str,
+    robot: Robot,
+    *,
+    dt: float,
+    observer_options: dict | None = None,
+    baseline_gains: object | None = None,
+    **vdc_options,
 ) -> ControlSetup:
     """Build the controller called ``name`` (see the module docstring).
 
@@ -59,6 +66,8 @@ def make_controller(
         dt: Control period, s.
         observer_options: Passed to the observer, if the controller has one (``motor_side``,
             ``Q``, ...).
+        baseline_gains: A baseline's gains (its ``Gains``), or a baselines file to read them
+            from; by default the file found for the robot, else its defaults.
         **vdc_options: Passed to :class:`VDCController` (``derivatives``, ``cutoff_hz``, ...).
     """
     observer_options = observer_options or {}
@@ -69,7 +78,11 @@ def make_controller(
         )
     if base in BASELINE_CLASSES:
         observer = IndirectEKF(robot, dt=dt, **observer_options) if suffix else None
-        return ControlSetup(name, BASELINE_CLASSES[base](robot, dt=dt), observer)
+        baseline = BASELINE_CLASSES[base]
+        gains = baseline_gains
+        if isinstance(gains, (str, Path)):
+            gains = read_baseline_gains(robot, baseline, gains)
+        return ControlSetup(name, baseline(robot, gains, dt=dt), observer)
     if base not in CONTROLLER_NAMES:
         raise ConfigError(
             f"unknown controller {name!r}; choose from {', '.join(CONTROLLER_NAMES)}"

@@ -156,3 +156,34 @@ def plot_topic(
     np.atleast_1d(panels)[0].legend(fontsize="small")
     figure.suptitle(topic.title + _off_scale(range_from))
     return _save(figure, path, formats)
+
+
+def plot_sweep(table, robot: str, path: str | Path, formats: Sequence[str] = ("png",)):
+    """A sweep's figures for one robot (rows of ``table``, a pandas DataFrame of
+    :mod:`vdcpin.studies.sweep`): the after-transient RMS of each controller (box plot, runs
+    that stayed), the share of runs that diverged, and the RMS against the size of the
+    parameter error."""
+    rows = table[table["robot"] == robot]
+    names = sorted(rows["controller"].unique())
+    figure, (box, bars, scatter) = plt.subplots(1, 3, figsize=(15, 4.5))
+    ran = rows["diverged"].eq(False)  # neither diverged nor raised
+    stayed = [rows[(rows["controller"] == n) & ran] for n in names]
+    box.boxplot([s["rms_after"].to_numpy(dtype=float) for s in stayed], tick_labels=names)
+    box.set_yscale("log")
+    box.set_ylabel("RMS |e| after the transient [rad]")
+    box.set_title(f"{robot}: tracking of the runs that stayed")
+    shares = [float((~ran[rows["controller"] == n]).mean()) for n in names]
+    bars.bar(names, shares)
+    bars.set_ylim(0.0, 1.0)
+    bars.set_ylabel("share of runs diverged (or raised)")
+    bars.set_title(f"{len(rows) // max(len(names), 1)} cases per controller")
+    for name, s in zip(names, stayed, strict=True):
+        scatter.scatter(s["error_size"], s["rms_after"], s=10, label=name)
+    scatter.set_yscale("log")
+    scatter.set_xlabel("size of the parameter error (RMS of relative deviations)")
+    scatter.set_ylabel("RMS |e| after the transient [rad]")
+    scatter.legend(fontsize=8)
+    for axes in (box, bars):
+        axes.tick_params(axis="x", labelrotation=30)
+    figure.tight_layout()
+    return _save(figure, path, formats)

@@ -66,12 +66,13 @@ def read_baseline_gains(robot: Robot, baseline: type, path: str | Path | None = 
         path: A baselines file; by default :func:`find_baselines_file`.
 
     Raises:
-        ConfigError: An unknown block or key, a count of values that is not one or ``nv``, a
-            value that is not a number or is negative (naming the file and key).
+        ConfigError: A file that cannot be read, an unknown block or key, a count of values
+            that is not one or ``nv``, a value that is not a number or is negative (naming the
+            file and key).
     """
     base = baseline.default_gains(robot)
     path = Path(path) if path is not None else find_baselines_file(robot)
-    if path is None or not path.is_file():
+    if path is None:
         return base
     file = str(path)
     top = check_keys(read_yaml(path, "baselines file"), file, None, ("robot", *BASELINES))
@@ -93,18 +94,18 @@ def read_baseline_gains(robot: Robot, baseline: type, path: str | Path | None = 
     return baseline.Gains(**values)
 
 
-def baselines_template(robot: Robot, classes: dict[str, type]) -> str:
-    """A baselines file with every baseline's default gains for ``robot``, one block each."""
+def baselines_template(robot: Robot, gains: dict[str, object]) -> str:
+    """A baselines file with a block per baseline name of ``gains`` (its gains), every value
+    written exactly."""
     lines = [
         f"# Baseline gains of {robot.name} for vdcpin (see vdcpin/baselines/ for each law).",
         "# Each key: one number, or one per joint in chain order "
         f"({', '.join(robot.joint_names)}).",
         f"robot: {robot.name}",
     ]
-    for name, baseline in classes.items():
-        gains = baseline.default_gains(robot)
+    for name, values in gains.items():
         lines.append(f"{name}:")
-        for field in fields(gains):
-            values = ", ".join(repr(float(x)) for x in getattr(gains, field.name))  # exact
-            lines.append(f"  {field.name}: [{values}]")
+        for field in fields(values):
+            numbers = ", ".join(repr(float(x)) for x in getattr(values, field.name))
+            lines.append(f"  {field.name}: [{numbers}]")
     return "\n".join(lines) + "\n"

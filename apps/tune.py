@@ -1,0 +1,80 @@
+"""``vdcpin tune --robot R --controller C --trials N``: tune one controller with Optuna."""
+
+from __future__ import annotations
+
+import argparse
+from contextlib import nullcontext
+from pathlib import Path
+
+from vdcpin.comparison import controller_names
+from vdcpin.studies.cluster import dask_client
+from vdcpin.studies.objective import Objective
+from vdcpin.studies.space import search_space
+from vdcpin.studies.tasks import RobotSpec
+from vdcpin.studies.tuning import tune
+
+
+def register(commands: argparse._SubParsersAction) -> None:
+    """Add the ``tune`` sub-command."""
+    defaults = Objective()
+    parser = commands.add_parser(
+        "tune", help="tune a controller's gains with Optuna (the same budget for every one)"
+    )
+    parser.add_argument("--robot", required=True, help="robot name or path to a .urdf")
+    parser.add_argument("--elastic", help="elasticity sidecar (default: found, or defaults)")
+    parser.add_argument("--tip", help="end link of the chain, for branching trees")
+    parser.add_argument("--controller", required=True, help=controller_names())
+    parser.add_argument("--trials", type=int, default=50, help="the budget (default 50)")
+    parser.add_argument(
+        "--start", help="gains file to start from (default: the files found, or the defaults)"
+    )
+    parser.add_argument("--low", type=float, default=0.1, help="smallest factor (default 0.1)")
+    parser.add_argument("--high", type=float, default=10.0, help="largest factor (default 10)")
+    parser.add_argument(
+        "--duration", type=float, default=defaults.duration, help="s per run (default 3)"
+    )
+    parser.add_argument(
+        "--energy-weight",
+        type=float,
+        default=defaults.energy_weight,
+        help="weight of the control energy in the score, rad/(N·m)² (default 1e-9)",
+    )
+    parser.add_argument("--seed", type=int, default=0, help="the sampler's seed (default 0)")
+    parser.add_argument("--storage", help="Optuna storage URL (default: sqlite:///OUT/study.db)")
+    parser.add_argument("--study-name", help="study name (default: ROBOT-CONTROLLER)")
+    parser.add_argument(
+        "--workers", type=int, help="local Dask workers (default: one per core; 0: in process)"
+    )
+    parser.add_argument("--scheduler", help="address of a running Dask scheduler, tcp://host:port")
+    parser.add_argument("--out", help="output directory (default out/tune/ROBOT-CONTROLLER)")
+    parser.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Print the search space, tune, print the start's and the best's scores."""
+    spec = RobotSpec(args.robot, args.elastic, args.tip)
+    robot = spec.load()
+    space = search_space(robot, args.controller, start=args.start, low=args.low, high=args.high)
+    print(f"{robot.name}, {args.controller}: {args.trials} trials over")
+    for entry in space.describe():
+        print(f"  {entry['gain']:<12} x [{entry['low']:g}, {entry['high']:g}] (log-uniform)")
+    objective = Objective(duration=args.duration, energy_weight=args.energy_weight)
+    out = Path(args.out or f"out/tune/{robot.name}-{args.controller}")
+    in_process = args.workers == 0 and args.scheduler is None
+    with nullcontext() if in_process else dask_client(args.scheduler, args.workers) as client:
+        report = tune(
+            spec,
+            args.controller,
+            args.trials,
+            out=out,
+            storage=args.storage,
+            study_name=args.study_name,
+            objective=objective,
+            space=space,
+            client=client,
+            seed=args.seed,
+        )
+    print(report.summary())
+    print(f"wrote {report.gains_file}")
+    print(f"wrote {out / 'tune.json'}")
+    return 0

@@ -1,0 +1,74 @@
+"""The tuning objective on known cases."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from builders import with_elasticity
+
+import vdcpin
+from vdcpin.studies import objective as module
+from vdcpin.studies.objective import Objective, held_out_motion, score_run, training_motion
+from vdcpin.studies.space import search_space
+
+
+@pytest.fixture(scope="module")
+def robot():
+    return vdcpin.load_robot("paper_2dof")
+
+
+def test_a_better_tracking_run_scores_lower(robot):
+    objective = Objective(duration=2.0)
+    motion = training_motion(robot, 2.0)
+    space = search_space(robot, "torque-pd")
+    good = score_run(robot, "torque-pd", None, motion, objective)
+    soft = score_run(robot, "torque-pd", space.gains({"K_p": 0.1, "K_v": 0.1}), motion, objective)
+    assert good.rms_after < soft.rms_after and good.value < soft.value
+    expected = good.rms_after + 1e-9 * good.energy  # no limit: nothing saturates
+    assert good.saturated == 0.0 and good.value == pytest.approx(expected, rel=1e-12)
+
+
+def test_a_diverged_run_gets_the_penalty_and_any_run_that_stays_beats_it(robot):
+    soft = with_elasticity(
+        vdcpin.load_robot("paper_2dof", gravity=[0.0, -9.81, 0.0]), stiffness=10.0
+    )
+    objective = Objective(duration=0.5)
+    diverged = score_run(soft, "ct", None, training_motion(soft, 0.5), objective)
+    assert diverged.diverged_at == 0.0 and diverged.value == pytest.approx(2.0)
+    assert diverged.rms_after is None
+    stayed = score_run(robot, "pd-gravity", None, training_motion(robot, 0.5), objective)
+    assert stayed.value < 1.0 < diverged.value
+
+
+def test_riding_the_torque_limit_is_penalised_by_its_share_of_ticks(robot):
+    limited = with_elasticity(robot, torque_limit=[40.0, 12.0])
+    objective = Objective(duration=1.0)
+    score = score_run(limited, "ct-pd-stable", None, training_motion(limited, 1.0), objective)
+    assert 0.0 < score.saturated < 1.0
+    parts = score.rms_after + 1e-9 * score.energy + 0.1 * score.saturated
+    assert score.value == pytest.approx(parts, rel=1e-12)
+
+
+def test_the_held_out_motion_is_another_excitation_inside_the_limits(robot):
+    trajectory, start = held_out_motion(robot, 3.0)
+    training, _ = training_motion(vdcpin.load_robot("ur5"), 3.0)
+    assert trajectory.frequency[0, 0] == pytest.approx(0.27)
+    assert trajectory.amplitude.shape == (2, 4)
+    assert training.frequency[0, 0] == pytest.approx(0.2)
+    np.testing.assert_array_equal(start, trajectory.start)
+
+
+def test_the_plant_is_the_perturbed_robot_and_the_controller_keeps_the_nominal(robot, monkeypatch):
+    seen = {}
+    real = module.simulate
+
+    def spy(truth, controller, *args, **kwargs):
+        seen["plant"], seen["controller"] = truth, controller
+        return real(truth, controller, *args, **kwargs)
+
+    monkeypatch.setattr(module, "simulate", spy)
+    heavy = with_elasticity(robot, stiffness=2.0 * robot.stiffness)
+    score_run(
+        robot, "vdc", None, training_motion(robot, 0.1), Objective(duration=0.1), plant=heavy
+    )
+    assert seen["plant"] is heavy and seen["controller"].robot is robot

@@ -1,0 +1,183 @@
+"""vdcpin sweep: its spec's checks, the perturbed plants, resuming, and a real Dask cluster."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import vdcpin
+from vdcpin.apps.cli import main
+from vdcpin.studies import sweep as module
+from vdcpin.studies.cluster import dask_client
+from vdcpin.studies.perturbation import Perturbation, draw_case, perturbed_robot
+from vdcpin.studies.sweep import SweepSpec, read_table, sweep
+
+SPEC = {
+    "robots": ["paper_2dof"],
+    "controllers": ["vdc-ekf", "torque-pd+ekf"],
+    "cases": 3,
+    "seed": 7,
+    "duration": 0.3,
+    "perturbation": {
+        "mass": 0.3,
+        "inertia": 0.3,
+        "payload": [0.0, 2.0],
+        "stiffness": 0.3,
+        "motor_inertia": 0.2,
+        "motor_friction": [0.5, 2.0],
+        "phi_noise": 1e-5,
+    },
+}
+
+
+@pytest.mark.parametrize(
+    ("change", "message"),
+    [
+        ({"case": 3}, "key 'case': unknown key"),
+        ({"cases": -1}, "key 'cases': must be a whole number >= 1"),
+        ({"cases": 2.5}, "key 'cases'"),
+        ({"controllers": ["vdc", "lqr"]}, "key 'controllers': unknown controller 'lqr'"),
+        ({"controllers": ["vdc", "vdc"]}, "key 'controllers': a controller is listed twice"),
+        ({"robots": []}, "key 'robots': must be a non-empty list"),
+        ({"perturbation": {"mass": 1.5}}, r"key 'perturbation.mass': must be in \[0, 1\)"),
+        ({"perturbation": {"payload": [2.0, 1.0]}}, "key 'perturbation.payload': needs 0"),
+        ({"perturbation": {"motor_friction": [0.0, 2.0]}}, "perturbation.motor_friction"),
+        ({"perturbation": {"stifness": 0.3}}, "key 'stifness': unknown key"),
+        ({"duration": 0}, "key 'duration': must be positive"),
+    ],
+)
+def test_a_bad_spec_is_one_error_naming_the_file_and_key(tmp_path, change, message):
+    path = tmp_path / "spec.yaml"
+    import yaml
+
+    path.write_text(yaml.safe_dump({**SPEC, **change}))
+    with pytest.raises(vdcpin.ConfigError, match=message) as info:
+        SweepSpec.load(path)
+    assert str(info.value).startswith(str(path))
+
+
+def test_a_case_perturbs_the_plant_as_drawn():
+    robot = vdcpin.load_robot("paper_2dof")
+    perturbation = SweepSpec.parse(SPEC).perturbation
+    case = draw_case(perturbation, 2, np.random.default_rng(0))
+    plant = perturbed_robot(robot, case)
+    masses = [robot.model.inertias[j].mass for j in (1, 2)]
+    assert plant.model.inertias[1].mass == pytest.approx(masses[0] * case.mass[0])
+    assert plant.model.inertias[2].mass == pytest.approx(masses[1] * (case.mass[1] + case.payload))
+    np.testing.assert_allclose(plant.stiffness, robot.stiffness * case.stiffness)
+    np.testing.assert_allclose(plant.motor_friction, robot.motor_friction * case.motor_friction)
+    assert np.all(np.abs(case.mass - 1) <= 0.3) and 0 <= case.payload <= 2
+    assert np.all((case.motor_friction >= 0.5) & (case.motor_friction <= 2.0))
+    assert robot.model.inertias[1].mass == masses[0]  # the nominal robot is untouched
+    nothing = draw_case(Perturbation(), 2, np.random.default_rng(0))
+    assert nothing.error_size(robot) == 0.0
+
+
+def test_an_interrupted_sweep_started_again_runs_only_what_is_missing(tmp_path, monkeypatch):
+    spec = SweepSpec.parse(SPEC)
+    real, written = module._write_row, []
+
+    def interrupted(row, rows):
+        if len(written) == 4:
+            raise KeyboardInterrupt
+        written.append(row["key"])
+        real(row, rows)
+
+    monkeypatch.setattr(module, "_write_row", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        sweep(spec, tmp_path)
+    assert len(read_table(tmp_path)) == 4
+    monkeypatch.setattr(module, "_write_row", real)
+    ran = []
+    monkeypatch.setattr(module, "run_case", lambda *a: ran.append(a[1:]) or real_run(*a))
+    table = sweep(spec, tmp_path)
+    assert len(ran) == 2 and len(table) == 6
+    assert sorted(table["key"]) == sorted({spec.key(*run) for run in spec.runs()})
+    assert table.equals(pd.read_parquet(tmp_path / "results.parquet"))
+
+
+real_run = module.run_case
+
+
+def test_a_run_that_raises_is_a_row_with_its_error(tmp_path):
+    spec = SweepSpec.parse(
+        {**SPEC, "cases": 1, "controllers": [{"name": "fl", "gains": str(tmp_path / "no.yaml")}]}
+    )
+    table = sweep(spec, tmp_path)
+    assert len(table) == 1 and table["diverged"].isna().all()
+    assert "ConfigError" in table["error"][0] and "no.yaml" in table["error"][0]
+
+
+@pytest.fixture
+def dask_cluster(tmp_path):
+    """A real scheduler and two workers on 127.0.0.1, started with the dask commands."""
+    scheduler_file = tmp_path / "scheduler.json"
+    common = ["--no-dashboard"]
+    scheduler = subprocess.Popen(
+        [sys.executable, "-m", "distributed.cli.dask_scheduler", "--host", "127.0.0.1",
+         "--port", "0", "--scheduler-file", str(scheduler_file), *common],
+        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+    )  # fmt: skip
+    workers = [
+        subprocess.Popen(
+            [
+                sys.executable,
+                "-m",
+                "distributed.cli.dask_worker",
+                "--scheduler-file",
+                str(scheduler_file),
+                "--nthreads",
+                "1",
+                "--host",
+                "127.0.0.1",
+                *common,
+            ],
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+        )  # fmt: skip
+        for _ in range(2)
+    ]
+    try:
+        from distributed import Client
+
+        for _ in range(300):
+            if scheduler_file.exists():
+                break
+            time.sleep(0.1)
+        with Client(scheduler_file=str(scheduler_file), timeout="30s") as client:
+            client.wait_for_workers(2, timeout=60)
+            address = client.scheduler.address
+        yield address
+    finally:
+        for process in (*workers, scheduler):
+            process.terminate()
+        for process in (*workers, scheduler):
+            process.wait(timeout=30)
+
+
+def test_a_sweep_on_a_real_cluster_equals_the_same_sweep_in_process(tmp_path, dask_cluster):
+    spec = SweepSpec.parse({**SPEC, "robots": ["paper_2dof", "ur5"]})
+    here = sweep(spec, tmp_path / "here")
+    with dask_client(dask_cluster) as client:
+        assert len(client.scheduler_info()["workers"]) == 2
+        there = sweep(spec, tmp_path / "there", client=client)
+    columns = [c for c in here.columns if c != "wall_time"]
+    pd.testing.assert_frame_equal(here[columns], there[columns], check_exact=True)
+    assert here["diverged"].eq(False).all() and len(here) == 12
+
+
+def test_the_command_prints_the_summary_and_writes_the_table_and_figures(tmp_path, capsys):
+    import yaml
+
+    path = tmp_path / "spec.yaml"
+    path.write_text(yaml.safe_dump({**SPEC, "cases": 2}))
+    assert main(["sweep", str(path), "--workers", "0", "--out", str(tmp_path / "out")]) == 0
+    printed = capsys.readouterr().out
+    assert "torque-pd+ekf" in printed and "p95" in printed
+    assert (tmp_path / "out" / "paper_2dof.png").stat().st_size > 10_000
+    assert len(pd.read_parquet(tmp_path / "out" / "results.parquet")) == 4

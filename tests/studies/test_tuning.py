@@ -1,0 +1,79 @@
+"""vdcpin tune: a tiny tune improves on bad starting gains; a study resumes where it stopped."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import optuna
+import pytest
+
+import vdcpin
+from vdcpin.apps.cli import main
+from vdcpin.baselines import TorqueFeedbackPD, baselines_template, read_baseline_gains
+from vdcpin.studies.objective import Objective
+from vdcpin.studies.space import search_space
+from vdcpin.studies.tasks import RobotSpec
+from vdcpin.studies.tuning import tune
+
+SHORT = Objective(duration=1.0)
+
+
+def bad_start(tmp_path, robot):
+    """torque-pd with a tenth of its position and velocity gains, as a baselines file."""
+    gains = TorqueFeedbackPD.default_gains(robot)
+    bad = type(gains)(0.1 * gains.K_p, 0.1 * gains.K_v, gains.B_ratio, gains.D_tau)
+    path = tmp_path / "bad.baselines.yaml"
+    path.write_text(baselines_template(robot, {"torque-pd": bad}))
+    return path
+
+
+def test_a_tiny_tune_improves_on_deliberately_bad_starting_gains(tmp_path):
+    spec = RobotSpec("paper_2dof")
+    robot = spec.load()
+    space = search_space(robot, "torque-pd", start=bad_start(tmp_path, robot))
+    report = tune(spec, "torque-pd", 8, out=tmp_path / "out", objective=SHORT, space=space)
+    assert report.trials == 8
+    assert report.best["training"] < 0.5 * report.start["training"]
+    assert report.best["held-out"] < report.start["held-out"]  # not fitted to one curve
+    written = read_baseline_gains(robot, TorqueFeedbackPD, report.gains_file)
+    np.testing.assert_allclose(written.K_p, space.gains(report.best["factors"]).K_p, rtol=1e-15)
+    saved = json.loads((tmp_path / "out" / "tune.json").read_text())
+    assert saved["space"] == space.describe() and saved["robot"] == "paper_2dof"
+
+
+def test_a_stopped_study_resumes_and_runs_only_what_is_missing(tmp_path):
+    spec, out = RobotSpec("paper_2dof"), tmp_path / "out"
+    tune(spec, "fl", 3, out=out, objective=SHORT)
+    storage = f"sqlite:///{(out / 'study.db').resolve()}"
+    study = optuna.load_study(study_name="paper_2dof-fl", storage=storage)
+    first = [t.params for t in study.trials]
+    study.ask()  # a trial left running, as by a run killed mid-way
+    report = tune(spec, "fl", 5, out=out, objective=SHORT)
+    study = optuna.load_study(study_name="paper_2dof-fl", storage=storage)
+    states = [t.state for t in study.trials]
+    assert states.count(optuna.trial.TrialState.COMPLETE) == 4 and report.trials == 5
+    assert states[3] == optuna.trial.TrialState.FAIL  # the stale one, marked failed
+    assert [t.params for t in study.trials[:3]] == first
+    assert first[0] == {"poles": 1.0}  # the start comes first
+
+
+def test_a_study_made_for_another_space_is_refused(tmp_path):
+    spec, out = RobotSpec("paper_2dof"), tmp_path / "out"
+    tune(spec, "fl", 1, out=out, objective=SHORT)
+    space = search_space(spec.load(), "fl", low=0.5, high=2.0)
+    with pytest.raises(vdcpin.ConfigError, match="key 'study_name'.*was made for"):
+        tune(spec, "fl", 2, out=out, objective=SHORT, space=space, study_name="paper_2dof-fl")
+
+
+def test_the_command_prints_its_space_and_writes_a_file_compare_takes(tmp_path, capsys):
+    out = tmp_path / "tune"
+    argv = ["tune", "--robot", "paper_2dof", "--controller", "fl", "--trials", "2"]
+    assert main([*argv, "--duration", "0.5", "--workers", "0", "--out", str(out)]) == 0
+    printed = capsys.readouterr().out
+    assert "poles        x [0.1, 10] (log-uniform)" in printed
+    assert "tuned: training J" in printed
+    gains = out / "paper_2dof.baselines.yaml"
+    argv = ["compare", "--robot", "paper_2dof", "--controllers", "fl", "--duration", "0.2"]
+    assert main([*argv, "--baseline-gains", str(gains), "--out", str(tmp_path / "c")]) == 0
+    assert main(["tune", "--robot", "paper_2dof", "--controller", "fl", "--trials", "0"]) == 2

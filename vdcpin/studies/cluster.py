@@ -1,0 +1,82 @@
+"""Where a study's runs go: Dask distributed, on this machine or on an existing cluster.
+
+With no address, a ``LocalCluster`` of one single-threaded worker process per core (or
+``workers``, their profiler off), started and stopped with the study; with
+``tcp://host:port``, the scheduler of a
+cluster started with the ordinary ``dask scheduler`` and ``dask worker`` commands (each worker
+with vdcpin installed). Runs are tasks (``client.submit``); results come back as they finish.
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+import sys
+from collections.abc import Iterator
+from contextlib import contextmanager
+
+import dask
+from distributed import WorkerPlugin
+
+from ..exceptions import ConfigError
+
+#: The GIL switch interval of a study's workers, s. A run holds the GIL (Python and compiled
+#: kernels); at Python's default 5 ms the worker's event-loop thread takes it back that often,
+#: which cost a 1 s ur5 run 8-10 % (measured); at 50 ms the worker still answers heartbeats.
+SWITCH_INTERVAL = 0.05
+
+
+class LongerGILTurns(WorkerPlugin):
+    """Sets :data:`SWITCH_INTERVAL` on every worker, those that join later included."""
+
+    name = "vdcpin-switch-interval"
+
+    def setup(self, worker) -> None:
+        sys.setswitchinterval(SWITCH_INTERVAL)
+
+
+@contextmanager
+def dask_client(scheduler: str | None = None, workers: int | None = None) -> Iterator:
+    """A ``distributed.Client``: to ``scheduler`` if given, else to a new ``LocalCluster``.
+
+    Args:
+        scheduler: Address of a running scheduler (``tcp://host:port``).
+        workers: Worker processes of the local cluster; by default one per core.
+
+    Raises:
+        ConfigError: ``workers`` below 1, or a scheduler that cannot be reached (key
+            ``scheduler``).
+    """
+    from distributed import Client, LocalCluster
+
+    if workers is not None and workers < 1:
+        raise ConfigError(f"must be at least 1, got {workers}", key="workers")
+    if scheduler is not None:
+        try:
+            client = Client(scheduler, timeout="10s")
+        except (OSError, TimeoutError) as error:
+            raise ConfigError(
+                f"cannot reach the Dask scheduler at {scheduler}: {error}", key="scheduler"
+            ) from error
+        client.register_plugin(LongerGILTurns())
+        try:
+            yield client
+        finally:
+            client.close()
+        return
+    # the workers' statistical profiler samples every thread every 10 ms, GIL and all: off
+    with dask.config.set({"distributed.worker.profile.enabled": False}):
+        cluster = LocalCluster(
+            n_workers=workers or os.cpu_count() or 1,
+            threads_per_worker=1,  # the runs are CPU-bound: one process per core
+            processes=True,
+            dashboard_address=None,
+            silence_logs=logging.ERROR,
+        )
+    client = Client(cluster)
+    client.register_plugin(LongerGILTurns())
+    try:
+        yield client
+    finally:
+        client.close()
+        cluster.close()

@@ -1,0 +1,171 @@
+r"""The one score every controller is tuned on, and the runs it is measured on.
+
+.. math::
+
+    J = \|e\|_{RMS, t \ge t_a} + w_u \frac{1}{T}\int_0^T u^T u\, dt
+        + p_{sat}\, s + p_{div}\,(2 - t_{div} / T)\,[\text{diverged}]
+
+with :math:`\|e\|_{RMS, t \ge t_a}` the norm of the per-joint RMS link error after the
+transient (rad; :func:`vdcpin.metrics.compute_metrics`), :math:`w_u` the energy weight
+(rad per N²·m², default 10⁻⁹: 100 N·m on each of six joints adds 6×10⁻⁵ rad), :math:`s` the
+share of ticks at which some motor rides its torque limit, weighted by :math:`p_{sat}` (0.1
+rad), and a diverged run scored :math:`p_{div}` (1 rad) times a factor from 2 (diverged at
+once) down to 1 (diverged at the end), whatever it did before: any run that stays is better.
+Lower is better.
+
+Tuning evaluates :math:`J` on the training run (``vdcpin compare``'s trajectory and start) and
+reports it on a held-out run: another excitation inside the joint limits (a different
+fundamental frequency, four components instead of three), so that gains fitted to one curve
+show it.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from ..baselines import BASELINE_CLASSES
+from ..comparison import desired_motion
+from ..controllers import make_controller
+from ..exceptions import ConfigError, SimulationDiverged
+from ..metrics import compute_metrics
+from ..robot import Robot
+from ..sensors import Sensors
+from ..simulation import simulate
+from ..trajectories import Trajectory, default_excitation
+
+
+@dataclass(frozen=True)
+class Objective:
+    """How a run is scored (see the module docstring).
+
+    Attributes:
+        duration: Simulated time of each run, s.
+        after: Start of the after-transient window, s; ``None``: as
+            :func:`vdcpin.metrics.transient_end`.
+        energy_weight: :math:`w_u`, rad per N²·m².
+        saturation_penalty: :math:`p_{sat}`, rad per share of ticks on the limit.
+        divergence_penalty: :math:`p_{div}`, rad.
+        control_dt: Control period, s.
+        phi_noise: Motor encoder noise, rad (standard deviation).
+        dphi_noise: Motor velocity noise, rad/s.
+    """
+
+    duration: float = 3.0
+    after: float | None = None
+    energy_weight: float = 1e-9
+    saturation_penalty: float = 0.1
+    divergence_penalty: float = 1.0
+    control_dt: float = 1e-3
+    phi_noise: float = 0.0
+    dphi_noise: float = 0.0
+
+    def __post_init__(self) -> None:
+        for key in ("duration", "control_dt"):
+            if not getattr(self, key) > 0.0:
+                raise ConfigError(f"must be positive, got {getattr(self, key)}", key=key)
+        for key in ("energy_weight", "saturation_penalty", "divergence_penalty"):
+            if not getattr(self, key) >= 0.0:
+                raise ConfigError(f"must not be negative, got {getattr(self, key)}", key=key)
+
+
+def training_motion(robot: Robot, duration: float) -> tuple[Trajectory, np.ndarray]:
+    """The training run's trajectory and start: ``vdcpin compare``'s."""
+    _, trajectory, start = desired_motion(robot, "auto", duration)
+    return trajectory, start
+
+
+def held_out_motion(robot: Robot, duration: float) -> tuple[Trajectory, np.ndarray]:
+    """The held-out run's: an excitation at 0.27 Hz with four components (the training
+    excitation's is 0.2 Hz with three), inside the joint limits, from rest."""
+    ramp = min(2.0, duration / 4)
+    trajectory = default_excitation(
+        robot, duration=duration, ramp=ramp, frequency=0.27, components=4
+    )
+    return trajectory, pin.integrate(robot.model, pin.neutral(robot.model), trajectory.start)
+
+
+@dataclass(frozen=True)
+class Score:
+    """A run's score and its parts.
+
+    Attributes:
+        value: :math:`J`, rad.
+        rms_after: The after-transient RMS of :math:`\\|e\\|`, rad (``None`` if diverged).
+        energy: :math:`\\frac1T\\int u^T u\\,dt`, N²·m² (``None`` if diverged).
+        saturated: Share of ticks on a torque limit.
+        diverged_at: When the run diverged, s, or ``None``.
+        wall_time: Wall-clock time of the run, s.
+    """
+
+    value: float
+    rms_after: float | None
+    energy: float | None
+    saturated: float
+    diverged_at: float | None
+    wall_time: float
+
+
+def score_run(
+    robot: Robot,
+    controller: str,
+    gains: object | None,
+    motion: tuple[Trajectory, np.ndarray],
+    objective: Objective,
+    *,
+    plant: Robot | None = None,
+    seed: int = 0,
+) -> Score:
+    """Run ``controller`` with ``gains`` on ``motion`` and score it.
+
+    Args:
+        robot: The robot the controller (and its observer) knows.
+        controller: A controller name.
+        gains: VDC gains or a baseline's; ``None``: the files found, else the defaults.
+        motion: Trajectory and start configuration.
+        objective: How the run is scored.
+        plant: The robot simulated, if not ``robot`` (a perturbed plant).
+        seed: Seed of the sensors' noise.
+    """
+    trajectory, start = motion
+    options = {} if gains is None else {"gains": gains}
+    if gains is not None and controller.partition("+")[0] in BASELINE_CLASSES:
+        options = {"baseline_gains": gains}
+    setup = make_controller(controller, robot, dt=objective.control_dt, **options)
+    truth = plant if plant is not None else robot
+    sensors = Sensors(
+        phi_noise=objective.phi_noise,
+        dphi_noise=objective.dphi_noise,
+        seed=seed,
+    )
+    began = time.perf_counter()
+    try:
+        result = simulate(
+            truth,
+            setup.controller,
+            trajectory,
+            duration=objective.duration,
+            control_dt=objective.control_dt,
+            observer=setup.observer,
+            noise=sensors,
+            initial_q=start,
+            after=objective.after,
+            progress=False,
+        )
+    except SimulationDiverged as error:
+        wall = time.perf_counter() - began
+        late = min(max(error.time / objective.duration, 0.0), 1.0)
+        value = objective.divergence_penalty * (2.0 - late)
+        return Score(value, None, None, 0.0, float(error.time), wall)
+    wall = time.perf_counter() - began
+    metrics = compute_metrics(result, after=objective.after)
+    limit = np.broadcast_to(truth.torque_limit, (truth.nv,))
+    u = np.asarray(result["u"])
+    saturated = float(np.mean(np.any(np.abs(u) >= limit * (1 - 1e-9), axis=1)))
+    rms = float(np.linalg.norm(metrics.rms_after))
+    energy = metrics.control_energy / objective.duration
+    value = rms + objective.energy_weight * energy + objective.saturation_penalty * saturated
+    return Score(value, rms, energy, saturated, None, wall)

@@ -1,0 +1,325 @@
+"""``vdcpin sweep SPEC.yaml``: Monte-Carlo robustness of every controller over model error.
+
+A spec (YAML, validated like the sidecars: a typo is a ``ConfigError`` naming the file and
+key)::
+
+    robots: [paper_2dof, {source: my_arm.urdf, elastic: my_arm.elastic.yaml, tip: tool0}]
+    controllers: [vdc-ekf, ct-pd-stable+ekf, {name: fl, gains: out/tune/fl/arm.baselines.yaml}]
+    cases: 100          # per robot; every controller runs the same cases
+    seed: 0
+    duration: 3.0       # s per run
+    perturbation:       # vdcpin.studies.perturbation
+      mass: 0.3
+      inertia: 0.3
+      payload: [0.0, 2.0]
+      stiffness: 0.3
+      motor_inertia: 0.2
+      motor_friction: [0.5, 2.0]
+      phi_noise: 1.0e-4
+
+Case ``c`` of robot ``r`` is drawn from the seed sequence ``(seed, r, c)``: the same case for
+every controller, reproducible alone. Each run is a Dask task; its row (the case, the metrics
+of ``vdcpin compare``, diverged or not, the error of a run that raised, wall time) is written to
+``OUT/rows/`` as a Parquet file the moment it comes back, so the directory is the table
+(``pandas.read_parquet(OUT / "rows")``) at any time; a sweep started again with the same spec
+and output runs only the rows that are missing. At the end ``OUT/results.parquet`` holds the
+table and ``OUT/<robot>.png`` its figures.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import sys
+import time
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pyarrow as pa
+import pyarrow.parquet as pq
+from tqdm.auto import tqdm
+
+from ..baselines import BASELINE_CLASSES, read_baseline_gains
+from ..config_file import check_keys, number, read_yaml
+from ..controllers import CONTROLLER_NAMES
+from ..exceptions import ConfigError
+from ..vdc.gains import load_gains
+from .objective import Objective, score_run, training_motion
+from .perturbation import Perturbation, draw_case, perturbed_robot
+from .tasks import RobotSpec
+
+TOP_KEYS = ("robots", "controllers", "cases", "seed", "duration", "perturbation")
+
+
+@dataclass(frozen=True)
+class ControllerSpec:
+    """A controller of a sweep: its name and, optionally, a gains file (VDC's, or a baselines
+    file)."""
+
+    name: str
+    gains: str | None = None
+
+
+@dataclass(frozen=True)
+class SweepSpec:
+    """What a sweep runs (see the module docstring)."""
+
+    robots: tuple[RobotSpec, ...]
+    controllers: tuple[ControllerSpec, ...]
+    cases: int
+    seed: int = 0
+    duration: float = 3.0
+    perturbation: Perturbation = Perturbation()
+
+    @classmethod
+    def load(cls, path: str | Path) -> SweepSpec:
+        """Read and check a spec file."""
+        return cls.parse(read_yaml(Path(path), "sweep spec"), str(path))
+
+    @classmethod
+    def parse(cls, data: object, file: str = "<sweep>") -> SweepSpec:
+        """Check a spec document (see the module docstring for its keys)."""
+        top = check_keys(data, file, None, TOP_KEYS)
+        for key in ("robots", "controllers", "cases"):
+            if key not in top:
+                raise ConfigError("is missing", file=file, key=key)
+        robots = tuple(_robot(entry, file) for entry in _items(top["robots"], file, "robots"))
+        controllers = tuple(
+            _controller(entry, file) for entry in _items(top["controllers"], file, "controllers")
+        )
+        names = [c.name for c in controllers]
+        if len(set(names)) != len(names):
+            raise ConfigError("a controller is listed twice", file=file, key="controllers")
+        cases = top["cases"]
+        if isinstance(cases, bool) or not isinstance(cases, int) or cases < 1:
+            raise ConfigError(
+                f"must be a whole number >= 1, got {cases!r}", file=file, key="cases"
+            )
+        seed = top.get("seed", 0)
+        if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+            raise ConfigError(f"must be a whole number >= 0, got {seed!r}", file=file, key="seed")
+        duration = number(top.get("duration", 3.0), file, None, "duration")
+        if not duration > 0.0:
+            raise ConfigError(f"must be positive, got {duration}", file=file, key="duration")
+        perturbation = Perturbation.parse(top.get("perturbation"), file)
+        return cls(robots, controllers, cases, seed, duration, perturbation)
+
+    def runs(self) -> list[tuple[int, int, int]]:
+        """Every run: (robot, controller, case) indices."""
+        return [
+            (r, c, k)
+            for r in range(len(self.robots))
+            for c in range(len(self.controllers))
+            for k in range(self.cases)
+        ]
+
+    def key(self, robot: int, controller: int, case: int) -> str:
+        """A run's identity: robot, controller and case, and what decides its figures."""
+        what = json.dumps(
+            [
+                asdict(self.robots[robot]),
+                asdict(self.controllers[controller]),
+                case,
+                self.seed,
+                self.duration,
+                asdict(self.perturbation),
+            ],
+            sort_keys=True,
+        )
+        digest = hashlib.sha256(what.encode()).hexdigest()[:12]
+        name = self.controllers[controller].name.replace("+", "_")
+        return f"{Path(self.robots[robot].source).stem}-{name}-{case:05d}-{digest}"
+
+
+def _items(value: object, file: str, key: str) -> list:
+    if not isinstance(value, list) or not value:
+        raise ConfigError(f"must be a non-empty list, got {value!r}", file=file, key=key)
+    return value
+
+
+def _robot(entry: object, file: str) -> RobotSpec:
+    if isinstance(entry, str):
+        return RobotSpec(entry)
+    fields_ = check_keys(entry, file, None, ("source", "elastic", "tip"))
+    if "source" not in fields_:
+        raise ConfigError("a robot needs its source", file=file, key="robots")
+    return RobotSpec(**{k: str(v) for k, v in fields_.items()})
+
+
+def _controller(entry: object, file: str) -> ControllerSpec:
+    spec = ControllerSpec(entry) if isinstance(entry, str) else None
+    if spec is None:
+        fields_ = check_keys(entry, file, None, ("name", "gains"))
+        if "name" not in fields_:
+            raise ConfigError("a controller needs its name", file=file, key="controllers")
+        spec = ControllerSpec(**{k: str(v) for k, v in fields_.items()})
+    base = spec.name.partition("+")[0]
+    if spec.name not in CONTROLLER_NAMES and not (
+        base in BASELINE_CLASSES and spec.name == f"{base}+ekf"
+    ):
+        raise ConfigError(
+            f"unknown controller {spec.name!r}; choose from {', '.join(CONTROLLER_NAMES)}",
+            file=file,
+            key="controllers",
+        )
+    return spec
+
+
+def run_case(spec: SweepSpec, robot: int, controller: int, case: int) -> dict:
+    """One run of the sweep, on whichever process runs it: its row of the table."""
+    robot_spec, controller_spec = spec.robots[robot], spec.controllers[controller]
+    row = {
+        "key": spec.key(robot, controller, case),
+        "robot": robot_spec.source,
+        "controller": controller_spec.name,
+        "case": case,
+        "seed": spec.seed,
+    }
+    began = time.perf_counter()
+    try:
+        nominal = robot_spec.load()
+        rng = np.random.default_rng([spec.seed, robot, case])
+        drawn = draw_case(spec.perturbation, nominal.nv, rng)
+        row.update(
+            {
+                "mass": drawn.mass.tolist(),
+                "inertia": drawn.inertia.tolist(),
+                "payload": drawn.payload,
+                "stiffness": drawn.stiffness.tolist(),
+                "motor_inertia": drawn.motor_inertia.tolist(),
+                "motor_friction": drawn.motor_friction.tolist(),
+                "phi_noise": drawn.phi_noise,
+                "dphi_noise": drawn.dphi_noise,
+                "error_size": drawn.error_size(nominal),
+            }
+        )
+        objective = Objective(
+            duration=spec.duration, phi_noise=drawn.phi_noise, dphi_noise=drawn.dphi_noise
+        )
+        score = score_run(
+            nominal,
+            controller_spec.name,
+            _gains(controller_spec, nominal),
+            training_motion(nominal, spec.duration),
+            objective,
+            plant=perturbed_robot(nominal, drawn),
+            seed=int(rng.integers(2**31)),
+        )
+        row.update(
+            {
+                "score": score.value,
+                "rms_after": score.rms_after,
+                "energy": score.energy,
+                "saturated": score.saturated,
+                "diverged": score.diverged_at is not None,
+                "diverged_at": score.diverged_at,
+                "error": None,
+            }
+        )
+    except Exception as error:  # noqa: BLE001 - a run that raises is a row with its error
+        row.update({"diverged": None, "error": f"{type(error).__name__}: {error}"})
+    row["wall_time"] = time.perf_counter() - began
+    return row
+
+
+def _gains(spec: ControllerSpec, robot) -> object | None:
+    if spec.gains is None:
+        return None
+    base = spec.name.partition("+")[0]
+    if base in BASELINE_CLASSES:
+        return read_baseline_gains(robot, BASELINE_CLASSES[base], spec.gains)
+    return load_gains(spec.gains, robot)
+
+
+_FACTORS = pa.list_(pa.float64())
+#: The table's columns and their types (a run that raised leaves its metrics null).
+SCHEMA = pa.schema(
+    [
+        ("key", pa.string()),
+        ("robot", pa.string()),
+        ("controller", pa.string()),
+        ("case", pa.int64()),
+        ("seed", pa.int64()),
+        ("mass", _FACTORS),
+        ("inertia", _FACTORS),
+        ("payload", pa.float64()),
+        ("stiffness", _FACTORS),
+        ("motor_inertia", _FACTORS),
+        ("motor_friction", _FACTORS),
+        ("phi_noise", pa.float64()),
+        ("dphi_noise", pa.float64()),
+        ("error_size", pa.float64()),
+        ("score", pa.float64()),
+        ("rms_after", pa.float64()),
+        ("energy", pa.float64()),
+        ("saturated", pa.float64()),
+        ("diverged", pa.bool_()),
+        ("diverged_at", pa.float64()),
+        ("error", pa.string()),
+        ("wall_time", pa.float64()),
+    ]
+)
+
+
+def _write_row(row: dict, rows: Path) -> None:
+    part = rows / f"{row['key']}.parquet"
+    table = pa.Table.from_pylist([{name: row.get(name) for name in SCHEMA.names}], schema=SCHEMA)
+    pq.write_table(table, part.with_suffix(".tmp"))
+    part.with_suffix(".tmp").replace(part)  # whole or absent, even if killed while writing
+
+
+def read_table(out: Path) -> pd.DataFrame:
+    """The rows written so far, sorted by robot, controller and case."""
+    parts = sorted((Path(out) / "rows").glob("*.parquet"))
+    if not parts:
+        return SCHEMA.empty_table().to_pandas()
+    table = pa.concat_tables([pq.read_table(part, schema=SCHEMA) for part in parts]).to_pandas()
+    return table.sort_values(["robot", "controller", "case"], ignore_index=True)
+
+
+def sweep(
+    spec: SweepSpec, out: Path, *, client=None, progress: bool | None = None
+) -> pd.DataFrame:
+    """Run every missing row of ``spec`` into ``out`` and return the whole table.
+
+    Args:
+        spec: The sweep.
+        out: Output directory (``rows/``, ``results.parquet``, figures).
+        client: A ``distributed.Client``; ``None``: in this process.
+        progress: Show a progress bar (runs done, diverged so far, time left); by default
+            when stderr is a terminal.
+    """
+    rows = Path(out) / "rows"
+    rows.mkdir(parents=True, exist_ok=True)
+    done = {part.stem for part in rows.glob("*.parquet")}
+    missing = [run for run in spec.runs() if spec.key(*run) not in done]
+    total = len(spec.runs())
+    show = progress if progress is not None else sys.stderr.isatty()
+    bar = tqdm(total=total, initial=total - len(missing), unit="run", disable=not show)
+    diverged = 0
+    try:
+        for row in _results(spec, missing, client):
+            _write_row(row, rows)
+            diverged += bool(row.get("diverged"))
+            bar.set_postfix(diverged=diverged, refresh=False)
+            bar.update(1)
+    finally:
+        bar.close()
+    table = read_table(out)
+    table.to_parquet(Path(out) / "results.parquet", index=False)
+    return table
+
+
+def _results(spec: SweepSpec, runs: list, client):
+    """Each run's row, as the runs end (in order without a client)."""
+    if client is None:
+        for run in runs:
+            yield run_case(spec, *run)
+        return
+    from distributed import as_completed
+
+    futures = [client.submit(run_case, spec, *run, pure=False) for run in runs]
+    for future in as_completed(futures):
+        yield future.result()

@@ -1,0 +1,232 @@
+"""``vdcpin tune``: one controller tuned with Optuna on the same budget as any other.
+
+Each trial draws a point of the controller's search space (:mod:`~vdcpin.studies.space`;
+Optuna's TPE sampler, seeded), runs it on the training motion and scores it
+(:mod:`~vdcpin.studies.objective`); the first trial of a new study is the start itself (every
+factor 1), so the tuned gains are never worse on the training run than the start. Trials are
+Dask tasks (:mod:`~vdcpin.studies.cluster`), as many in flight as there are workers, Optuna
+asked and told as they finish (``study.ask`` / ``study.tell``); without a client they run
+in this process.
+
+The study lives in an Optuna storage: SQLite under the output directory by default (one file,
+nothing to start), or any RDB URL several machines share. Started again with the same storage
+and name, it runs only the trials still missing from the budget; trials an interrupted run
+left running are marked failed. The best gains are written as a file that ``vdcpin compare``
+takes (``--gains`` for VDC, ``--baseline-gains`` for a baseline), and scored on the held-out
+motion.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import optuna
+from tqdm.auto import tqdm
+
+from ..exceptions import ConfigError
+from .objective import Objective, Score
+from .space import SearchSpace, search_space
+from .tasks import RobotSpec, score_gains
+
+
+@dataclass
+class TuneReport:
+    """What a tuning left.
+
+    Attributes:
+        controller: The controller tuned.
+        trials: Trials finished in the study.
+        start: The starting gains' score on the training and held-out motions.
+        best: The best gains' score on both, and their factors.
+        gains_file: Where the best gains were written.
+    """
+
+    controller: str
+    trials: int
+    start: dict
+    best: dict
+    gains_file: Path
+
+    def summary(self) -> str:
+        """Two lines: the start and the best, on both motions."""
+        rows = [("start", self.start), ("tuned", self.best)]
+        return "\n".join(
+            f"{label:>6}: training J = {entry['training']:.4g} rad, "
+            f"held-out J = {entry['held-out']:.4g} rad"
+            for label, entry in rows
+        )
+
+
+#: The states of trials that count against the budget.
+_FINISHED = (optuna.trial.TrialState.COMPLETE, optuna.trial.TrialState.FAIL)
+
+
+def _factors(space: SearchSpace, trial) -> dict[str, float]:
+    return {f.name: trial.suggest_float(f.name, f.low, f.high, log=True) for f in space.factors}
+
+
+def tune(
+    spec: RobotSpec,
+    controller: str,
+    trials: int,
+    *,
+    out: Path,
+    storage: str | None = None,
+    study_name: str | None = None,
+    objective: Objective | None = None,
+    space: SearchSpace | None = None,
+    client=None,
+    seed: int = 0,
+    progress: bool | None = None,
+) -> TuneReport:
+    """Tune ``controller`` on the robot of ``spec`` for a budget of ``trials``.
+
+    Args:
+        spec: The robot.
+        controller: A controller name.
+        trials: The budget: trials the study holds when this ends (at least 1).
+        out: Output directory (the SQLite study by default, the gains file, the report).
+        storage: An Optuna storage URL; by default ``sqlite:///OUT/study.db``.
+        study_name: The study's name; by default ``<robot>-<controller>``.
+        objective: How runs are scored; :class:`Objective` by default.
+        space: The search space; by default :func:`search_space` from the found gains.
+        client: A ``distributed.Client``; ``None``: in this process.
+        seed: The sampler's seed.
+        progress: Show a progress bar (tqdm); by default when stderr is a terminal.
+    """
+    if not int(trials) >= 1:
+        raise ConfigError(f"must be at least 1, got {trials}", key="trials")
+    objective = objective or Objective()
+    robot = spec.load()
+    space = space or search_space(robot, controller)
+    out.mkdir(parents=True, exist_ok=True)
+    storage = storage or f"sqlite:///{(out / 'study.db').resolve()}"
+    name = study_name or f"{robot.name}-{controller}"
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    study = optuna.create_study(
+        study_name=name,
+        storage=storage,
+        direction="minimize",
+        sampler=optuna.samplers.TPESampler(seed=seed),
+        load_if_exists=True,
+    )
+    described = {"controller": controller, "robot": robot.name, "space": space.describe()}
+    recorded = study.user_attrs.get("study")
+    if recorded is not None and recorded != json.loads(json.dumps(described)):
+        raise ConfigError(
+            f"study {name!r} in {storage} was made for {recorded}, not {described}",
+            key="study_name",
+        )
+    study.set_user_attr("study", described)
+    study.set_user_attr("objective", asdict(objective))
+    for stale in study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.RUNNING,)):
+        study.tell(stale.number, state=optuna.trial.TrialState.FAIL)  # an interrupted run's
+    finished = len(study.get_trials(deepcopy=False, states=_FINISHED))
+    if not study.trials:
+        study.enqueue_trial({f.name: 1.0 for f in space.factors})  # the start
+    remaining = int(trials) - finished
+    bar = tqdm(
+        total=int(trials), initial=finished, desc=name, unit="trial", disable=not _show(progress)
+    )
+    try:
+        _run_trials(study, space, spec, controller, objective, remaining, client, bar)
+    finally:
+        bar.close()
+    best_gains = space.gains(study.best_params)
+    path = out / (f"{robot.name}.gains.yaml" if space.is_vdc else f"{robot.name}.baselines.yaml")
+    path.write_text(space.gains_file(robot, best_gains))
+    report = TuneReport(
+        controller,
+        len(study.get_trials(deepcopy=False, states=_FINISHED)),
+        _both(spec, controller, space.gains({}), objective, client),
+        {**_both(spec, controller, best_gains, objective, client), "factors": study.best_params},
+        path,
+    )
+    (out / "tune.json").write_text(
+        json.dumps({**asdict(report), "gains_file": str(path), **described}, indent=2)
+    )
+    return report
+
+
+def _run_trials(study, space, spec, controller, objective, remaining, client, bar) -> None:
+    """Ask, run and tell ``remaining`` trials: as many in flight as the client has workers.
+    A trial whose run raises is told failed (its error kept), and the study goes on."""
+
+    def task(trial):
+        gains = space.gains(_factors(space, trial))
+        return score_gains, spec, controller, gains, objective, "training"
+
+    if client is None:
+        for _ in range(max(remaining, 0)):
+            trial = study.ask()
+            function, *arguments = task(trial)
+            try:
+                result = function(*arguments)
+            except Exception as error:  # noqa: BLE001 - a failed trial is data
+                _fail(study, trial, error, bar)
+                continue
+            _tell(study, trial, result, bar)
+        return
+    from distributed import as_completed
+
+    slots = max(1, len(client.scheduler_info()["workers"]))
+    running, trials = as_completed(), {}
+
+    def submit() -> None:
+        trial = study.ask()
+        function, *arguments = task(trial)
+        future = client.submit(function, *arguments, pure=False)
+        trials[future.key] = trial
+        running.add(future)
+
+    for _ in range(min(slots, max(remaining, 0))):
+        submit()
+    asked = min(slots, max(remaining, 0))
+    for future in running:
+        trial = trials.pop(future.key)
+        try:
+            result = future.result()
+        except Exception as error:  # noqa: BLE001 - a failed trial is data
+            _fail(study, trial, error, bar)
+        else:
+            _tell(study, trial, result, bar)
+        if asked < remaining:
+            submit()
+            asked += 1
+
+
+def _tell(study, trial, result: Score, bar) -> None:
+    trial.set_user_attr("score", asdict(result))
+    study.tell(trial, result.value)
+    bar.update(1)
+
+
+def _fail(study, trial, error: Exception, bar) -> None:
+    trial.set_user_attr("error", f"{type(error).__name__}: {error}")
+    study.tell(trial, state=optuna.trial.TrialState.FAIL)
+    bar.update(1)
+
+
+def _both(spec, controller, gains, objective, client) -> dict:
+    """The score of ``gains`` on the training and the held-out motion."""
+    motions = ("training", "held-out")
+    if client is None:
+        scores = [score_gains(spec, controller, gains, objective, m) for m in motions]
+    else:
+        futures = [
+            client.submit(score_gains, spec, controller, gains, objective, m, pure=False)
+            for m in motions
+        ]
+        scores = [future.result() for future in futures]
+    return {m: s.value for m, s in zip(motions, scores, strict=True)} | {
+        f"{m} rms_after": s.rms_after for m, s in zip(motions, scores, strict=True)
+    }
+
+
+def _show(progress: bool | None) -> bool:
+    """Progress bars: as asked, else only on a terminal."""
+    import sys
+
+    return progress if progress is not None else sys.stderr.isatty()
