@@ -4,19 +4,26 @@ from __future__ import annotations
 
 import argparse
 import sys
+from importlib.metadata import version
 
 from vdcpin.exceptions import VdcpinError
 
 from . import bench, compare, demo, init_elastic, init_gains, reproduce, sweep, tune, view
 
 
-def main(argv: list[str] | None = None) -> int:
-    """Run ``vdcpin COMMAND ...``; a user error prints one line and exits with status 2."""
+def build_parser() -> argparse.ArgumentParser:
+    """The ``vdcpin`` parser, every sub-command registered."""
     parser = argparse.ArgumentParser(prog="vdcpin", description=__doc__)
+    parser.add_argument("--version", action="version", version=f"vdcpin {version('vdcpin')}")
     commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     for module in (reproduce, compare, tune, sweep, demo, init_elastic, init_gains, bench, view):
         module.register(commands)
-    args = parser.parse_args(argv)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run ``vdcpin COMMAND ...``; a user error prints one line and exits with status 2."""
+    args = build_parser().parse_args(argv)
     try:
         return int(args.run(args) or 0)
     except VdcpinError as error:

@@ -37,7 +37,13 @@ def register(commands: argparse._SubParsersAction) -> None:
     parser.add_argument(
         "--controllers", default=",".join(defaults.controllers), help=controller_names()
     )
-    parser.add_argument("--trajectory", default=defaults.trajectory, choices=TRAJECTORIES)
+    parser.add_argument(
+        "--trajectory",
+        default=defaults.trajectory,
+        choices=TRAJECTORIES,
+        help="paper: eq. (59) on every joint; excitation: sums of sinusoids inside the joint "
+        "limits; auto: the paper's on paper_2dof, the excitation elsewhere (default: auto)",
+    )
     parser.add_argument("--duration", type=float, default=defaults.duration, help="s")
     parser.add_argument("--control-dt", type=float, default=defaults.control_dt, help="s")
     parser.add_argument(

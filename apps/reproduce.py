@@ -8,36 +8,65 @@ from pathlib import Path
 
 from vdcpin.comparison import controller_names
 from vdcpin.reproduction import (
+    PLANES,
     ReproductionSettings,
     choice_effects,
     format_choice_effects,
     reproduce,
     write_outputs,
 )
+from vdcpin.simulation import HOLDS
 
-#: What a setting whose default is ``None`` becomes in each run.
-PER_RUN_DEFAULTS = {
-    "after": "1, or half a run of 2 s or less",
-    "adaptation_rate": "Table 3's: 50 on every parameter",
+#: Each setting's option: what it does, with its unit, and its choices (``None``: any value).
+#: The default is shown by the formatter; a setting whose default is ``None`` says what it is.
+OPTIONS = {
+    "duration": ("simulated time T, s", None),
+    "control_dt": ("control and observer period, s", None),
+    "plant_dt": ("fixed RK4 plant step, s", None),
+    "plane": ("plane the arm moves in (gravity along the joint axes: horizontal)", PLANES),
+    "band": ("settling band, rad", None),
+    "after": (
+        "start of the after-transient window, s (default: 1, or half a run of 2 s or less)",
+        None,
+    ),
+    "derivatives": ("how VDC gets the derivatives it cannot measure", ("model", "filtered")),
+    "cutoff_hz": ("cut-off of the paper's filters (--derivatives filtered), Hz", None),
+    "derivative_model": (
+        "the link parameters the model-based derivatives use",
+        ("nominal", "estimate"),
+    ),
+    "initial_estimates": ("VDC's initial estimates, as a multiple of Table 1's values", None),
+    "adaptation_rate": (
+        "adaptation rate rho of every parameter (default: Table 3's, 50 on every one)",
+        None,
+    ),
+    "motor_side": ("what VDC reads of the EKF's motor side", ("filtered", "measured")),
+    "ct_pd_reading": ("accelerations of eq. (60)", ("actual", "desired")),
+    "hold": ("how the motors hold each command over its period", HOLDS),
 }
 
 
 def register(commands: argparse._SubParsersAction) -> None:
     """Add the ``reproduce`` sub-command, one option per open choice of the paper."""
     parser = commands.add_parser("reproduce", help="reproduce the paper's Table 4 and Fig. 3-6")
-    parser.add_argument("--out", default="out/reproduce", help="directory of figures and runs")
+    parser.add_argument(
+        "--out",
+        default="out/reproduce",
+        help="directory of figures and runs (default: %(default)s)",
+    )
     parser.add_argument("--json", help="write the figures as JSON here (default OUT/table4.json)")
     defaults = ReproductionSettings()
     for item in fields(ReproductionSettings):
         if item.name in ("controllers", "choices_fixed_elsewhere"):
             continue
         value = getattr(defaults, item.name)
-        if value is None:  # chosen per run
-            kind, text = float, PER_RUN_DEFAULTS[item.name]
-        else:
-            kind, text = type(value), f"{value}"
+        text, choices = OPTIONS[item.name]
         parser.add_argument(
-            f"--{item.name.replace('_', '-')}", type=kind, default=value, help=text
+            f"--{item.name.replace('_', '-')}",
+            type=float if value is None else type(value),
+            default=value,
+            choices=list(choices) if choices is not None else None,
+            help=text if value is None else f"{text} (default: %(default)s)",
         )
     parser.add_argument(
         "--controllers",

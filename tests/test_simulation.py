@@ -298,3 +298,12 @@ def test_a_start_the_springs_cannot_hold_diverges_at_zero_with_its_empty_result(
     assert partial.diverged and partial.info["diverged_at"] == 0.0
     assert {"t", "q", "e", "u", "theta_hat"} <= set(partial.signals)
     assert all(len(value) == 0 for value in partial.signals.values())
+
+
+def test_progress_is_a_tqdm_bar_when_asked_and_silent_off_a_terminal(capsys):
+    robot = vdcpin.load_robot("paper_2dof")
+    controller = ConstantTorque([0.0, 0.0], 1e-3)
+    simulate(robot, controller, paper_trajectory(), duration=0.2, progress=True)
+    assert "/200 [" in capsys.readouterr().err  # tqdm's bar, counting the 200 ticks
+    simulate(robot, controller, paper_trajectory(), duration=3.0)  # long, but not a terminal
+    assert capsys.readouterr().err == ""

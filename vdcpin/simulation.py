@@ -27,6 +27,7 @@ from typing import Protocol
 
 import numpy as np
 import pinocchio as pin
+from tqdm.auto import tqdm
 
 from .config_file import positive_time
 from .exceptions import ConfigError, SimulationDiverged
@@ -126,15 +127,6 @@ def _torque_limit(robot: Robot, torque_limit: float | np.ndarray | None) -> np.n
             key="torque_limit",
         )
     return limit
-
-
-def _progress(fraction: float, started: float) -> None:
-    elapsed = time.perf_counter() - started
-    bar = "#" * int(30 * fraction)
-    sys.stderr.write(f"\r[{bar:<30}] {100 * fraction:5.1f} % {elapsed:6.1f} s")
-    if fraction >= 1.0:
-        sys.stderr.write("\n")
-    sys.stderr.flush()
 
 
 def simulate(
@@ -244,6 +236,7 @@ def simulate(
     sensors.reset()
     show = progress if progress is not None else (sys.stderr.isatty() and steps > 2000)
     every = max(1, steps // 100) if show else steps + 1  # ticks between progress updates
+    bar = tqdm(total=steps, unit="tick", disable=not show, leave=False)
     # every signal preallocated for the run, or for a block of it (streamed, or decimated)
     rows = steps if stream is None and log_every == 1 else min(steps, int(block))
     schedule = _Clock(trajectory, plant.t, control_dt, steps, rows, list(model.names)[1:])
@@ -374,7 +367,7 @@ def simulate(
                     q_d, dq_d, ddq_d, ddd_q, dddd_q = schedule.fields(references)
                     instants = times.tolist()
             if (k + 1) % every == 0:
-                _progress((k + 1) / steps, started)
+                bar.update(every)
     except ConfigError as error:
         if logged == 0:  # at the first tick: the blocks do not fit the run (a set-up error)
             raise
@@ -395,6 +388,8 @@ def simulate(
         info.update(diverged=True, diverged_at=error.time, divergence=str(error))
         error.signals = _finish(model, times, references, logs, logged, parents, base, sink, info)
         raise
+    finally:
+        bar.close()
     info["block_time"] = {
         "plant": spent_plant,
         "observer": spent_observer,

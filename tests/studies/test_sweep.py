@@ -5,6 +5,7 @@ from __future__ import annotations
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -113,13 +114,33 @@ def test_a_run_that_raises_is_a_row_with_its_error(tmp_path):
     assert "ConfigError" in table["error"][0] and "no.yaml" in table["error"][0]
 
 
+def test_a_gains_file_may_name_its_robot(tmp_path):
+    """``{robot}`` in a controller's gains path: each robot's own file (here a torque-pd with
+    a tenth of its gains, which tracks visibly worse than the defaults on the same case)."""
+    from vdcpin.baselines import TorqueFeedbackPD, baselines_template
+
+    robot = vdcpin.load_robot("paper_2dof")
+    gains = TorqueFeedbackPD.default_gains(robot)
+    soft = type(gains)(0.1 * gains.K_p, 0.1 * gains.K_v, gains.B_ratio, gains.D_tau)
+    (tmp_path / "paper_2dof.yaml").write_text(baselines_template(robot, {"torque-pd": soft}))
+    template = str(tmp_path / "{robot}.yaml")
+    controllers = ["torque-pd", {"name": "torque-pd+ekf", "gains": template}]
+    spec = SweepSpec.parse({**SPEC, "cases": 1, "controllers": controllers})
+    table = sweep(spec, tmp_path / "out").set_index("controller")
+    assert table["error"].isna().all()
+    assert table.loc["torque-pd+ekf", "rms_after"] > 2 * table.loc["torque-pd", "rms_after"]
+
+
+DASK = str(Path(sys.executable).with_name("dask"))  # the ordinary command, of this environment
+
+
 @pytest.fixture
 def dask_cluster(tmp_path):
     """A real scheduler and two workers on 127.0.0.1, started with the dask commands."""
     scheduler_file = tmp_path / "scheduler.json"
     common = ["--no-dashboard"]
     scheduler = subprocess.Popen(
-        [sys.executable, "-m", "distributed.cli.dask_scheduler", "--host", "127.0.0.1",
+        [DASK, "scheduler", "--host", "127.0.0.1",
          "--port", "0", "--scheduler-file", str(scheduler_file), *common],
         stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
     )  # fmt: skip

@@ -4,7 +4,7 @@ A spec (YAML, validated like the sidecars: a typo is a ``ConfigError`` naming th
 key)::
 
     robots: [paper_2dof, {source: my_arm.urdf, elastic: my_arm.elastic.yaml, tip: tool0}]
-    controllers: [vdc-ekf, ct-pd-stable+ekf, {name: fl, gains: out/tune/fl/arm.baselines.yaml}]
+    controllers: [vdc-ekf, ct-pd-stable+ekf, {name: fl, gains: "tuned/{robot}-fl.yaml"}]
     cases: 100          # per robot; every controller runs the same cases
     seed: 0
     duration: 3.0       # s per run
@@ -17,7 +17,8 @@ key)::
       motor_friction: [0.5, 2.0]
       phi_noise: 1.0e-4
 
-Case ``c`` of robot ``r`` is drawn from the seed sequence ``(seed, r, c)``: the same case for
+A controller's ``gains`` file may name its robot as ``{robot}`` (one file per robot). Case
+``c`` of robot ``r`` is drawn from the seed sequence ``(seed, r, c)``: the same case for
 every controller, reproducible alone. Each run is a Dask task; its row (the case, the metrics
 of ``vdcpin compare``, diverged or not, the error of a run that raised, wall time) is written to
 ``OUT/rows/`` as a Parquet file the moment it comes back, so the directory is the table
@@ -225,12 +226,14 @@ def run_case(spec: SweepSpec, robot: int, controller: int, case: int) -> dict:
 
 
 def _gains(spec: ControllerSpec, robot) -> object | None:
+    """The gains of ``spec``'s file for ``robot`` (``{robot}`` in the path: the robot's name)."""
     if spec.gains is None:
         return None
+    path = spec.gains.replace("{robot}", robot.name)
     base = spec.name.partition("+")[0]
     if base in BASELINE_CLASSES:
-        return read_baseline_gains(robot, BASELINE_CLASSES[base], spec.gains)
-    return load_gains(spec.gains, robot)
+        return read_baseline_gains(robot, BASELINE_CLASSES[base], path)
+    return load_gains(path, robot)
 
 
 _FACTORS = pa.list_(pa.float64())

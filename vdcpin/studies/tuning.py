@@ -127,8 +127,14 @@ def tune(
     if not study.trials:
         study.enqueue_trial({f.name: 1.0 for f in space.factors})  # the start
     remaining = int(trials) - finished
-    bar = tqdm(
-        total=int(trials), initial=finished, desc=name, unit="trial", disable=not _show(progress)
+    bar = _Progress(
+        tqdm(
+            total=int(trials),
+            initial=finished,
+            desc=name,
+            unit="trial",
+            disable=not _show(progress),
+        )
     )
     try:
         _run_trials(study, space, spec, controller, objective, remaining, client, bar)
@@ -200,13 +206,13 @@ def _run_trials(study, space, spec, controller, objective, remaining, client, ba
 def _tell(study, trial, result: Score, bar) -> None:
     trial.set_user_attr("score", asdict(result))
     study.tell(trial, result.value)
-    bar.update(1)
+    bar.done(diverged=result.diverged_at is not None)
 
 
 def _fail(study, trial, error: Exception, bar) -> None:
     trial.set_user_attr("error", f"{type(error).__name__}: {error}")
     study.tell(trial, state=optuna.trial.TrialState.FAIL)
-    bar.update(1)
+    bar.done(diverged=False)
 
 
 def _both(spec, controller, gains, objective, client) -> dict:
@@ -223,6 +229,21 @@ def _both(spec, controller, gains, objective, client) -> dict:
     return {m: s.value for m, s in zip(motions, scores, strict=True)} | {
         f"{m} rms_after": s.rms_after for m, s in zip(motions, scores, strict=True)
     }
+
+
+class _Progress:
+    """A tqdm bar that also counts the trials that diverged."""
+
+    def __init__(self, bar) -> None:
+        self.bar, self.diverged = bar, 0
+
+    def done(self, *, diverged: bool) -> None:
+        self.diverged += diverged
+        self.bar.set_postfix(diverged=self.diverged, refresh=False)
+        self.bar.update(1)
+
+    def close(self) -> None:
+        self.bar.close()
 
 
 def _show(progress: bool | None) -> bool:
