@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The README's study: every controller tuned with the same budget on each robot, then the
-# robustness sweep of docs/studies/robustness.yaml with the tuned gains. Resumable: run it
+# robustness sweep of docs/studies/robustness.yaml with the tuned gains, and the same sweep
+# with the default gains (robustness_default.yaml). Resumable: run it
 # again and only what is missing runs. TRIALS (default 30) sets the budget.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
@@ -12,3 +13,5 @@ for robot in paper_2dof ur5 panda; do
     done
 done
 .venv/bin/vdcpin sweep docs/studies/robustness.yaml --out out/study/sweep
+.venv/bin/vdcpin sweep docs/studies/robustness_default.yaml --out out/study/sweep_default
+.venv/bin/vdcpin sweep docs/studies/robustness_full_state.yaml --out out/study/sweep_full_state
