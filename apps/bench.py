@@ -20,6 +20,8 @@ from vdcpin.exceptions import DefaultElasticityWarning
 from vdcpin.loop_bench import bench_loop, format_loop_table
 from vdcpin.robot import Robot, load_robot
 
+from .help import DefaultsShown
+
 #: The closed-loop runs of ``vdcpin bench loop`` by default: robot (``chainN``: the benchmarks'
 #: chain of N links) and controller.
 LOOP_RUNS = "ur5:vdc-ekf,panda:vdc-ekf,paper_2dof:vdc-ekf,chain32:vdc"
@@ -29,6 +31,7 @@ def register(commands: argparse._SubParsersAction) -> None:
     """Add the ``bench`` sub-command."""
     parser = commands.add_parser(
         "bench",
+        formatter_class=DefaultsShown,
         help="print benchmark figures",
         description="Cost of the VDC tick, the EKF updates and the plant step beside "
         "pinocchio.rnea and pinocchio.aba, measured in the same run; 'loop': closed-loop runs, "

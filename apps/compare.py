@@ -18,11 +18,15 @@ from vdcpin.faults import Delay, Dropout, MotorFault, StuckEncoder
 from vdcpin.robot import load_robot
 from vdcpin.simulation import HOLDS
 
+from .help import DefaultsShown
+
 
 def register(commands: argparse._SubParsersAction) -> None:
     """Add the ``compare`` sub-command."""
     defaults = ComparisonSettings()
-    parser = commands.add_parser("compare", help="compare controllers on a robot")
+    parser = commands.add_parser(
+        "compare", formatter_class=DefaultsShown, help="compare controllers on a robot"
+    )
     parser.add_argument("--robot", required=True, help="robot name or path to a .urdf")
     parser.add_argument("--elastic", help="elasticity sidecar (default: found, or defaults)")
     parser.add_argument("--tip", help="end link of the chain, for branching trees")
@@ -44,8 +48,15 @@ def register(commands: argparse._SubParsersAction) -> None:
         help="paper: eq. (59) on every joint; excitation: sums of sinusoids inside the joint "
         "limits; auto: the paper's on paper_2dof, the excitation elsewhere (default: auto)",
     )
-    parser.add_argument("--duration", type=float, default=defaults.duration, help="s")
-    parser.add_argument("--control-dt", type=float, default=defaults.control_dt, help="s")
+    parser.add_argument(
+        "--duration", type=float, default=defaults.duration, help="simulated time of each run, s"
+    )
+    parser.add_argument(
+        "--control-dt",
+        type=float,
+        default=defaults.control_dt,
+        help="control and observer period, s",
+    )
     parser.add_argument(
         "--plant-dt",
         type=float,

@@ -12,10 +12,14 @@ from vdcpin.plant import FlexibleJointPlant
 from vdcpin.robot import load_robot
 from vdcpin.simulation import control_ticks
 
+from .help import DefaultsShown
+
 
 def register(commands: argparse._SubParsersAction) -> None:
     """Add the ``demo`` sub-command."""
-    parser = commands.add_parser("demo", help="simulate the paper's arm open loop")
+    parser = commands.add_parser(
+        "demo", formatter_class=DefaultsShown, help="simulate the paper's arm open loop"
+    )
     parser.add_argument("--robot", default="paper_2dof", help="robot name or .urdf path")
     parser.add_argument("--duration", type=float, default=1.0, help="simulated time, s")
     parser.add_argument("--dt", type=float, default=1e-4, help="plant step, s")

@@ -9,10 +9,14 @@ from vdcpin.elastic import sidecar_template
 from vdcpin.exceptions import ConfigError
 from vdcpin.robot import load_robot_with_defaults
 
+from .help import DefaultsShown
+
 
 def register(commands: argparse._SubParsersAction) -> None:
     """Add the ``init-elastic`` sub-command."""
-    parser = commands.add_parser("init-elastic", help="write a template elasticity sidecar")
+    parser = commands.add_parser(
+        "init-elastic", formatter_class=DefaultsShown, help="write a template elasticity sidecar"
+    )
     add_template_arguments(parser, "elastic")
     parser.set_defaults(run=run)
 

@@ -9,12 +9,15 @@ from vdcpin.baselines import BASELINE_CLASSES, baselines_template
 from vdcpin.robot import load_robot
 from vdcpin.vdc.gains import default_gains, gains_template
 
+from .help import DefaultsShown
 from .init_elastic import add_template_arguments, write_template
 
 
 def register(commands: argparse._SubParsersAction) -> None:
     """Add the ``init-gains`` sub-command."""
-    parser = commands.add_parser("init-gains", help="write the default VDC gains as a file")
+    parser = commands.add_parser(
+        "init-gains", formatter_class=DefaultsShown, help="write the default VDC gains as a file"
+    )
     add_template_arguments(parser, "gains (or baselines)")
     parser.add_argument(
         "--baselines",

@@ -17,6 +17,8 @@ from vdcpin.reproduction import (
 )
 from vdcpin.simulation import HOLDS
 
+from .help import DefaultsShown
+
 #: Each setting's option: what it does, with its unit, and its choices (``None``: any value).
 #: The default is shown by the formatter; a setting whose default is ``None`` says what it is.
 OPTIONS = {
@@ -48,7 +50,11 @@ OPTIONS = {
 
 def register(commands: argparse._SubParsersAction) -> None:
     """Add the ``reproduce`` sub-command, one option per open choice of the paper."""
-    parser = commands.add_parser("reproduce", help="reproduce the paper's Table 4 and Fig. 3-6")
+    parser = commands.add_parser(
+        "reproduce",
+        formatter_class=DefaultsShown,
+        help="reproduce the paper's Table 4 and Fig. 3-6",
+    )
     parser.add_argument(
         "--out",
         default="out/reproduce",

@@ -10,11 +10,15 @@ from vdcpin.plots import plot_sweep
 from vdcpin.studies.cluster import dask_client
 from vdcpin.studies.sweep import SweepSpec, sweep
 
+from .help import DefaultsShown
+
 
 def register(commands: argparse._SubParsersAction) -> None:
     """Add the ``sweep`` sub-command."""
     parser = commands.add_parser(
-        "sweep", help="robots x controllers x sampled plants (vdcpin/studies/sweep.py)"
+        "sweep",
+        formatter_class=DefaultsShown,
+        help="robots x controllers x sampled plants (vdcpin/studies/sweep.py)",
     )
     parser.add_argument("spec", help="sweep spec, YAML (see vdcpin/studies/sweep.py)")
     parser.add_argument(

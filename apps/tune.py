@@ -13,12 +13,16 @@ from vdcpin.studies.space import search_space
 from vdcpin.studies.tasks import RobotSpec
 from vdcpin.studies.tuning import tune
 
+from .help import DefaultsShown
+
 
 def register(commands: argparse._SubParsersAction) -> None:
     """Add the ``tune`` sub-command."""
     defaults = Objective()
     parser = commands.add_parser(
-        "tune", help="tune a controller's gains with Optuna (the same budget for every one)"
+        "tune",
+        formatter_class=DefaultsShown,
+        help="tune a controller's gains with Optuna (the same budget for every one)",
     )
     parser.add_argument("--robot", required=True, help="robot name or path to a .urdf")
     parser.add_argument("--elastic", help="elasticity sidecar (default: found, or defaults)")
@@ -31,7 +35,7 @@ def register(commands: argparse._SubParsersAction) -> None:
     parser.add_argument("--low", type=float, default=0.1, help="smallest factor (default 0.1)")
     parser.add_argument("--high", type=float, default=10.0, help="largest factor (default 10)")
     parser.add_argument(
-        "--duration", type=float, default=defaults.duration, help="s per run (default 3)"
+        "--duration", type=float, default=defaults.duration, help="simulated time of each run, s"
     )
     parser.add_argument(
         "--energy-weight",

@@ -9,6 +9,8 @@ from vdcpin.robot import load_robot
 from vdcpin.visualization import joint_sweep, serve, write_html
 from vdcpin.visualization.geometry import end_effector_frame
 
+from .help import DefaultsShown
+
 SECONDS_PER_JOINT = 2.0
 """Default length of one joint's sweep, s."""
 
@@ -16,7 +18,9 @@ SECONDS_PER_JOINT = 2.0
 def register(commands: argparse._SubParsersAction) -> None:
     """Add the ``view`` sub-command."""
     parser = commands.add_parser(
-        "view", help="show a robot in the browser, sweeping each joint through its range"
+        "view",
+        formatter_class=DefaultsShown,
+        help="show a robot in the browser, sweeping each joint through its range",
     )
     parser.add_argument("source", help="robot name or path to a .urdf")
     parser.add_argument("--tip", help="end link of the chain, for branching trees")
