@@ -15,6 +15,7 @@ from vdcpin.comparison import (
 )
 from vdcpin.exceptions import ConfigError
 from vdcpin.faults import Delay, Dropout, MotorFault, StuckEncoder
+from vdcpin.report import write_report
 from vdcpin.robot import load_robot
 from vdcpin.simulation import HOLDS
 
@@ -170,8 +171,13 @@ def run(args: argparse.Namespace) -> int:
     comparison = compare(robot, settings, out=Path(args.out))  # each run kept as it ends
     print(f"{robot.name}: {len(settings.controllers)} controllers, {settings.duration:g} s")
     print(format_comparison_table(comparison.report))
-    for path in write_comparison(comparison, Path(args.out)):
+    written = write_comparison(comparison, Path(args.out))
+    for path in written:
         print(f"wrote {path}")
+    pngs = [path for path in written if path.suffix == ".png"]
+    title = f"vdcpin compare: {robot.name}, {len(settings.controllers)} controllers"
+    report = write_report(comparison.report, pngs, Path(args.out) / "report.html", title=title)
+    print(f"wrote {report}")
     if args.html or args.view:
         from vdcpin.visualization.playback import serve, write_html  # meshcat only when asked
 

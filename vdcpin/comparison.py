@@ -207,15 +207,21 @@ def _worst(values: list[float | None]) -> float:
     return math.inf if any(v is None for v in values) else max(values)
 
 
+def table_figures(report: dict) -> tuple[dict[str, list[float] | None], list[float]]:
+    """The figures of :data:`COLUMNS` per controller (``None`` for a diverged run) and the
+    best (lowest) of each column."""
+    figures = {
+        name: None if entry["diverged"] else [get(entry) for _, get in COLUMNS]
+        for name, entry in report["controllers"].items()
+    }
+    finite = [f for f in figures.values() if f is not None]
+    return figures, [min(column) for column in zip(*finite, strict=True)] if finite else []
+
+
 def format_comparison_table(report: dict) -> str:
     """One row per controller, one column per metric; ``*`` marks the best of each column."""
     entries = report["controllers"]
-    figures = {
-        name: None if entry["diverged"] else [get(entry) for _, get in COLUMNS]
-        for name, entry in entries.items()
-    }
-    finite = [f for f in figures.values() if f is not None]
-    best = [min(column) for column in zip(*finite, strict=True)] if finite else []
+    figures, best = table_figures(report)
     widths = [len(header) + 2 for header, _ in COLUMNS]
     lines = [
         f"{'controller':<18}"
