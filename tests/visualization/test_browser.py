@@ -93,7 +93,11 @@ def test_browser_shows_the_capsule_robots(chromium, paper_html, tmp_path):
     orange = (10.0 < hue) & (hue < 45.0) & (saturation > 90) & (value > 80)  # shaded or lit
     # The capsules' (0.95, 0.5, 0.1) in every pose of the loop: about 2000 px; the orange
     # traces alone, one pixel wide, do not survive the erosion (under 100 px).
-    assert solid(orange).sum() > 1000
+    body = solid(orange)
+    assert body.sum() > 1000
+    columns = np.nonzero(body.any(axis=0))[0]
+    span = (columns.max() - columns.min()) / WINDOW[0]
+    assert span > 0.5  # the camera frames the runs: measured 0.65; the old distance gave 0.33
 
 
 def test_browser_shows_the_ur5_meshes_of_vdcpin_view(chromium, tmp_path, capsys):

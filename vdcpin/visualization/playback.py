@@ -61,6 +61,12 @@ CAMERA_ELEVATION = np.radians(40.0)
 CAMERA_AZIMUTH = np.radians(-35.0)
 """Angle of the camera about z from the +x axis, rad (negative: on the side of -y)."""
 
+CAMERA_FOV = 75.0
+"""meshcat's default camera: its vertical field of view, degrees."""
+
+FRAME_FILL = 0.8
+"""Share of the window's width (or height) the robots span at the start."""
+
 
 def _rgb_int(rgba: tuple[float, ...]) -> int:
     """``0xRRGGBB`` of an RGBA tuple in [0, 1]."""
@@ -197,6 +203,15 @@ def _camera_direction() -> np.ndarray:
     )
 
 
+def framing_distance(width: float, height: float, aspect: float = 16 / 9) -> float:
+    """How far the camera stands so that a scene ``width`` m wide and ``height`` m tall fills
+    :data:`FRAME_FILL` of a window of ``aspect`` (meshcat's camera: :data:`CAMERA_FOV`
+    vertical), m."""
+    vertical = np.tan(np.radians(CAMERA_FOV) / 2)
+    horizontal = vertical * aspect
+    return max(width / (2 * FRAME_FILL * horizontal), height / (2 * FRAME_FILL * vertical))
+
+
 def _set_camera(vis: meshcat.Visualizer, target: np.ndarray, distance: float) -> None:
     """Look at ``target`` (m) from ``distance`` (m) along :func:`_camera_direction`."""
     x, y, z = distance * _camera_direction()
@@ -311,7 +326,7 @@ def build_scene(
                 placement = pin.updateFramePlacement(robot.model, data, tip)
                 frame[f"{base}/tip"].set_transform(translation_matrix(placement.translation))
     width = (len(motions) - 1) * spacing + 2.0 * reach
-    _set_camera(vis, np.array([0.0, 0.0, 0.3 * reach]), 0.7 * width + 0.6 * reach)
+    _set_camera(vis, np.array([0.0, 0.0, 0.3 * reach]), framing_distance(width, 2.0 * reach))
     vis.set_animation(animation, play=True, repetitions=math.inf)  # a loop: see the module doc
 
 
