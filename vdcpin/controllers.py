@@ -49,6 +49,18 @@ def require_distinct(names: tuple[str, ...]) -> None:
         raise ConfigError(f"listed more than once: {', '.join(repeated)}", key="controllers")
 
 
+def require_known(name: str, *, file: str | None = None, key: str | None = None) -> None:
+    """A ConfigError (naming ``file`` and ``key`` if given) unless ``name`` is a name of
+    :data:`CONTROLLER_NAMES` or a baseline's with ``+ekf``."""
+    base, _, suffix = name.partition("+")
+    if not (name in CONTROLLER_NAMES or (suffix == "ekf" and base in BASELINE_CLASSES)):
+        raise ConfigError(
+            f"unknown controller {name!r}; choose from {', '.join(CONTROLLER_NAMES)}",
+            file=file,
+            key=key,
+        )
+
+
 def make_controller(
     name: str,
     robot: Robot,
@@ -70,12 +82,9 @@ def make_controller(
             from; by default the file found for the robot, else its defaults.
         **vdc_options: Passed to :class:`VDCController` (``derivatives``, ``cutoff_hz``, ...).
     """
+    require_known(name)
     observer_options = observer_options or {}
     base, _, suffix = name.partition("+")
-    if suffix not in ("", "ekf") or (suffix and base not in BASELINE_CLASSES):
-        raise ConfigError(
-            f"unknown controller {name!r}; choose from {', '.join(CONTROLLER_NAMES)}"
-        )
     if base in BASELINE_CLASSES:
         observer = IndirectEKF(robot, dt=dt, **observer_options) if suffix else None
         baseline = BASELINE_CLASSES[base]
@@ -83,10 +92,6 @@ def make_controller(
         if isinstance(gains, (str, Path)):
             gains = read_baseline_gains(robot, baseline, gains)
         return ControlSetup(name, baseline(robot, gains, dt=dt), observer)
-    if base not in CONTROLLER_NAMES:
-        raise ConfigError(
-            f"unknown controller {name!r}; choose from {', '.join(CONTROLLER_NAMES)}"
-        )
     observer = {"vdc-ekf": IndirectEKF, "vdc-direct-ekf": DirectEKF}.get(base)
     return ControlSetup(
         name,

@@ -131,9 +131,8 @@ def score_run(
         seed: Seed of the sensors' noise.
     """
     trajectory, start = motion
-    options = {} if gains is None else {"gains": gains}
-    if gains is not None and controller.partition("+")[0] in BASELINE_CLASSES:
-        options = {"baseline_gains": gains}
+    baseline = controller.partition("+")[0] in BASELINE_CLASSES
+    options = {} if gains is None else {"baseline_gains" if baseline else "gains": gains}
     setup = make_controller(controller, robot, dt=objective.control_dt, **options)
     truth = plant if plant is not None else robot
     sensors = Sensors(

@@ -17,7 +17,7 @@ from dataclasses import dataclass, fields, replace
 from pathlib import Path
 
 from ..baselines import BASELINE_CLASSES, baselines_template, read_baseline_gains
-from ..controllers import CONTROLLER_NAMES
+from ..controllers import require_known
 from ..exceptions import ConfigError
 from ..robot import Robot
 from ..vdc.controller import find_gains
@@ -126,12 +126,8 @@ def search_space(
     """
     if not 0.0 < low < high < float("inf"):
         raise ConfigError(f"need 0 < low < high, got low={low}, high={high}", key="bounds")
+    require_known(controller, key="controller")
     base = controller.partition("+")[0]
-    if controller not in CONTROLLER_NAMES and base not in BASELINE_CLASSES:
-        raise ConfigError(
-            f"unknown controller {controller!r}; choose from {', '.join(CONTROLLER_NAMES)}",
-            key="controller",
-        )
     if base in BASELINE_CLASSES:
         baseline = BASELINE_CLASSES[base]
         gains = read_baseline_gains(robot, baseline, start)

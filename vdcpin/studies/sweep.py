@@ -44,7 +44,7 @@ from tqdm.auto import tqdm
 
 from ..baselines import BASELINE_CLASSES, read_baseline_gains
 from ..config_file import check_keys, number, read_yaml
-from ..controllers import CONTROLLER_NAMES
+from ..controllers import require_known
 from ..exceptions import ConfigError
 from ..vdc.gains import load_gains
 from .objective import Objective, score_run, training_motion
@@ -156,15 +156,7 @@ def _controller(entry: object, file: str) -> ControllerSpec:
         if "name" not in fields_:
             raise ConfigError("a controller needs its name", file=file, key="controllers")
         spec = ControllerSpec(**{k: str(v) for k, v in fields_.items()})
-    base = spec.name.partition("+")[0]
-    if spec.name not in CONTROLLER_NAMES and not (
-        base in BASELINE_CLASSES and spec.name == f"{base}+ekf"
-    ):
-        raise ConfigError(
-            f"unknown controller {spec.name!r}; choose from {', '.join(CONTROLLER_NAMES)}",
-            file=file,
-            key="controllers",
-        )
+    require_known(spec.name, file=file, key="controllers")
     return spec
 
 

@@ -19,6 +19,7 @@ motion.
 from __future__ import annotations
 
 import json
+import sys
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
@@ -248,6 +249,4 @@ class _Progress:
 
 def _show(progress: bool | None) -> bool:
     """Progress bars: as asked, else only on a terminal."""
-    import sys
-
     return progress if progress is not None else sys.stderr.isatty()
