@@ -110,6 +110,11 @@ def register(commands: argparse._SubParsersAction) -> None:
         "for long runs)",
     )
     parser.add_argument("--out", default="out/compare", help="directory of the results")
+    parser.add_argument(
+        "--no-replay",
+        action="store_true",
+        help="leave the 3-D replay out of report.html (it takes a few seconds to build)",
+    )
     parser.add_argument("--html", help="also write the 3-D playback as one HTML file")
     parser.add_argument(
         "--view", action="store_true", help="play the runs back in the browser (127.0.0.1)"
@@ -176,13 +181,24 @@ def run(args: argparse.Namespace) -> int:
         print(f"wrote {path}")
     pngs = [path for path in written if path.suffix == ".png"]
     title = f"vdcpin compare: {robot.name}, {len(settings.controllers)} controllers"
-    report = write_report(comparison.report, pngs, Path(args.out) / "report.html", title=title)
-    print(f"wrote {report}")
-    if args.html or args.view:
-        from vdcpin.visualization.playback import serve, write_html  # meshcat only when asked
+    replay = None
+    if args.html or not args.no_replay:
+        from vdcpin.visualization.playback import replay_html, save_page  # meshcat when asked
 
+        replay = replay_html(robot, comparison.results)
         if args.html:
-            print(f"wrote {write_html(robot, comparison.results, Path(args.html))}")
-        if args.view:
-            serve(robot, comparison.results)
+            print(f"wrote {save_page(replay, args.html)}")
+    report_path = Path(args.out) / "report.html"
+    report = write_report(
+        comparison.report,
+        pngs,
+        report_path,
+        title=title,
+        replay=None if args.no_replay else replay,
+    )
+    print(f"wrote {report}")
+    if args.view:
+        from vdcpin.visualization.playback import serve
+
+        serve(robot, comparison.results)
     return 0

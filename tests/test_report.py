@@ -7,6 +7,7 @@ from html.parser import HTMLParser
 from pathlib import Path
 
 import pytest
+from replay_reading import ROBOTS, animation_clips, robots_object
 
 from vdcpin.apps.cli import main
 
@@ -17,6 +18,7 @@ class Page(HTMLParser):
     def __init__(self) -> None:
         super().__init__()
         self.cells, self.images, self.best, self.json = [], [], 0, ""
+        self.frames: list[str] = []  # each iframe's srcdoc
         self._in_cell = self._in_json = False
 
     def handle_starttag(self, tag, attrs):
@@ -27,6 +29,8 @@ class Page(HTMLParser):
             self.best += attrs.get("class") == "best"
         elif tag == "img":
             self.images.append(attrs["src"])
+        elif tag == "iframe":
+            self.frames.append(attrs["srcdoc"])
         elif tag == "script" and attrs.get("id") == "metrics":
             self._in_json = True
 
@@ -65,3 +69,24 @@ def test_the_report_holds_every_metric_and_every_figure(compared):
     assert page.best >= 8  # the best of each column marked
     rms = metrics["controllers"]["ct"]["rms_norm"]
     assert f"{rms:.4g}" in page.cells
+
+
+def test_the_report_frames_the_replay_of_every_run(compared):
+    out, controllers = compared
+    page = Page()
+    page.feed((out / "report.html").read_text(encoding="utf-8"))
+    (replay,) = page.frames  # the page's own, unescaped by the parser
+    copies = [copy["name"] for copy in robots_object(replay)["object"]["children"]]
+    assert copies == [f"run{i}_{part}" for i in range(3) for part in ("actual", "desired")]
+    clips = animation_clips(replay)
+    assert ROBOTS in clips
+    assert {f"/meshcat/runs/{name}/tip" for name in controllers} <= set(clips)
+    assert f"left to right: {', '.join(controllers)}" in replay
+
+
+def test_the_replay_can_be_left_out_of_the_report(tmp_path):
+    argv = ["compare", "--robot", "paper_2dof", "--controllers", "ct", "--duration", "0.1"]
+    assert main([*argv, "--out", str(tmp_path), "--no-replay"]) == 0
+    page = Page()
+    page.feed((tmp_path / "report.html").read_text(encoding="utf-8"))
+    assert page.frames == [] and len(page.images) >= 2  # ct has no estimates to plot

@@ -23,6 +23,7 @@ th:first-child, td:first-child { text-align: left; }
 td.best { font-weight: bold; background: #e6f4e6; }
 td.diverged { color: #a00; }
 figure { margin: 1.5em 0; } img { max-width: 100%; }
+iframe.replay { width: 100%; aspect-ratio: 16 / 9; box-sizing: border-box; border: 1px solid #ccc; }
 """
 
 
@@ -90,7 +91,25 @@ def _figure(path: Path) -> str:
     )
 
 
-def write_report(report: dict, figures: list[Path], path: Path, *, title: str) -> Path:
+def _replay(page: str | None) -> str:
+    """The 3-D replay's own page, framed in this one (``srcdoc``: no second file)."""
+    if page is None:
+        return ""
+    return (
+        "<h2>3-D replay</h2><p>Drag to turn, scroll to zoom; Open Controls, Animations to "
+        "pause and scrub.</p>"
+        f"<iframe class='replay' title='3-D replay' srcdoc=\"{html.escape(page)}\"></iframe>"
+    )
+
+
+def write_report(
+    report: dict,
+    figures: list[Path],
+    path: Path,
+    *,
+    title: str,
+    replay: str | None = None,
+) -> Path:
     """Write the page.
 
     Args:
@@ -98,12 +117,16 @@ def write_report(report: dict, figures: list[Path], path: Path, *, title: str) -
         figures: PNG files to embed, in order.
         path: The HTML file to write.
         title: The page's title.
+        replay: The 3-D replay's page
+            (:func:`vdcpin.visualization.playback.replay_html`), shown in a frame; none
+            without it.
     """
     body = (
         f"<h1>{html.escape(title)}</h1>"
         f"<h2>Settings</h2>{_settings(report)}"
         f"<h2>Metrics</h2>{_metrics(report)}"
         f"<h2>Every metric</h2>{_every_metric(report)}"
+        f"{_replay(replay)}"
         f"<h2>Figures</h2>{''.join(_figure(figure) for figure in figures)}"
         f"<script type='application/json' id='metrics'>"
         f"{html.escape(json.dumps(report), quote=False)}</script>"

@@ -2,36 +2,29 @@
 
 from __future__ import annotations
 
-import base64
 import re
 from pathlib import Path
 
 import numpy as np
+import pinocchio as pin
 import pytest
-import umsgpack
 from meshcat.servers.zmqserver import VIEWER_ROOT
+from replay_reading import (
+    ROBOTS,
+    animation_clips,
+    floats,
+    replay_commands,
+    robots_object,
+    tracks,
+)
 
 from vdcpin.exceptions import ConfigError
 from vdcpin.result import Result
-from vdcpin.visualization import build_scene
+from vdcpin.visualization import build_scene, write_html
 from vdcpin.visualization.local_server import local_visualizer
 
 FPS = 30.0  # as in conftest
 FRAMES = 31  # 1 s at 30 frames per second, both ends included
-
-
-def commands(html: str) -> list[bytes]:
-    """The msgpack drawing commands of a static export (base64 in ``fetch("data:...")``)."""
-    pattern = r'fetch\("data:application/octet-binary;base64,([A-Za-z0-9+/=]*)"\)'
-    return [base64.b64decode(data) for data in re.findall(pattern, html)]
-
-
-def animation_clips(html: str) -> dict[str, dict]:
-    """Node path to its animation clip, from the export's one ``set_animation`` command."""
-    (command,) = [c for c in commands(html) if b"set_animation" in c]
-    animation = umsgpack.unpackb(command)
-    assert animation["type"] == "set_animation"
-    return {entry["path"]: entry["clip"] for entry in animation["animations"]}
 
 
 def assert_self_contained(html: str) -> None:
@@ -47,79 +40,181 @@ def vis():
         yield visualizer
 
 
+def copy_tracks(html: str, copy: str) -> dict[int, dict[str, np.ndarray]]:
+    """Geometry index to its ``position`` and ``quaternion`` keys in copy ``copy``."""
+    result: dict[int, dict[str, np.ndarray]] = {}
+    for name, (_, values) in tracks(animation_clips(html)[ROBOTS]).items():
+        node, prop = name.split(".")
+        owner, _, index = node.rpartition("_")
+        if owner == copy:
+            result.setdefault(int(index), {})[prop] = values
+    return result
+
+
 def test_paper_2dof_export_is_self_contained_with_both_runs_animated(paper_html):
     html = paper_html.read_text(encoding="utf-8")
     assert_self_contained(html)
-    data = commands(html)
-    assert any(b"set_animation" in command for command in data)
+    commands = replay_commands(html)
     clips = animation_clips(html)
-    for run in ("vdc-ekf", "ct-pd"):
-        for body in ("actual", "desired"):
-            for link in ("joint1", "joint2"):
-                node = f"/meshcat/runs/{run}/{body}/visuals/{link}_capsule"
-                assert any(node.encode() in command for command in data)
-                tracks = {track["name"]: track for track in clips[node]["tracks"]}
-                assert set(tracks) == {".position", ".quaternion"}
-                assert len(tracks[".quaternion"]["keys"]) == FRAMES
-                assert clips[node]["fps"] == FPS
-        assert f"/meshcat/runs/{run}/tip" in clips
+    robots = tracks(clips[ROBOTS])
+    assert clips[ROBOTS]["fps"] == FPS
+    for position, run in enumerate(("vdc-ekf", "ct-pd")):
+        for part in ("actual", "desired"):
+            for index in (0, 1):  # joint1_capsule, joint2_capsule
+                for prop in ("position", "quaternion"):
+                    times, values = robots[f"run{position}_{part}_{index}.{prop}"]
+                    assert np.array_equal(times, np.arange(FRAMES))
+                    assert values.shape == (FRAMES, 3 if prop == "position" else 4)
+        times, _ = tracks(clips[f"/meshcat/runs/{run}/tip"])[".position"]
+        assert len(times) == FRAMES
         for node in ("label", "traces/actual", "traces/desired"):
-            assert any(f"/meshcat/runs/{run}/{node}".encode() in c for c in data)
+            assert any(c.get("path") == f"/meshcat/runs/{run}/{node}" for c in commands)
+    # The robots come before the animation that moves them (three.js binds a track to what
+    # exists when the animation starts).
+    kinds = [(c["type"], c.get("path")) for c in commands]
+    assert kinds.index(("set_object", ROBOTS)) < kinds.index(("set_animation", ROBOTS))
 
 
 def test_capsule_export_poses_follow_the_runs(paper_html):
-    clips = animation_clips(paper_html.read_text(encoding="utf-8"))
+    html = paper_html.read_text(encoding="utf-8")
 
-    def link2_angle(run: str, body: str) -> float:
+    def link2_angle(copy: str) -> float:
         """Angle of link 2 about z in the last frame, rad (joint angles add up in the plane)."""
-        keys = {
-            t["name"]: t["keys"]
-            for t in clips[f"/meshcat/runs/{run}/{body}/visuals/joint2_capsule"]["tracks"]
-        }
-        x, y, z, w = keys[".quaternion"][-1]["value"]
+        x, y, z, w = copy_tracks(html, copy)[1]["quaternion"][-1]
         capsule_axis = np.array([2 * (x * z + w * y), 2 * (y * z - w * x)])  # rotated z, in x-y
         return float(np.arctan2(capsule_axis[1], capsule_axis[0]))
 
-    assert link2_angle("vdc-ekf", "desired") == pytest.approx(1.2)  # q_d = 0.6 rad on each joint
-    assert link2_angle("vdc-ekf", "actual") == pytest.approx(0.8 * 1.2)
-    assert link2_angle("ct-pd", "actual") == pytest.approx(1.2 * 1.2)
+    assert link2_angle("run0_desired") == pytest.approx(1.2, abs=1e-6)  # q_d = 0.6 rad each
+    assert link2_angle("run0_actual") == pytest.approx(0.8 * 1.2, abs=1e-6)
+    assert link2_angle("run1_actual") == pytest.approx(1.2 * 1.2, abs=1e-6)
+    # Before the animation plays, each group stands at its first frame (three.js matrices
+    # are column-major).
+    start = copy_tracks(html, "run1_actual")[1]
+    (copy,) = [c for c in robots_object(html)["object"]["children"] if c["name"] == "run1_actual"]
+    matrix = np.reshape(copy["children"][1]["matrix"], (4, 4)).T
+    assert matrix[:3, 3] == pytest.approx(start["position"][0], abs=1e-6)
+    x, y, z, w = start["quaternion"][0].astype(float)
+    assert pin.Quaternion(w, x, y, z).matrix() == pytest.approx(matrix[:3, :3], abs=1e-6)
+    # The capsule's centre: link 1 (0.5 m) at q1, then half of link 2 (0.5 m) at q1 + q2.
+    q = 1.2 * 0.6
+    centre = 0.5 * np.array([np.cos(q), np.sin(q)]) + 0.25 * np.array(
+        [np.cos(2 * q), np.sin(2 * q)]
+    )
+    assert copy_tracks(html, "run1_actual")[1]["position"][-1][:2] == pytest.approx(
+        centre, abs=1e-6
+    )
 
 
-def test_ur5_export_carries_its_meshes_and_a_coloured_ghost(paper_html, ur5_html, ur5):
+def test_each_ur5_mesh_is_sent_once_for_the_robot_and_its_ghost(ur5_html, ur5):
     html = ur5_html.read_text(encoding="utf-8")
     assert_self_contained(html)
-    data = commands(html)
-    names = [mesh.name for mesh in ur5.visual_model.geometryObjects]
-    clips = animation_clips(html)
-    for name in names:
-        assert f"/meshcat/runs/vdc/actual/visuals/{name}" in clips
-        assert f"/meshcat/runs/vdc/desired/visuals/{name}" in clips
-    actual = [c for c in data if b"/meshcat/runs/vdc/actual/visuals/" in c and b"set_object" in c]
-    ghost = [c for c in data if b"/meshcat/runs/vdc/desired/visuals/" in c and b"set_object" in c]
-    assert len(actual) == len(ghost) == len(names)
-    assert all(b"_meshfile_object" in c for c in actual)  # Collada with its own materials
-    for command in ghost:  # Collada as geometry, in the translucent ghost material
-        material = umsgpack.unpackb(command)["object"]["materials"][0]
-        assert material["transparent"] and material["opacity"] == pytest.approx(0.3)
-    assert ur5_html.stat().st_size > paper_html.stat().st_size
+    scene = robots_object(html)
+    geometries = {geometry["uuid"]: geometry for geometry in scene["geometries"]}
+    meshes = ur5.visual_model.geometryObjects
+    assert len(geometries) == len({mesh.meshPath for mesh in meshes}) == 7
+    copies = {copy["name"]: copy for copy in scene["object"]["children"]}
+    assert set(copies) == {"run0_actual", "run0_desired"}
+    materials = {material["uuid"]: material for material in scene["materials"]}
+    for name, copy in copies.items():
+        assert [group["name"] for group in copy["children"]] == [
+            f"{name}_{index}" for index in range(len(meshes))
+        ]
+        for index, group in enumerate(copy["children"]):
+            (mesh,) = group["children"]
+            geometry = geometries[mesh["geometry"]]
+            # Pinocchio's own triangles of the mesh, scaled as it loaded them.
+            vertices = floats(geometry["data"]["attributes"]["position"]["array"])
+            expected = meshes[index].geometry.vertices()
+            assert vertices.reshape(-1, 3) == pytest.approx(expected, abs=1e-6)
+            material = materials[mesh["material"]]
+            if name == "run0_desired":  # the translucent ghost
+                assert material["transparent"] and material["opacity"] == pytest.approx(0.3)
+            else:
+                assert not material["transparent"]
+    # The base's colour is the first of its Collada file's materials: 0.5248 grey.
+    base_material = materials[copies["run0_actual"]["children"][0]["children"][0]["material"]]
+    assert base_material["color"] == 0x868686  # round(255 * 0.5248) = 134
+
+
+def test_vertex_normals_follow_the_winding_of_an_octahedron():
+    """Each vertex of a regular octahedron, faces wound counter-clockwise seen from outside (as
+    three.js takes the front), meets four equal faces: its normal is its own direction."""
+    from vdcpin.visualization.meshes import vertex_normals
+
+    vertices = np.vstack([np.eye(3), -np.eye(3)])
+    faces = []
+    for x in (0, 3):
+        for y in (1, 4):
+            for z in (2, 5):
+                a, b, c = vertices[[x, y, z]]
+                outward = np.dot(np.cross(b - a, c - a), a + b + c) > 0
+                faces.append([x, y, z] if outward else [x, z, y])
+    assert vertex_normals(vertices, np.array(faces)) == pytest.approx(vertices)
+
+
+def test_vertex_normals_of_a_capsule_are_smooth():
+    """On Pinocchio's capsule the normals lie along the closed form: from the nearest point
+    of the axis segment to the vertex (their sign is the winding's)."""
+    from pinocchio.visualize.meshcat_visualizer import createCapsule
+
+    from vdcpin.visualization.meshes import vertex_normals
+
+    length, radius = 0.5, 0.04
+    capsule = createCapsule(length, radius)
+    vertices = capsule.vertices.astype(float)
+    along = np.clip(vertices[:, 2], -length / 2, length / 2)
+    exact = vertices - np.column_stack([np.zeros((len(along), 2)), along])
+    exact /= np.linalg.norm(exact, axis=1, keepdims=True)
+    normals = vertex_normals(vertices, capsule.faces.astype(int))
+    assert np.linalg.norm(normals, axis=1) == pytest.approx(1.0)
+    angles = np.arccos(np.clip(np.abs(np.sum(normals * exact, axis=1)), 0.0, 1.0))
+    assert np.median(angles) < 0.01  # measured 0.0071 rad
+    assert angles.max() < 0.05  # measured 0.035 rad, where the caps meet the side
+
+
+def test_the_kinova_replay_can_be_sent(tmp_path, robot_named):
+    """Three kinova arms over 2 s: 59 MB when each robot carried its own meshes, 3.9 MB with
+    each mesh sent once and the keys packed; the issue's budget is 15 MB."""
+    kinova = robot_named("kinova")
+    t = np.linspace(0.0, 2.0, 2001)  # logged at 1 kHz
+    runs = {}
+    for number, name in enumerate(("vdc-ekf", "ct", "ct-pd-stable")):
+        q_d = np.outer(0.5 * np.sin(np.pi * t), np.ones(kinova.nv))
+        q = np.array([pin.integrate(kinova.model, pin.neutral(kinova.model), x) for x in q_d])
+        runs[name] = Result({"t": t, "q": q * (1.0 + 0.1 * number), "q_d": q_d})
+    path = write_html(kinova, runs, tmp_path / "kinova.html", fps=FPS)
+    assert path.stat().st_size < 5e6
+    times, _ = tracks(animation_clips(path.read_text(encoding="utf-8"))[ROBOTS])[
+        "run2_actual_0.position"
+    ]
+    assert len(times) == 61  # the frame rate, not the 2001 samples
 
 
 def test_diverged_tail_is_left_out(vis, paper_2dof, synthetic_run):
     run = synthetic_run(paper_2dof, 1.0)
     run.signals["q"][6:] = np.nan  # diverged after 0.5 s
     build_scene(vis, paper_2dof, {"diverged": run}, fps=FPS)
-    clips = animation_clips(vis.static_html())
-    track = clips["/meshcat/runs/diverged/actual/visuals/joint1_capsule"]["tracks"][0]
-    assert len(track["keys"]) == 16  # 0.5 s at 30 frames per second
+    html = vis.static_html()
+    assert len(copy_tracks(html, "run0_actual")[0]["position"]) == 16  # 0.5 s at 30 per s
+    assert len(copy_tracks(html, "run0_desired")[0]["position"]) == 16  # and its ghost
 
 
 def test_a_run_without_q_d_has_no_ghost(vis, paper_2dof, synthetic_run):
     run = synthetic_run(paper_2dof, 1.0)
     del run.signals["q_d"]
     build_scene(vis, paper_2dof, {"alone": run}, fps=FPS)
-    clips = animation_clips(vis.static_html())
-    assert "/meshcat/runs/alone/actual/visuals/joint1_capsule" in clips
-    assert not any("/meshcat/runs/alone/desired" in path for path in clips)
+    html = vis.static_html()
+    assert [copy["name"] for copy in robots_object(html)["object"]["children"]] == ["run0_actual"]
+    assert set(copy_tracks(html, "run0_actual")) == {0, 1}
+    assert copy_tracks(html, "run0_desired") == {}
+
+
+def test_the_page_shows_the_time_and_a_legend_in_run_order(paper_html):
+    html = paper_html.read_text(encoding="utf-8")
+    hud = re.search(r"<div id='vdcpin-hud'>(.*?)</div></body>", html, re.DOTALL).group(1)
+    assert "<div id='vdcpin-time'>t = 0.00 s</div>" in hud
+    assert "left to right: vdc-ekf, ct-pd" in hud
+    assert "ghost: the desired motion q_d" in hud
 
 
 @pytest.mark.parametrize(

@@ -2,8 +2,7 @@
 
 from __future__ import annotations
 
-import base64
-import re
+from replay_reading import ROBOTS, animation_clips, tracks
 
 from vdcpin.apps.cli import main
 
@@ -16,11 +15,8 @@ def test_view_writes_the_sweep_as_html(tmp_path, capsys):
         f"wrote {path}",
     ]
     html = path.read_text(encoding="utf-8")
-    pattern = r'base64,([A-Za-z0-9+/=]*)"'
-    data = [base64.b64decode(command) for command in re.findall(pattern, html)]
-    (animation,) = [command for command in data if b"set_animation" in command]
-    assert b"/meshcat/runs/paper_2dof/actual/visuals/joint2_capsule" in animation
-    assert b"/desired/" not in animation  # a sweep has no desired motion
+    names = {track.split(".")[0] for track in tracks(animation_clips(html)[ROBOTS])}
+    assert names == {"run0_actual_0", "run0_actual_1"}  # a sweep has no desired motion
 
 
 def test_view_takes_a_tip_and_a_sidecar(tmp_path, capsys):

@@ -4,8 +4,9 @@ Each run (controller name -> :class:`vdcpin.result.Result`) gets the nodes, unde
 ``/meshcat``:
 
 - ``runs/<name>``: the run's base, offset along y so that the runs stand side by side;
-- ``runs/<name>/actual/visuals/<geometry>``: the robot at the logged ``q``;
-- ``runs/<name>/desired/visuals/<geometry>``: a translucent ghost at ``q_d`` (if logged);
+- ``robots``: every run's robot at the logged ``q`` and its translucent ghost at ``q_d`` (if
+  logged), as one object that carries each mesh once (:mod:`.meshes`); in it the run at
+  position ``i`` is the copy ``run<i>_actual`` (``run<i>_desired``), over the run's base;
 - ``runs/<name>/traces/actual`` and ``traces/desired``: end-effector paths, lines;
 - ``runs/<name>/tip``: a marker on the actual end effector;
 - ``runs/<name>/label``: the name (and when the run diverged), upright behind the robot.
@@ -18,17 +19,16 @@ could be over before a large mesh has even loaded.
 
 from __future__ import annotations
 
+import html
 import math
-from pathlib import Path, PurePath
+from pathlib import Path
 
 import meshcat
 import meshcat.geometry as mg
 import numpy as np
 import pinocchio as pin
-from meshcat.animation import Animation, AnimationFrameVisualizer
+from meshcat.commands import SetAnimation
 from meshcat.transformations import translation_matrix
-from pinocchio.visualize import MeshcatVisualizer
-from pinocchio.visualize.meshcat_visualizer import applyScalingOnHomegeneousTransform
 
 from ..exceptions import ConfigError
 from ..result import Result
@@ -36,6 +36,8 @@ from ..robot import Robot
 from .geometry import CAPSULE_COLOR, chain_length, end_effector_frame, robot_geometry
 from .labels import text_label
 from .local_server import local_visualizer, start_local_server, stop_local_server
+from .meshes import Copy, Keyframes, RobotCopies
+from .page import legend, replay_page
 
 GHOST_COLOR = (0.2, 0.45, 0.95, 0.3)
 """RGBA of the desired-motion ghost (translucent blue)."""
@@ -66,6 +68,9 @@ CAMERA_FOV = 75.0
 
 FRAME_FILL = 0.8
 """Share of the window's width (or height) the robots span at the start."""
+
+ROBOTS_NODE = "robots"
+"""meshcat node of every run's robot and ghost (one :class:`~.meshes.RobotCopies`)."""
 
 
 def _rgb_int(rgba: tuple[float, ...]) -> int:
@@ -146,52 +151,6 @@ def _line(points: np.ndarray, rgba: tuple[float, ...]) -> mg.Line:
     return mg.Line(mg.PointsGeometry(points), mg.LineBasicMaterial(color=_rgb_int(rgba)))
 
 
-class _ColladaAsGeometry(MeshcatVisualizer):
-    """Pinocchio's visualizer, loading Collada meshes as plain geometry.
-
-    Pinocchio sends a Collada file as a meshcat object that keeps the file's own materials;
-    as plain geometry it takes the colour given to ``loadViewerModel``, as the ghost needs.
-    """
-
-    def loadMeshFromFile(self, geometry_object: pin.GeometryObject) -> mg.Geometry | None:
-        """The mesh of ``geometry_object``; a ``.dae`` file as meshcat geometry."""
-        if PurePath(geometry_object.meshPath).suffix.lower() == ".dae":
-            return mg.DaeMeshGeometry.from_file(geometry_object.meshPath)
-        return super().loadMeshFromFile(geometry_object)
-
-
-class _Body:
-    """One robot drawn in meshcat through Pinocchio's ``MeshcatVisualizer``."""
-
-    def __init__(
-        self,
-        vis: meshcat.Visualizer,
-        robot: Robot,
-        geometry: pin.GeometryModel,
-        root: str,
-        color: tuple[float, ...] | None,
-    ) -> None:
-        """Load ``geometry`` under node ``root``, in ``color`` (RGBA) or the URDF's colours."""
-        visualizer = MeshcatVisualizer if color is None else _ColladaAsGeometry
-        self.viewer = visualizer(robot.model, None, geometry)
-        self.viewer.initViewer(viewer=vis)
-        self.viewer.loadViewerModel(rootNodeName=root, visual_color=color)
-
-    def key(self, frame: AnimationFrameVisualizer, q: np.ndarray) -> None:
-        """Pose every geometry at configuration ``q`` in the animation ``frame``."""
-        viewer = self.viewer
-        pin.forwardKinematics(viewer.model, viewer.data, q)
-        pin.updateGeometryPlacements(
-            viewer.model, viewer.data, viewer.visual_model, viewer.visual_data
-        )
-        for index, geometry in enumerate(viewer.visual_model.geometryObjects):
-            transform = applyScalingOnHomegeneousTransform(
-                viewer.visual_data.oMg[index].homogeneous, geometry.meshScale
-            )
-            node = viewer.getViewerNodeName(geometry, pin.GeometryType.VISUAL)
-            frame[node].set_transform(transform)
-
-
 def _camera_direction() -> np.ndarray:
     """Unit vector from the scene's centre towards the camera."""
     return np.array(
@@ -231,7 +190,7 @@ def _label_pose(reach: float) -> np.ndarray:
 
 
 _BODIES = (("q", "actual", None), ("q_d", "desired", GHOST_COLOR))
-"""Signal, node and colour (``None``: the URDF's) of the robot and of its ghost."""
+"""Signal, name and colour (``None``: the URDF's) of the robot and of its ghost."""
 
 _TRACE_COLORS = {"q": CAPSULE_COLOR, "q_d": GHOST_COLOR}
 """Colour of the end-effector trace along each signal."""
@@ -245,18 +204,9 @@ def run_label(name: str, result: Result) -> str:
 
 
 def _draw_run(
-    vis: meshcat.Visualizer,
-    robot: Robot,
-    name: str,
-    label: str,
-    motion: dict[str, np.ndarray],
-    geometry: pin.GeometryModel,
-) -> dict[str, _Body]:
-    """Label, traces, tip marker and robots of run ``name``, posed at its start.
-
-    Returns:
-        The robots drawn, by the signal that poses them (``q``, and ``q_d`` if logged).
-    """
+    vis: meshcat.Visualizer, robot: Robot, name: str, label: str, motion: dict[str, np.ndarray]
+) -> None:
+    """Label, traces and tip marker of run ``name``, the marker at its start."""
     base = f"runs/{_node_name(name)}"
     reach = chain_length(robot)
     tip = end_effector_frame(robot)
@@ -265,19 +215,24 @@ def _draw_run(
     vis[f"{base}/tip"].set_object(
         mg.Sphere(TIP_RADIUS * reach), mg.MeshLambertMaterial(color=_rgb_int(TIP_COLOR))
     )
+    vis[f"{base}/tip"].set_transform(translation_matrix(_tip(robot, tip, motion["q"][0])))
+    for key, part, _ in _BODIES:
+        if key in motion:
+            trace = _trace(robot.model, tip, motion[key])
+            vis[f"{base}/traces/{part}"].set_object(_line(trace, _TRACE_COLORS[key]))
+
+
+def _tip(robot: Robot, frame: int, q: np.ndarray) -> np.ndarray:
+    """Position of ``frame`` at configuration ``q``, m."""
     data = robot.model.createData()
-    pin.forwardKinematics(robot.model, data, motion["q"][0])
-    start = pin.updateFramePlacement(robot.model, data, tip).translation
-    vis[f"{base}/tip"].set_transform(translation_matrix(start))
-    bodies = {}
-    for key, node, color in _BODIES:
-        if key not in motion:
-            continue
-        trace = _trace(robot.model, tip, motion[key])
-        vis[f"{base}/traces/{node}"].set_object(_line(trace, _TRACE_COLORS[key]))
-        bodies[key] = _Body(vis, robot, geometry, f"{base}/{node}", color)
-        bodies[key].viewer.display(motion[key][0])
-    return bodies
+    pin.forwardKinematics(robot.model, data, q)
+    return pin.updateFramePlacement(robot.model, data, frame).translation
+
+
+def copy_name(position: int, part: str) -> str:
+    """Name of the robot (``part`` "actual") or ghost ("desired") of the run at ``position``
+    in :class:`vdcpin.visualization.meshes.RobotCopies`."""
+    return f"run{position}_{part}"
 
 
 def build_scene(
@@ -307,36 +262,89 @@ def build_scene(
     if not (np.isfinite(fps) and fps > 0):
         raise ConfigError(f"fps must be a positive number of frames per second, got {fps!r}")
     motions = {name: _checked_motion(robot, name, result) for name, result in results.items()}
-    geometry = robot_geometry(robot)
     tip = end_effector_frame(robot)
     reach = chain_length(robot)
     spacing = SPACING_PER_REACH * reach
-    animation = Animation(default_framerate=fps)
-    data = robot.model.createData()
+    copies, posed = [], []  # posed: (copy, configurations, frame rows)
+    keyframes = Keyframes(fps)
     for position, (name, motion) in enumerate(motions.items()):
         base = f"runs/{_node_name(name)}"
-        offset = (position - (len(motions) - 1) / 2.0) * spacing
-        vis[base].set_transform(translation_matrix([0.0, offset, 0.0]))
-        bodies = _draw_run(vis, robot, name, run_label(name, results[name]), motion, geometry)
-        for number, row in enumerate(_frame_indices(motion["t"], fps)):
-            with animation.at_frame(vis, number) as frame:
-                for key, body in bodies.items():
-                    body.key(frame, motion[key][row])
-                pin.forwardKinematics(robot.model, data, motion["q"][row])
-                placement = pin.updateFramePlacement(robot.model, data, tip)
-                frame[f"{base}/tip"].set_transform(translation_matrix(placement.translation))
+        offset = translation_matrix([0.0, (position - (len(motions) - 1) / 2.0) * spacing, 0.0])
+        vis[base].set_transform(offset)
+        _draw_run(vis, robot, name, run_label(name, results[name]), motion)
+        rows = _frame_indices(motion["t"], fps)
+        for key, part, color in _BODIES:
+            if key in motion:
+                copies.append(Copy(copy_name(position, part), offset, color, motion[key][0]))
+                posed.append((copies[-1].name, motion[key], rows))
+        tip_path = vis[f"{base}/tip"].path.lower()
+        for row in rows:
+            keyframes.add(tip_path, "", translation_matrix(_tip(robot, tip, motion["q"][row])))
+    robots = RobotCopies(robot.model, robot_geometry(robot), copies)
+    vis[ROBOTS_NODE].set_object(robots)
+    robots_path = vis[ROBOTS_NODE].path.lower()
+    for name, configurations, rows in posed:
+        for row in rows:
+            for index, pose in robots.placements(configurations[row]).items():
+                keyframes.add(robots_path, robots.node(name, index), pose)
     width = (len(motions) - 1) * spacing + 2.0 * reach
     _set_camera(vis, np.array([0.0, 0.0, 0.3 * reach]), framing_distance(width, 2.0 * reach))
-    vis.set_animation(animation, play=True, repetitions=math.inf)  # a loop: see the module doc
+    # Stored at the robots' node, meshcat's server replays the animation after them.
+    animation = SetAnimation(keyframes, play=True, repetitions=math.inf)  # a loop: module doc
+    vis.window.send(_AtPath(animation, robots_path))
+
+
+class _AtPath:
+    """A meshcat command sent as for node ``path`` (``set_animation`` itself says none)."""
+
+    def __init__(self, command: SetAnimation, path: str) -> None:
+        self.command = command
+        self.path = path
+
+    def lower(self) -> dict:
+        """The command, with its path."""
+        return {**self.command.lower(), "path": self.path}
+
+
+def _legend(results: dict[str, Result]) -> str:
+    """What each colour of the replay means, and which run stands where."""
+    order = ", ".join(run_label(name, result) for name, result in results.items())
+    entries = [
+        ("the robot at the logged q (its URDF colours)", (0.55, 0.55, 0.55, 1.0), False),
+        ("ghost: the desired motion q_d", GHOST_COLOR, False),
+        ("the tip's path", CAPSULE_COLOR, True),
+        ("the desired tip path", GHOST_COLOR, True),
+        ("the tip now", TIP_COLOR, False),
+    ]
+    return legend(entries) + f"<div>left to right: {html.escape(order)}</div>"
+
+
+def replay_html(robot: Robot, results: dict[str, Result], *, fps: float = 30.0) -> str:
+    """:func:`build_scene` as one self-contained page: meshcat's viewer and every command,
+    a legend, and the time of the frame shown.
+
+    Args:
+        robot: The robot of every run.
+        results: Controller name to its run, as for :func:`build_scene`.
+        fps: Animation frames per second, 1/s.
+
+    Returns:
+        The page's HTML; it opens in a browser without any server, animation controls included.
+    """
+    with local_visualizer() as vis:
+        build_scene(vis, robot, results, fps=fps)
+        static = vis.static_html()
+    shown = {name: result for name, result in results.items() if len(result["t"])}
+    start = float(next(iter(shown.values()))["t"][0])
+    return replay_page(
+        static, title=f"vdcpin replay: {robot.name}", legend_html=_legend(shown), start=start
+    )
 
 
 def write_html(
     robot: Robot, results: dict[str, Result], path: str | Path, *, fps: float = 30.0
 ) -> Path:
-    """Write :func:`build_scene` as one self-contained HTML file (meshcat's static export).
-
-    The file holds meshcat's viewer script and every drawing command: it opens in a browser
-    without any server, animation controls included.
+    """Write :func:`replay_html` to a file.
 
     Args:
         robot: The robot of every run.
@@ -347,16 +355,22 @@ def write_html(
     Returns:
         The path written.
     """
+    return save_page(replay_html(robot, results, fps=fps), path)
+
+
+def save_page(page: str, path: str | Path) -> Path:
+    """Write ``page`` (HTML) to ``path``, whose directory must exist.
+
+    Raises:
+        ConfigError: The file cannot be written; the error names it.
+    """
     path = Path(path)
     if not path.parent.is_dir():
         raise ConfigError(
             f"cannot write the HTML file: no directory {path.parent}", file=str(path)
         )
-    with local_visualizer() as vis:
-        build_scene(vis, robot, results, fps=fps)
-        html = vis.static_html()
     try:
-        path.write_text(html, encoding="utf-8")
+        path.write_text(page, encoding="utf-8")
     except OSError as error:
         raise ConfigError(
             f"cannot write the HTML file: {error.strerror}", file=str(path)
