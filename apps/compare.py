@@ -15,11 +15,12 @@ from vdcpin.comparison import (
 )
 from vdcpin.exceptions import ConfigError
 from vdcpin.faults import Delay, Dropout, MotorFault, StuckEncoder
-from vdcpin.report import write_report
+from vdcpin.report import write_comparison_report
 from vdcpin.robot import load_robot
 from vdcpin.simulation import HOLDS
 
 from .help import DefaultsShown
+from .replay import add_replay_option, replay_page
 
 
 def register(commands: argparse._SubParsersAction) -> None:
@@ -110,11 +111,7 @@ def register(commands: argparse._SubParsersAction) -> None:
         "for long runs)",
     )
     parser.add_argument("--out", default="out/compare", help="directory of the results")
-    parser.add_argument(
-        "--no-replay",
-        action="store_true",
-        help="leave the 3-D replay out of report.html (it takes a few seconds to build)",
-    )
+    add_replay_option(parser)
     parser.add_argument("--html", help="also write the 3-D playback as one HTML file")
     parser.add_argument(
         "--view", action="store_true", help="play the runs back in the browser (127.0.0.1)"
@@ -181,20 +178,18 @@ def run(args: argparse.Namespace) -> int:
         print(f"wrote {path}")
     pngs = [path for path in written if path.suffix == ".png"]
     title = f"vdcpin compare: {robot.name}, {len(settings.controllers)} controllers"
-    replay = None
-    if args.html or not args.no_replay:
-        from vdcpin.visualization.playback import replay_html, save_page  # meshcat when asked
+    replay = replay_page(args, robot, comparison.results, wanted=bool(args.html))
+    if args.html:
+        from vdcpin.visualization.playback import save_page
 
-        replay = replay_html(robot, comparison.results)
-        if args.html:
-            print(f"wrote {save_page(replay, args.html)}")
+        print(f"wrote {save_page(replay, args.html)}")
     report_path = Path(args.out) / "report.html"
-    report = write_report(
+    report = write_comparison_report(
         comparison.report,
         pngs,
         report_path,
         title=title,
-        replay=None if args.no_replay else replay,
+        replay_page=None if args.no_replay else replay,
     )
     print(f"wrote {report}")
     if args.view:

@@ -7,6 +7,7 @@ from dataclasses import fields
 from pathlib import Path
 
 from vdcpin.comparison import controller_names
+from vdcpin.report import write_reproduction_report
 from vdcpin.reproduction import (
     PLANES,
     ReproductionSettings,
@@ -18,6 +19,7 @@ from vdcpin.reproduction import (
 from vdcpin.simulation import HOLDS
 
 from .help import DefaultsShown
+from .replay import add_replay_option, replay_page
 
 #: Each setting's option: what it does, with its unit, and its choices (``None``: any value).
 #: The default is shown by the formatter; a setting whose default is ``None`` says what it is.
@@ -84,6 +86,7 @@ def register(commands: argparse._SubParsersAction) -> None:
         action="store_true",
         help="instead: VDC+EKF with each open choice of the paper flipped alone, one row each",
     )
+    add_replay_option(parser)
     parser.set_defaults(run=run)
 
 
@@ -107,6 +110,12 @@ def run(args: argparse.Namespace) -> int:
             + (" (unstable: this is why it diverges)" if entry["largest_real_part"] > 0 else "")
         )
     json_path = Path(args.json) if args.json else None
-    for path in write_outputs(reproduction, Path(args.out), json_path):
+    written = write_outputs(reproduction, Path(args.out), json_path)
+    for path in written:
         print(f"wrote {path}")
+    pngs = [path for path in written if path.suffix == ".png"]
+    replay = replay_page(args, reproduction.robot, reproduction.results)
+    report = Path(args.out) / "report.html"
+    write_reproduction_report(reproduction.report, pngs, report, replay_page=replay)
+    print(f"wrote {report}")
     return 0

@@ -121,7 +121,7 @@ def test_each_open_choice_is_one_row_of_its_effects(monkeypatch):
             "max_torque": [10.0, 5.0],
             "max_torque_after": [4.0, 3.0],
         }
-        return Reproduction(settings, {}, {"controllers": {"vdc-ekf": entry}})
+        return Reproduction(settings, None, {}, {"controllers": {"vdc-ekf": entry}})
 
     monkeypatch.setattr(reproduction_module, "reproduce", fake_reproduce)
     effects = choice_effects(ReproductionSettings(duration=2.0))

@@ -19,7 +19,7 @@ from .exceptions import SimulationDiverged
 from .metrics import report_entry
 from .plots import plot_joint_signal
 from .result import Result
-from .robot import load_robot
+from .robot import Robot, load_robot
 from .simulation import control_ticks, simulate
 from .trajectories import paper_trajectory
 from .vdc.controller import find_gains
@@ -115,6 +115,7 @@ class Reproduction:
     """Runs and metrics of the paper's case."""
 
     settings: ReproductionSettings
+    robot: Robot
     results: dict[str, Result]
     report: dict  # the JSON document
 
@@ -180,7 +181,7 @@ def reproduce(settings: ReproductionSettings | None = None) -> Reproduction:
         "explanation": explanation,
         "settings": asdict(settings),
     }
-    return Reproduction(settings, results, report)
+    return Reproduction(settings, robot, results, report)
 
 
 #: The open choices of the paper's case, each flipped alone from the defaults of
@@ -243,8 +244,12 @@ def _cell(entry: dict, key: str, joint: int | None, scale: float = 1.0) -> str:
     return "never" if value is None else f"{value * scale:.3f}"
 
 
-def format_table(report: dict) -> str:
-    """Table 4 as text: the paper's columns beside ours (RMS in 10⁻³ rad)."""
+def table4(report: dict) -> tuple[list[str], list[tuple[str, list[str]]]]:
+    """Table 4: the paper's columns beside ours (RMS in 10⁻³ rad).
+
+    Returns:
+        The column headers and, per row, its label and one cell per column.
+    """
     ours = report["controllers"]
     paper = report["paper"]
     columns = [(f"{n} paper", paper[n]) for n in ("vdc-ekf", "ct-pd") if n in paper]
@@ -262,13 +267,25 @@ def format_table(report: dict) -> str:
         ("max torque 1, t >= after", "max_torque_after", 0, 1.0),
         ("max torque 2, t >= after", "max_torque_after", 1, 1.0),
     ]
-    width = max(18, *(len(c) + 2 for c, _ in columns))
-    lines = [f"{'Table 4':<26}" + "".join(f"{c:>{width}}" for c, _ in columns)]
-    for label, key, joint, scale in rows:
-        cells = [
-            _cell(entry, key, joint, scale) if key in entry or entry.get("diverged") else "-"
-            for _, entry in columns
-        ]
+    cells = [
+        (
+            label,
+            [
+                _cell(entry, key, joint, scale) if key in entry or entry.get("diverged") else "-"
+                for _, entry in columns
+            ],
+        )
+        for label, key, joint, scale in rows
+    ]
+    return [header for header, _ in columns], cells
+
+
+def format_table(report: dict) -> str:
+    """Table 4 as text: the paper's columns beside ours (RMS in 10⁻³ rad)."""
+    headers, rows = table4(report)
+    width = max(18, *(len(c) + 2 for c in headers))
+    lines = [f"{'Table 4':<26}" + "".join(f"{c:>{width}}" for c in headers)]
+    for label, cells in rows:
         lines.append(f"{label:<26}" + "".join(f"{c:>{width}}" for c in cells))
     return "\n".join(lines)
 

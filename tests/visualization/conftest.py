@@ -7,6 +7,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
+import pinocchio as pin
 import pytest
 
 import vdcpin
@@ -63,3 +64,18 @@ def ur5_html(tmp_path_factory, ur5) -> Path:
     """One run of ur5 (example-robot-data meshes) exported to HTML."""
     runs = {"vdc": _synthetic_run(ur5, 0.8)}
     return write_html(ur5, runs, tmp_path_factory.mktemp("html") / "ur5.html", fps=FPS)
+
+
+@pytest.fixture(scope="session")
+def kinova_html(tmp_path_factory) -> Path:
+    """Three runs of kinova (Collada meshes, 3 continuous joints) over 2 s logged at 1 kHz,
+    exported to HTML: the issue's replay-size case."""
+    kinova = _load_once("kinova")
+    t = np.linspace(0.0, 2.0, 2001)
+    runs = {}
+    for number, name in enumerate(("vdc-ekf", "ct", "ct-pd-stable")):
+        q_d = np.outer(0.5 * np.sin(np.pi * t), np.ones(kinova.nv))
+        x = (1.0 + 0.1 * number) * q_d
+        q = np.array([pin.integrate(kinova.model, pin.neutral(kinova.model), v) for v in x])
+        runs[name] = Result({"t": t, "q": q, "q_d": q_d})
+    return write_html(kinova, runs, tmp_path_factory.mktemp("html") / "kinova.html", fps=FPS)

@@ -6,6 +6,7 @@ installs it).
 
 from __future__ import annotations
 
+import re
 import shutil
 import subprocess
 from pathlib import Path
@@ -32,9 +33,8 @@ def chromium() -> str:
     return path
 
 
-def screenshot(chromium: str, html: Path, tmp_path: Path) -> np.ndarray:
-    """What headless Chromium shows of ``html`` after 15 s of virtual time, RGB (rows, cols, 3)."""
-    png = tmp_path / f"{html.stem}.png"
+def _chromium(chromium: str, html: Path, tmp_path: Path, *output: str) -> str:
+    """Run headless Chromium on ``html`` for 15 s of virtual time; its standard output."""
     profile = tmp_path / "profile"
     profile.mkdir(exist_ok=True)
     command = [
@@ -49,12 +49,24 @@ def screenshot(chromium: str, html: Path, tmp_path: Path) -> np.ndarray:
         "--no-first-run",
         f"--user-data-dir={profile}",
         "--virtual-time-budget=15000",
-        f"--screenshot={png}",
         f"--window-size={WINDOW[0]},{WINDOW[1]}",
+        *output,
         html.resolve().as_uri(),
     ]
-    subprocess.run(command, check=True, capture_output=True, timeout=120)
+    return subprocess.run(command, check=True, capture_output=True, timeout=180, text=True).stdout
+
+
+def screenshot(chromium: str, html: Path, tmp_path: Path) -> np.ndarray:
+    """What headless Chromium shows of ``html`` after 15 s of virtual time, RGB (rows, cols, 3)."""
+    png = tmp_path / f"{html.stem}.png"
+    _chromium(chromium, html, tmp_path, f"--screenshot={png}")
     return np.asarray(Image.open(png).convert("RGB")).astype(int)
+
+
+def shown_time(chromium: str, html: Path, tmp_path: Path) -> float:
+    """The time the replay's page shows after 15 s of virtual time, s."""
+    dom = _chromium(chromium, html, tmp_path, "--dump-dom")
+    return float(re.search(r'<div id="vdcpin-time">t = ([-0-9.]+) s</div>', dom).group(1))
 
 
 def solid(mask: np.ndarray, depth: int = 2) -> np.ndarray:
@@ -98,6 +110,25 @@ def test_browser_shows_the_capsule_robots(chromium, paper_html, tmp_path):
     columns = np.nonzero(body.any(axis=0))[0]
     span = (columns.max() - columns.min()) / WINDOW[0]
     assert span > 0.5  # the camera frames the runs: measured 0.65; the old distance gave 0.33
+
+
+HUD = (slice(0, 170), slice(0, 380))
+"""Rows and columns of the legend and time, top left, px."""
+
+
+def test_browser_frames_the_three_kinova_arms_and_plays_them(chromium, kinova_html, tmp_path):
+    image = screenshot(chromium, kinova_html, tmp_path)
+    assert_meshcat_drew_its_scene(image)
+    median = np.median(image, axis=1, keepdims=True)
+    drawn = solid(np.abs(image - median).sum(axis=2) > 60)  # the arms and their labels
+    drawn[HUD] = False
+    drawn[:CONTROLS_BAR_ROWS] = False
+    rows, columns = np.nonzero(drawn.any(axis=1))[0], np.nonzero(drawn.any(axis=0))[0]
+    # Measured 0.70 of the width (the three arms side by side) and 0.55 of the height.
+    assert (columns.max() - columns.min()) / WINDOW[0] > 0.6
+    assert (rows.max() - rows.min()) / WINDOW[1] > 0.4
+    assert drawn.sum() > 5000  # dark grey links, not only thin lines: measured 6345 px
+    assert 0.0 < shown_time(chromium, kinova_html, tmp_path) < 2.0  # it plays, in run time
 
 
 def test_browser_shows_the_ur5_meshes_of_vdcpin_view(chromium, tmp_path, capsys):

@@ -20,7 +20,7 @@ from replay_reading import (
 
 from vdcpin.exceptions import ConfigError
 from vdcpin.result import Result
-from vdcpin.visualization import build_scene, write_html
+from vdcpin.visualization import build_scene
 from vdcpin.visualization.local_server import local_visualizer
 
 FPS = 30.0  # as in conftest
@@ -172,21 +172,12 @@ def test_vertex_normals_of_a_capsule_are_smooth():
     assert angles.max() < 0.05  # measured 0.035 rad, where the caps meet the side
 
 
-def test_the_kinova_replay_can_be_sent(tmp_path, robot_named):
+def test_the_kinova_replay_can_be_sent(kinova_html):
     """Three kinova arms over 2 s: 59 MB when each robot carried its own meshes, 3.9 MB with
     each mesh sent once and the keys packed; the issue's budget is 15 MB."""
-    kinova = robot_named("kinova")
-    t = np.linspace(0.0, 2.0, 2001)  # logged at 1 kHz
-    runs = {}
-    for number, name in enumerate(("vdc-ekf", "ct", "ct-pd-stable")):
-        q_d = np.outer(0.5 * np.sin(np.pi * t), np.ones(kinova.nv))
-        q = np.array([pin.integrate(kinova.model, pin.neutral(kinova.model), x) for x in q_d])
-        runs[name] = Result({"t": t, "q": q * (1.0 + 0.1 * number), "q_d": q_d})
-    path = write_html(kinova, runs, tmp_path / "kinova.html", fps=FPS)
-    assert path.stat().st_size < 5e6
-    times, _ = tracks(animation_clips(path.read_text(encoding="utf-8"))[ROBOTS])[
-        "run2_actual_0.position"
-    ]
+    assert kinova_html.stat().st_size < 5e6
+    clip = animation_clips(kinova_html.read_text(encoding="utf-8"))[ROBOTS]
+    times, _ = tracks(clip)["run2_actual_0.position"]
     assert len(times) == 61  # the frame rate, not the 2001 samples
 
 

@@ -3,46 +3,13 @@
 from __future__ import annotations
 
 import json
-from html.parser import HTMLParser
 from pathlib import Path
 
 import pytest
+from page_reading import Page
 from replay_reading import ROBOTS, animation_clips, robots_object
 
 from vdcpin.apps.cli import main
-
-
-class Page(HTMLParser):
-    """The page's table cells, images and embedded JSON."""
-
-    def __init__(self) -> None:
-        super().__init__()
-        self.cells, self.images, self.best, self.json = [], [], 0, ""
-        self.frames: list[str] = []  # each iframe's srcdoc
-        self._in_cell = self._in_json = False
-
-    def handle_starttag(self, tag, attrs):
-        attrs = dict(attrs)
-        if tag in ("td", "th"):
-            self._in_cell = True
-            self.cells.append("")
-            self.best += attrs.get("class") == "best"
-        elif tag == "img":
-            self.images.append(attrs["src"])
-        elif tag == "iframe":
-            self.frames.append(attrs["srcdoc"])
-        elif tag == "script" and attrs.get("id") == "metrics":
-            self._in_json = True
-
-    def handle_endtag(self, tag):
-        self._in_cell = self._in_cell and tag not in ("td", "th")
-        self._in_json = self._in_json and tag != "script"
-
-    def handle_data(self, data):
-        if self._in_cell:
-            self.cells[-1] += data
-        if self._in_json:
-            self.json += data
 
 
 @pytest.fixture(scope="module", params=["paper_2dof", "ur5"])

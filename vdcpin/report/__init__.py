@@ -1,0 +1,7 @@
+"""One self-contained page per study, ``report.html`` in its output directory: to open without
+a server, read and send. One module per study; :mod:`.page` holds what they share."""
+
+from .comparison import write_comparison_report
+from .reproduction import write_reproduction_report
+
+__all__ = ["write_comparison_report", "write_reproduction_report"]

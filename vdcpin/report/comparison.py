@@ -1,0 +1,69 @@
+"""``report.html`` of ``vdcpin compare``: the settings, the metrics table with the best of each
+column marked, every metric of ``metrics.json`` per controller, the 3-D replay and every figure.
+"""
+
+from __future__ import annotations
+
+import html
+from pathlib import Path
+
+from ..comparison import COLUMNS, table_figures
+from .page import figures, number, replay, settings, table, write_page
+
+
+def metrics_table(report: dict) -> str:
+    """One row per controller, the columns of ``vdcpin compare``'s table, the best marked."""
+    values, best = table_figures(report)
+    rows, classes = [], []
+    for name, row in values.items():
+        if row is None:
+            at = report["controllers"][name]["diverged_at"]
+            rows.append([html.escape(name), f"diverged at {at:.3g} s"] + [""] * (len(COLUMNS) - 1))
+            classes.append(["", "diverged"] + [""] * (len(COLUMNS) - 1))
+            continue
+        rows.append([html.escape(name)] + [number(float(v)) for v in row])
+        classes.append([""] + ["best" if v == b else "" for v, b in zip(row, best, strict=True)])
+    headers = ["controller"] + [header for header, _ in COLUMNS]
+    return (
+        table(headers, rows, classes)
+        + "<p>Bold: the best of the column; 'after' is from the after-transient time on.</p>"
+    )
+
+
+def every_metric(report: dict) -> str:
+    """One row per metric of ``metrics.json``, one column per controller."""
+    entries = report["controllers"]
+    keys = sorted({key for entry in entries.values() for key in entry})
+    rows = [
+        [html.escape(key)] + [number(entry.get(key)) for entry in entries.values()] for key in keys
+    ]
+    return table(["metric (per joint: joint 1 / joint 2 / ...)", *entries], rows)
+
+
+def write_comparison_report(
+    report: dict,
+    pngs: list[Path],
+    path: Path,
+    *,
+    title: str,
+    replay_page: str | None = None,
+) -> Path:
+    """Write the page.
+
+    Args:
+        report: The JSON report of the runs (``metrics.json``'s document).
+        pngs: PNG files to embed, in order.
+        path: The HTML file to write.
+        title: The page's title.
+        replay_page: The 3-D replay's page
+            (:func:`vdcpin.visualization.playback.replay_html`), shown in a frame; none
+            without it.
+    """
+    sections = [
+        ("Settings", settings(report["settings"])),
+        ("Metrics", metrics_table(report)),
+        ("Every metric", every_metric(report)),
+        *replay(replay_page),
+        ("Figures", figures(pngs)),
+    ]
+    return write_page(path, title, sections, report)
