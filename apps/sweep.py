@@ -4,11 +4,13 @@ from __future__ import annotations
 
 import argparse
 from contextlib import nullcontext
+from dataclasses import asdict
 from pathlib import Path
 
 from vdcpin.plots import plot_sweep
+from vdcpin.report import write_sweep_report
 from vdcpin.studies.cluster import dask_client
-from vdcpin.studies.sweep import SweepSpec, sweep
+from vdcpin.studies.sweep import SweepSpec, summarise, sweep
 
 from .help import DefaultsShown
 
@@ -30,21 +32,21 @@ def register(commands: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Run what is missing, write the table and a figure per robot, print a summary."""
+    """Run what is missing, write the table, a figure per robot and the report, print a
+    summary."""
     spec = SweepSpec.load(args.spec)
     out = Path(args.out)
     in_process = args.workers == 0 and args.scheduler is None
     with nullcontext() if in_process else dask_client(args.scheduler, args.workers) as client:
         table = sweep(spec, out, client=client)
-    summary = table.groupby(["robot", "controller"]).agg(
-        runs=("key", "size"),
-        diverged=("diverged", lambda d: int((~d.eq(False)).sum())),
-        median=("rms_after", "median"),
-        p95=("rms_after", lambda r: r.quantile(0.95)),
-    )
+    summary = summarise(table)
     print(summary.to_string(float_format=lambda x: f"{x:.3g}"))
     print(f"wrote {out / 'results.parquet'}")
+    pngs = []
     for robot in table["robot"].unique():
-        for path in plot_sweep(table, robot, out / Path(robot).stem):
-            print(f"wrote {path}")
+        pngs += plot_sweep(table, robot, out / Path(robot).stem)
+    for path in pngs:
+        print(f"wrote {path}")
+    report = write_sweep_report(asdict(spec), table, summary, pngs, out / "report.html")
+    print(f"wrote {report}")
     return 0

@@ -3,10 +3,14 @@
 from __future__ import annotations
 
 import argparse
+import json
 from contextlib import nullcontext
 from pathlib import Path
 
+import pandas as pd
+
 from vdcpin.comparison import controller_names
+from vdcpin.report import write_tuning_report
 from vdcpin.studies.cluster import dask_client
 from vdcpin.studies.objective import Objective
 from vdcpin.studies.space import search_space
@@ -80,5 +84,13 @@ def run(args: argparse.Namespace) -> int:
         )
     print(report.summary())
     print(f"wrote {report.gains_file}")
-    print(f"wrote {out / 'tune.json'}")
+    for name in ("tune.json", "trials.csv", "history.png"):
+        print(f"wrote {out / name}")
+    page = write_tuning_report(
+        json.loads((out / "tune.json").read_text()),
+        pd.read_csv(out / "trials.csv"),
+        [out / "history.png"],
+        out / "report.html",
+    )
+    print(f"wrote {page}")
     return 0

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -187,3 +188,18 @@ def plot_sweep(table, robot: str, path: str | Path, formats: Sequence[str] = ("p
         axes.tick_params(axis="x", labelrotation=30)
     figure.tight_layout()
     return _save(figure, path, formats)
+
+
+def plot_tuning_history(study, path: str | Path, formats: Sequence[str] = ("png",)):
+    """Optuna's optimisation history of ``study`` (an ``optuna.Study``): each trial's J and the
+    best so far, J on a log axis, rad."""
+    import optuna
+    from optuna.visualization.matplotlib import plot_optimization_history
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", optuna.exceptions.ExperimentalWarning)
+        axes = plot_optimization_history(study)
+    axes.set_yscale("log")
+    axes.set_ylabel("J [rad]")
+    axes.set_title(f"{study.study_name}: {len(study.trials)} trials")
+    return _save(axes.figure, path, formats)

@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
+from page_reading import read_page
 
 import vdcpin
 from vdcpin.apps.cli import main
@@ -202,3 +203,5 @@ def test_the_command_prints_the_summary_and_writes_the_table_and_figures(tmp_pat
     assert "torque-pd+ekf" in printed and "p95" in printed
     assert (tmp_path / "out" / "paper_2dof.png").stat().st_size > 10_000
     assert len(pd.read_parquet(tmp_path / "out" / "results.parquet")) == 4
+    page = read_page(tmp_path / "out" / "report.html")
+    assert len(page.images) == 1 and "torque-pd+ekf" in page.cells

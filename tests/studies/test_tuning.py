@@ -6,7 +6,9 @@ import json
 
 import numpy as np
 import optuna
+import pandas as pd
 import pytest
+from page_reading import read_page
 
 import vdcpin
 from vdcpin.apps.cli import main
@@ -73,6 +75,10 @@ def test_the_command_prints_its_space_and_writes_a_file_compare_takes(tmp_path, 
     printed = capsys.readouterr().out
     assert "poles        x [0.1, 10] (log-uniform)" in printed
     assert "tuned: training J" in printed
+    trials = pd.read_csv(out / "trials.csv")
+    assert list(trials["number"]) == [0, 1] and trials["params_poles"][0] == 1.0  # the start
+    page = read_page(out / "report.html")
+    assert len(page.images) == 1 and (out / "history.png").stat().st_size > 10_000
     gains = out / "paper_2dof.baselines.yaml"
     argv = ["compare", "--robot", "paper_2dof", "--controllers", "fl", "--duration", "0.2"]
     assert main([*argv, "--baseline-gains", str(gains), "--out", str(tmp_path / "c")]) == 0

@@ -307,6 +307,17 @@ def sweep(
     return table
 
 
+def summarise(table: pd.DataFrame) -> pd.DataFrame:
+    """Per robot and controller: runs, runs diverged (or raised), and the median and 95th
+    percentile of the after-transient RMS of the runs that stayed, rad."""
+    return table.groupby(["robot", "controller"]).agg(
+        runs=("key", "size"),
+        diverged=("diverged", lambda d: int((~d.eq(False)).sum())),
+        median=("rms_after", "median"),
+        p95=("rms_after", lambda r: r.quantile(0.95)),
+    )
+
+
 def _results(spec: SweepSpec, runs: list, client):
     """Each run's row, as the runs end (in order without a client)."""
     if client is None:

@@ -13,7 +13,8 @@ nothing to start), or any RDB URL several machines share. Started again with the
 and name, it runs only the trials still missing from the budget; trials an interrupted run
 left running are marked failed. The best gains are written as a file that ``vdcpin compare``
 takes (``--gains`` for VDC, ``--baseline-gains`` for a baseline), and scored on the held-out
-motion.
+motion. Beside them: ``tune.json`` (the start and the best), ``trials.csv`` (every trial,
+Optuna's table) and ``history.png`` (Optuna's optimisation history).
 """
 
 from __future__ import annotations
@@ -27,6 +28,7 @@ import optuna
 from tqdm.auto import tqdm
 
 from ..exceptions import ConfigError
+from ..plots import plot_tuning_history
 from .objective import Objective, Score
 from .space import SearchSpace, search_space
 from .tasks import RobotSpec, score_gains
@@ -154,6 +156,8 @@ def tune(
     (out / "tune.json").write_text(
         json.dumps({**asdict(report), "gains_file": str(path), **described}, indent=2)
     )
+    study.trials_dataframe().to_csv(out / "trials.csv", index=False)
+    plot_tuning_history(study, out / "history")
     return report
 
 

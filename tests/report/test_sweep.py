@@ -1,0 +1,48 @@
+"""report.html of ``vdcpin sweep``, from a hand-made table."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import asdict
+
+import pandas as pd
+from page_reading import read_page
+
+from vdcpin.report import write_sweep_report
+from vdcpin.studies.sweep import SweepSpec, summarise
+
+SPEC = SweepSpec.parse(
+    {"robots": ["paper_2dof"], "controllers": ["vdc-ekf", "ct"], "cases": 3, "seed": 4}
+)
+
+RESULTS = pd.DataFrame(
+    {
+        "key": [f"k{i}" for i in range(6)],
+        "robot": ["paper_2dof"] * 6,
+        "controller": ["vdc-ekf"] * 3 + ["ct"] * 3,
+        "diverged": [False, False, True, False, False, None],
+        "rms_after": [1e-3, 3e-3, float("nan"), 2e-2, 4e-2, float("nan")],
+        "error": [None] * 5 + ["ValueError: a bad case"],
+    }
+)
+
+
+def test_the_sweep_report_counts_the_diverged_and_marks_the_best_median(tmp_path):
+    summary = summarise(RESULTS)
+    path = write_sweep_report(asdict(SPEC), RESULTS, summary, [], tmp_path / "report.html")
+    page = read_page(path)
+    cells = page.cells
+    assert cells[cells.index("robots") + 1] == "paper_2dof"
+    assert cells[cells.index("controllers") + 1] == "vdc-ekf, ct"
+    assert cells[cells.index("cases per robot and controller") + 1] == "3"
+    # The medians of the runs that stayed: 2e-3 and 3e-2 rad; one run diverged, one raised.
+    header = cells.index("median RMS [rad]")
+    row = cells.index("vdc-ekf", header)
+    assert cells[row - 1 : row + 5] == ["paper_2dof", "vdc-ekf", "3", "1", "0.002", "0.0029"]
+    assert page.classes[row + 3] == "best"
+    row = cells.index("ct", header)
+    assert cells[row - 1 : row + 5] == ["paper_2dof", "ct", "3", "1", "0.03", "0.039"]
+    assert page.classes[row + 3] == ""
+    assert ["k5", "ValueError: a bad case"] == cells[cells.index("k5") : cells.index("k5") + 2]
+    data = json.loads(page.json)
+    assert data["spec"]["seed"] == 4 and len(data["summary"]) == 2

@@ -1,0 +1,85 @@
+"""``report.html`` of ``vdcpin sweep``: per robot and controller, how many runs diverged and how
+well the others tracked, the runs that raised, and the figures of each robot."""
+
+from __future__ import annotations
+
+import html
+from pathlib import Path
+
+import pandas as pd
+
+from .page import figures, number, settings, table, write_page
+
+
+def summary_table(summary: pd.DataFrame) -> str:
+    """One row per robot and controller, the lowest median of each robot marked."""
+    rows, classes = [], []
+    lowest = summary.groupby(level="robot")["median"].transform("min")
+    for (robot, controller), entry in summary.iterrows():
+        rows.append(
+            [
+                html.escape(str(robot)),
+                html.escape(str(controller)),
+                number(int(entry["runs"])),
+                number(int(entry["diverged"])),
+                number(float(entry["median"])),
+                number(float(entry["p95"])),
+            ]
+        )
+        best = entry["median"] == lowest[(robot, controller)]
+        classes.append(["", "", "", "", "best" if best else "", ""])
+    headers = ["robot", "controller", "runs", "diverged", "median RMS [rad]", "p95 RMS [rad]"]
+    return (
+        table(headers, rows, classes)
+        + "<p>RMS: after-transient RMS |e| of the runs that stayed; bold: the lowest median "
+        "of each robot.</p>"
+    )
+
+
+def errors_table(table_: pd.DataFrame) -> str:
+    """The runs that raised, with their error (none: a line saying so)."""
+    raised = table_[table_["error"].fillna("") != ""]
+    if raised.empty:
+        return "<p>No run raised an error.</p>"
+    rows = [
+        [html.escape(str(r["key"])), html.escape(str(r["error"]))] for _, r in raised.iterrows()
+    ]
+    return table(["run", "error"], rows)
+
+
+def spec_settings(spec: dict) -> dict:
+    """The spec (``dataclasses.asdict`` of a :class:`~vdcpin.studies.sweep.SweepSpec`) as one
+    setting per line."""
+    shown = {
+        "robots": ", ".join(robot["source"] for robot in spec["robots"]),
+        "controllers": ", ".join(
+            c["name"] + (f" ({c['gains']})" if c["gains"] else "") for c in spec["controllers"]
+        ),
+        "cases per robot and controller": spec["cases"],
+        "seed": spec["seed"],
+        "duration [s]": spec["duration"],
+    }
+    shown.update((f"perturbation: {k}", v) for k, v in spec["perturbation"].items())
+    return shown
+
+
+def write_sweep_report(
+    spec: dict, results: pd.DataFrame, summary: pd.DataFrame, pngs: list[Path], path: Path
+) -> Path:
+    """Write the page.
+
+    Args:
+        spec: What was swept: ``dataclasses.asdict`` of the sweep's spec.
+        results: Every run's row (``results.parquet``).
+        summary: :func:`vdcpin.studies.sweep.summarise` of ``results``.
+        pngs: Each robot's figures.
+        path: The HTML file to write.
+    """
+    sections = [
+        ("Sweep", settings(spec_settings(spec))),
+        ("Summary", summary_table(summary)),
+        ("Runs that raised", errors_table(results)),
+        ("Figures", figures(pngs)),
+    ]
+    data = {"spec": spec, "summary": summary.reset_index().to_dict(orient="records")}
+    return write_page(path, f"vdcpin sweep: {len(results)} runs", sections, data)

@@ -1,0 +1,78 @@
+"""``report.html`` of ``vdcpin tune``: the start and the tuned gains on the training and the
+held-out motions, the factors found, Optuna's history and every trial."""
+
+from __future__ import annotations
+
+import html
+from pathlib import Path
+
+import pandas as pd
+
+from .page import figures, number, settings, table, write_page
+
+
+def scores(tune: dict) -> str:
+    """J of the start and of the best, on both motions, the better of each column marked."""
+    rows = [("start", tune["start"]), ("tuned", tune["best"])]
+    columns = ("training", "held-out")
+    best = {c: min(entry[c] for _, entry in rows) for c in columns}
+    return (
+        table(
+            ["gains", "training J [rad]", "held-out J [rad]"],
+            [[label, *(number(entry[c]) for c in columns)] for label, entry in rows],
+            [["", *("best" if entry[c] == best[c] else "" for c in columns)] for _, entry in rows],
+        )
+        + "<p>J: the after-transient RMS |e| plus the energy and saturation terms (lower "
+        "is better).</p>"
+    )
+
+
+def factors(tune: dict) -> str:
+    """Each gain's factor on the start, in its searched range."""
+    found = tune["best"]["factors"]
+    rows = [
+        [
+            html.escape(entry["gain"]),
+            number(float(found[entry["gain"]])),
+            f"{entry['low']:g} – {entry['high']:g}",
+        ]
+        for entry in tune["space"]
+    ]
+    return table(["gain", "tuned factor", "searched range (log-uniform)"], rows)
+
+
+def trials_table(trials: pd.DataFrame) -> str:
+    """Every trial: its number, state, J and factors (Optuna's ``trials_dataframe``)."""
+    columns = ["number", "state", "value"] + [c for c in trials if c.startswith("params_")]
+    headers = ["trial", "state", "J [rad]"] + [c.removeprefix("params_") for c in columns[3:]]
+    rows = [
+        [number(row[c].item() if hasattr(row[c], "item") else row[c]) for c in columns]
+        for _, row in trials.iterrows()
+    ]
+    return table(headers, rows)
+
+
+def write_tuning_report(tune: dict, trials: pd.DataFrame, pngs: list[Path], path: Path) -> Path:
+    """Write the page.
+
+    Args:
+        tune: ``tune.json``'s document.
+        trials: ``trials.csv``, as a table.
+        pngs: Figures to embed (Optuna's history).
+        path: The HTML file to write.
+    """
+    study = {
+        "robot": tune["robot"],
+        "controller": tune["controller"],
+        "trials": tune["trials"],
+        "gains file": tune["gains_file"],
+    }
+    sections = [
+        ("Study", settings(study)),
+        ("Scores", scores(tune)),
+        ("Gains", factors(tune)),
+        ("History", figures(pngs)),
+        ("Trials", trials_table(trials)),
+    ]
+    title = f"vdcpin tune: {tune['controller']} on {tune['robot']}"
+    return write_page(path, title, sections, tune)
