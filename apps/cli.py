@@ -10,10 +10,16 @@ from vdcpin.exceptions import VdcpinError
 
 from . import bench, compare, demo, init_elastic, init_gains, reproduce, sweep, tune, view
 
+DESCRIPTION = (
+    "Virtual Decomposition Control of flexible-joint robot arms, on Pinocchio: reproduce the "
+    "paper's case, compare controllers on any serial URDF, tune them, sweep them over model "
+    "error, watch them in the browser. 'vdcpin COMMAND --help' tells each command's options."
+)
+
 
 def build_parser() -> argparse.ArgumentParser:
     """The ``vdcpin`` parser, every sub-command registered."""
-    parser = argparse.ArgumentParser(prog="vdcpin", description=__doc__)
+    parser = argparse.ArgumentParser(prog="vdcpin", description=DESCRIPTION)
     parser.add_argument("--version", action="version", version=f"vdcpin {version('vdcpin')}")
     commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     for module in (reproduce, compare, tune, sweep, demo, init_elastic, init_gains, bench, view):

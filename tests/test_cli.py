@@ -39,3 +39,13 @@ def test_a_choice_that_does_not_exist_is_one_line_naming_the_choices(capsys):
     assert info.value.code == 2
     err = capsys.readouterr().err.strip().splitlines()[-1]
     assert "invalid choice: 'diagonal' (choose from 'horizontal', 'vertical')" in err
+
+
+def test_the_command_reference_is_current():
+    """docs/commands.md is what the parsers print (python -m vdcpin.apps.reference)."""
+    from pathlib import Path
+
+    from vdcpin.apps.reference import reference
+
+    written = Path(__file__).parents[1] / "docs" / "commands.md"
+    assert written.read_text(encoding="utf-8") == reference()

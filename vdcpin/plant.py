@@ -35,7 +35,7 @@ from .exceptions import ConfigError, SimulationDiverged
 from .robot import Robot
 from .state import joint_vector
 
-#: Local error tolerance of :meth:`FlexibleJointPlant.advance` by default (see the README for
+#: Local error tolerance of :meth:`FlexibleJointPlant.advance` by default (see docs/plant.md for
 #: what it keeps against a fine fixed-step run).
 DEFAULT_TOLERANCE = 1e-6
 #: The first trial step of :meth:`FlexibleJointPlant.advance`, s; it adapts from there.

@@ -1,7 +1,7 @@
 """The paper's case (section 6) in one call: runs, Table 4 beside the paper's, Fig. 3-6, JSON.
 
 Every choice the paper leaves open is a field of :class:`ReproductionSettings` with the default
-documented there; ``README.md`` discusses the evidence behind each.
+documented there; ``docs/paper.md`` discusses the evidence behind each.
 """
 
 from __future__ import annotations

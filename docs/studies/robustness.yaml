@@ -1,4 +1,4 @@
-# The README's robustness study (docs/studies/run.sh): the tuned gains of each controller, the
+# The robustness study of docs/studies.md (docs/studies/run.sh): the tuned gains of each controller, the
 # plant perturbed, the controllers keeping the nominal robot; every controller on the indirect
 # EKF (motor encoders only, as VDC+EKF).
 robots: [paper_2dof, ur5, panda]

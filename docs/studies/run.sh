@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The README's study: every controller tuned with the same budget on each robot, then the
+# The study of docs/studies.md: every controller tuned with the same budget on each robot, then the
 # robustness sweep of docs/studies/robustness.yaml with the tuned gains, and the same sweep
 # with the default gains (robustness_default.yaml). Resumable: run it
 # again and only what is missing runs. TRIALS (default 30) sets the budget.

@@ -176,7 +176,7 @@ def test_unknown_derivative_method_is_a_config_error():
 def test_paper_filtered_differentiation_option_tracks_with_a_wide_filter():
     """The paper's option, with a cut-off high enough to be nearly a backward difference.
 
-    (With cut-offs of 200 Hz and below it diverges at the paper's gains: see the README.)
+    (With cut-offs of 200 Hz and below it diverges at the paper's gains: see docs/vdc.md.)
     """
     robot = vdcpin.load_robot("paper_2dof")
     controller = VDCController(robot, dt=1e-3, derivatives="filtered", cutoff_hz=1000.0)

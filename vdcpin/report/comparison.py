@@ -1,5 +1,5 @@
-"""``report.html`` of ``vdcpin compare``: the settings, the metrics table with the best of each
-column marked, every metric of ``metrics.json`` per controller, the 3-D replay and every figure.
+"""``report.html`` of ``vdcpin compare``: the metrics table with the best of each column marked,
+the 3-D replay, every figure, every metric of ``metrics.json`` per controller, the settings.
 """
 
 from __future__ import annotations
@@ -60,10 +60,10 @@ def write_comparison_report(
             without it.
     """
     sections = [
-        ("Settings", settings(report["settings"])),
         ("Metrics", metrics_table(report)),
-        ("Every metric", every_metric(report)),
         *replay(replay_page),
         ("Figures", figures(pngs)),
+        ("Every metric", every_metric(report)),
+        ("Settings", settings(report["settings"])),
     ]
     return write_page(path, title, sections, report)
