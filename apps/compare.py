@@ -20,7 +20,7 @@ from vdcpin.robot import load_robot
 from vdcpin.simulation import HOLDS
 
 from .help import DefaultsShown
-from .replay import add_replay_option, replay_page
+from .report_options import add_report_options, interactive_runs, replay_page
 
 
 def register(commands: argparse._SubParsersAction) -> None:
@@ -111,7 +111,7 @@ def register(commands: argparse._SubParsersAction) -> None:
         "for long runs)",
     )
     parser.add_argument("--out", default="out/compare", help="directory of the results")
-    add_replay_option(parser)
+    add_report_options(parser)
     parser.add_argument("--html", help="also write the 3-D playback as one HTML file")
     parser.add_argument(
         "--view", action="store_true", help="play the runs back in the browser (127.0.0.1)"
@@ -190,6 +190,7 @@ def run(args: argparse.Namespace) -> int:
         report_path,
         title=title,
         replay_page=None if args.no_replay else replay,
+        results=interactive_runs(args, comparison.results),
     )
     print(f"wrote {report}")
     if args.view:

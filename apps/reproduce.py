@@ -19,7 +19,7 @@ from vdcpin.reproduction import (
 from vdcpin.simulation import HOLDS
 
 from .help import DefaultsShown
-from .replay import add_replay_option, replay_page
+from .report_options import add_report_options, interactive_runs, replay_page
 
 #: Each setting's option: what it does, with its unit, and its choices (``None``: any value).
 #: The default is shown by the formatter; a setting whose default is ``None`` says what it is.
@@ -86,7 +86,7 @@ def register(commands: argparse._SubParsersAction) -> None:
         action="store_true",
         help="instead: VDC+EKF with each open choice of the paper flipped alone, one row each",
     )
-    add_replay_option(parser)
+    add_report_options(parser)
     parser.set_defaults(run=run)
 
 
@@ -116,6 +116,12 @@ def run(args: argparse.Namespace) -> int:
     pngs = [path for path in written if path.suffix == ".png"]
     replay = replay_page(args, reproduction.robot, reproduction.results)
     report = Path(args.out) / "report.html"
-    write_reproduction_report(reproduction.report, pngs, report, replay_page=replay)
+    write_reproduction_report(
+        reproduction.report,
+        pngs,
+        report,
+        replay_page=replay,
+        results=interactive_runs(args, reproduction.results),
+    )
     print(f"wrote {report}")
     return 0

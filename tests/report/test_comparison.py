@@ -51,9 +51,17 @@ def test_the_report_frames_the_replay_of_every_run(compared):
     assert f"left to right: {', '.join(controllers)}" in replay
 
 
-def test_the_replay_can_be_left_out_of_the_report(tmp_path):
+def test_the_report_holds_the_interactive_figures(compared):
+    out, controllers = compared
+    text = (out / "report.html").read_text(encoding="utf-8")
+    assert "<h2>Interactive figures</h2>" in text and text.count("Plotly.newPlot") == 2
+
+
+def test_the_replay_and_the_interactive_figures_can_be_left_out(tmp_path):
     argv = ["compare", "--robot", "paper_2dof", "--controllers", "ct", "--duration", "0.1"]
-    assert main([*argv, "--out", str(tmp_path), "--no-replay"]) == 0
+    assert main([*argv, "--out", str(tmp_path), "--no-replay", "--no-interactive"]) == 0
+    text = (tmp_path / "report.html").read_text(encoding="utf-8")
     page = Page()
-    page.feed((tmp_path / "report.html").read_text(encoding="utf-8"))
+    page.feed(text)
     assert page.frames == [] and len(page.images) >= 2  # ct has no estimates to plot
+    assert "Interactive figures" not in text

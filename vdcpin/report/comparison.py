@@ -5,9 +5,12 @@ the 3-D replay, every figure, every metric of ``metrics.json`` per controller, t
 from __future__ import annotations
 
 import html
+from collections.abc import Mapping
 from pathlib import Path
 
 from ..comparison import COLUMNS, table_figures
+from ..result import Result
+from .interactive import interactive
 from .page import figures, number, replay, settings, table, write_page
 
 
@@ -47,6 +50,7 @@ def write_comparison_report(
     *,
     title: str,
     replay_page: str | None = None,
+    results: Mapping[str, Result] | None = None,
 ) -> Path:
     """Write the page.
 
@@ -58,10 +62,12 @@ def write_comparison_report(
         replay_page: The 3-D replay's page
             (:func:`vdcpin.visualization.playback.replay_html`), shown in a frame; none
             without it.
+        results: The runs, for the interactive figures (:mod:`.interactive`); none without.
     """
     sections = [
         ("Metrics", metrics_table(report)),
         *replay(replay_page),
+        *interactive(results),
         ("Figures", figures(pngs)),
         ("Every metric", every_metric(report)),
         ("Settings", settings(report["settings"])),

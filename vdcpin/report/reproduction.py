@@ -4,9 +4,12 @@ choices the paper leaves open as made here, Fig. 3-6 and the 3-D replay."""
 from __future__ import annotations
 
 import html
+from collections.abc import Mapping
 from pathlib import Path
 
 from ..reproduction import table4
+from ..result import Result
+from .interactive import interactive
 from .page import figures, replay, settings, table, write_page
 
 
@@ -39,7 +42,12 @@ def explanation(report: dict) -> str:
 
 
 def write_reproduction_report(
-    report: dict, pngs: list[Path], path: Path, *, replay_page: str | None = None
+    report: dict,
+    pngs: list[Path],
+    path: Path,
+    *,
+    replay_page: str | None = None,
+    results: Mapping[str, Result] | None = None,
 ) -> Path:
     """Write the page.
 
@@ -48,6 +56,7 @@ def write_reproduction_report(
         pngs: Fig. 3-6 as PNG, in order.
         path: The HTML file to write.
         replay_page: The 3-D replay's page, shown in a frame; none without it.
+        results: The runs, for the interactive figures (:mod:`.interactive`); none without.
     """
     chosen = dict(report["settings"])
     fixed = chosen.pop("choices_fixed_elsewhere", {})
@@ -56,6 +65,7 @@ def write_reproduction_report(
         ("Settings", settings(chosen)),
         ("Choices the paper leaves open, fixed in the robot's files", settings(fixed)),
         *replay(replay_page),
+        *interactive(results),
         ("Fig. 3-6", figures(pngs)),
     ]
     title = "vdcpin reproduce: Liu, Li, Wang 2018, the paper's two-link arm"

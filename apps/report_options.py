@@ -1,4 +1,5 @@
-"""The 3-D replay in a study's report page: the ``--no-replay`` option and the page it asks for."""
+"""What a study's report page holds beyond its tables: the 3-D replay (``--no-replay`` leaves
+it out) and the interactive figures (``--no-interactive``)."""
 
 from __future__ import annotations
 
@@ -8,13 +9,23 @@ from vdcpin.result import Result
 from vdcpin.robot import Robot
 
 
-def add_replay_option(parser: argparse.ArgumentParser) -> None:
-    """Add ``--no-replay``."""
+def add_report_options(parser: argparse.ArgumentParser) -> None:
+    """Add ``--no-replay`` and ``--no-interactive``."""
     parser.add_argument(
         "--no-replay",
         action="store_true",
         help="leave the 3-D replay out of report.html (it takes a few seconds to build)",
     )
+    parser.add_argument(
+        "--no-interactive",
+        action="store_true",
+        help="leave the interactive figures (plotly, 4.8 MB of script) out of report.html",
+    )
+
+
+def interactive_runs(args: argparse.Namespace, results: dict[str, Result]) -> dict | None:
+    """The runs for the report's interactive figures, unless ``--no-interactive``."""
+    return None if args.no_interactive else results
 
 
 def replay_page(

@@ -1,0 +1,104 @@
+"""Interactive figures in the report pages (plotly): zoom and pan, the values under the pointer,
+and a controller shown or hidden from the legend on every panel at once.
+
+Each curve keeps at most :data:`MAX_POINTS` samples (every k-th tick, as float32): the PNG and
+SVG figures beside them keep every tick. plotly's script (4.8 MB) is written into the page once,
+so that the page still opens without a server or a network.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+
+import numpy as np
+import plotly.graph_objects as go
+import plotly.offline
+from plotly.subplots import make_subplots
+
+from ..result import Result
+
+MAX_POINTS = 1500
+"""Largest number of samples of one curve."""
+
+SIGNALS = (
+    ("e", "link error e = q_d − q", "e [10⁻³ rad]", 1e3),
+    ("u", "motor torque u", "u [N·m]", 1.0),
+)
+"""Signal, title, axis label (with its unit) and the scale to that unit, of each figure."""
+
+
+def _samples(result: Result, signal: str, joint: int) -> tuple[np.ndarray, np.ndarray]:
+    """Time (s) and one joint's ``signal``, every k-th tick, at most :data:`MAX_POINTS`."""
+    t = np.asarray(result["t"], dtype=float)
+    values = np.asarray(result[signal], dtype=float)[:, joint]
+    step = max(1, -(-len(t) // MAX_POINTS))
+    return t[::step].astype(np.float32), values[::step].astype(np.float32)
+
+
+def joint_figure(
+    results: Mapping[str, Result], signal: str, title: str, ylabel: str, scale: float = 1.0
+) -> go.Figure:
+    """One panel per joint, one curve per controller (a legend group: toggled on every panel).
+
+    Args:
+        results: Controller name to its run; runs without ``signal`` are left out.
+        signal: A logged signal of shape (N, nv).
+        title: The figure's title.
+        ylabel: The panels' axis label, with its unit.
+        scale: Factor from the signal's unit to the label's.
+    """
+    shown = {name: result for name, result in results.items() if signal in result.signals}
+    joints = next(iter(shown.values()))[signal].shape[1] if shown else 0
+    figure = make_subplots(rows=max(joints, 1), cols=1, shared_xaxes=True, vertical_spacing=0.02)
+    for number, (name, result) in enumerate(shown.items()):
+        for joint in range(joints):
+            t, values = _samples(result, signal, joint)
+            figure.add_trace(
+                go.Scatter(
+                    x=t,
+                    y=values * np.float32(scale),
+                    name=name,
+                    legendgroup=name,
+                    showlegend=joint == 0,
+                    line={"width": 1.2, "color": _COLORS[number % len(_COLORS)]},
+                    hovertemplate=f"{name}, joint {joint + 1}: %{{y:.4g}} at t = %{{x:.3f}} s"
+                    "<extra></extra>",
+                ),
+                row=joint + 1,
+                col=1,
+            )
+    for joint in range(joints):
+        figure.update_yaxes(title_text=f"joint {joint + 1}", row=joint + 1, col=1)
+    figure.update_xaxes(title_text="t [s]", row=max(joints, 1), col=1)
+    figure.update_layout(
+        title=f"{title}: {ylabel}",
+        height=160 * max(joints, 1) + 120,
+        margin={"l": 60, "r": 20, "t": 60, "b": 40},
+        template="plotly_white",
+    )
+    return figure
+
+
+_COLORS = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f")
+"""matplotlib's first colours, as in the PNG figures."""
+
+
+def interactive(
+    results: Mapping[str, Result] | None,
+    signals: Sequence[tuple[str, str, str, float]] = SIGNALS,
+) -> list[tuple[str, str]]:
+    """The page's section of interactive figures, one per entry of ``signals`` that a run
+    logged, plotly's script first; none without runs."""
+    if not results:
+        return []
+    divs = [
+        joint_figure(results, *entry).to_html(full_html=False, include_plotlyjs=False)
+        for entry in signals
+        if any(entry[0] in result.signals for result in results.values())
+    ]
+    script = f"<script>{plotly.offline.get_plotlyjs()}</script>"
+    text = (
+        "<p>Drag to zoom, double-click to zoom out; click a controller in the legend to hide "
+        "it on every panel.</p>"
+    )
+    return [("Interactive figures", text + script + "".join(divs))]
