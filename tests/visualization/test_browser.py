@@ -154,15 +154,18 @@ def test_the_checks_reject_a_blank_canvas_and_a_bare_background():
         assert_meshcat_drew_its_scene(empty)
 
 
-def test_browser_renders_the_comparison_report(chromium, tmp_path):
-    """The page opens from the file alone: its text and the embedded figures are drawn (the
-    figures' green-highlighted best cells and their coloured curves are on screen)."""
+@pytest.mark.parametrize("robot", ["paper_2dof", "ur5"])
+def test_browser_renders_the_comparison_report(chromium, tmp_path, robot):
+    """The page opens from the file alone: its tables are drawn (the green-highlighted best
+    cells on screen) and so is the framed replay (meshcat's sky-blue background)."""
     from vdcpin.apps.cli import main
 
-    argv = ["compare", "--robot", "paper_2dof", "--controllers", "vdc-ekf,ct"]
+    argv = ["compare", "--robot", robot, "--controllers", "vdc-ekf,ct"]
     assert main([*argv, "--duration", "0.3", "--out", str(tmp_path / "out")]) == 0
     image = screenshot(chromium, tmp_path / "out" / "report.html", tmp_path)
     white = (image > 245).all(axis=2)
-    assert 0.02 < 1.0 - white.mean() < 0.6  # text and tables on a white page
+    assert 0.02 < 1.0 - white.mean() < 0.7  # text, tables and the replay: measured 0.56
     best = (np.abs(image - [0xE6, 0xF4, 0xE6]).sum(axis=2) < 6).sum()
     assert best > 500  # the best cells' background
+    sky = (image[..., 2] > 200) & (image[..., 0] < 160) & (image[..., 0] > 100)
+    assert sky.sum() > 50_000  # the replay's frame below the metrics: measured 99 000 (ur5)
