@@ -17,6 +17,8 @@ def test_view_writes_the_sweep_as_html(tmp_path, capsys):
     html = path.read_text(encoding="utf-8")
     names = {track.split(".")[0] for track in tracks(animation_clips(html)[ROBOTS])}
     assert names == {"run0_actual_0", "run0_actual_1"}  # a sweep has no desired motion
+    legend = html[html.index("<div id='vdcpin-hud'>") :]
+    assert "the tip now" in legend and "ghost" not in legend and "desired tip" not in legend
 
 
 def test_view_takes_a_tip_and_a_sidecar(tmp_path, capsys):

@@ -307,13 +307,15 @@ class _AtPath:
 
 
 def _legend(results: dict[str, Result]) -> str:
-    """What each colour of the replay means, and which run stands where."""
+    """What each colour of the replay means (the ghost's only where a run has one), and which
+    run stands where."""
     order = ", ".join(run_label(name, result) for name, result in results.items())
+    ghost = any("q_d" in result.signals for result in results.values())
     entries = [
         ("the robot at the logged q (its URDF colours)", (0.55, 0.55, 0.55, 1.0), False),
-        ("ghost: the desired motion q_d", GHOST_COLOR, False),
+        *([("ghost: the desired motion q_d", GHOST_COLOR, False)] if ghost else []),
         ("the tip's path", CAPSULE_COLOR, True),
-        ("the desired tip path", GHOST_COLOR, True),
+        *([("the desired tip path", GHOST_COLOR, True)] if ghost else []),
         ("the tip now", TIP_COLOR, False),
     ]
     return legend(entries) + f"<div>left to right: {html.escape(order)}</div>"
