@@ -181,13 +181,24 @@ def test_the_kinova_replay_can_be_sent(kinova_html):
     assert len(times) == 61  # the frame rate, not the 2001 samples
 
 
-def test_diverged_tail_is_left_out(vis, paper_2dof, synthetic_run):
+def test_a_diverged_run_holds_its_last_pose(vis, paper_2dof, synthetic_run):
+    """Its rows from the first non-finite one on are left out; it then stands still while the
+    other runs play on, every clip as long (meshcat loops each clip over its own length)."""
     run = synthetic_run(paper_2dof, 1.0)
     run.signals["q"][6:] = np.nan  # diverged after 0.5 s
-    build_scene(vis, paper_2dof, {"diverged": run}, fps=FPS)
+    build_scene(vis, paper_2dof, {"diverged": run, "calm": synthetic_run(paper_2dof, 1.0)})
     html = vis.static_html()
-    assert len(copy_tracks(html, "run0_actual")[0]["position"]) == 16  # 0.5 s at 30 per s
-    assert len(copy_tracks(html, "run0_desired")[0]["position"]) == 16  # and its ghost
+    for part in ("actual", "desired"):  # the ghost stops with it
+        position = copy_tracks(html, f"run0_{part}")[1]["position"]
+        assert len(position) == FRAMES
+        assert np.ptp(position[15:], axis=0) == pytest.approx(0.0)  # 0.5 s at 30 per s
+        assert np.ptp(position[:16], axis=0).max() > 0.01  # it moved until then
+    moving = copy_tracks(html, "run1_actual")[1]["position"]
+    assert np.ptp(moving[15:], axis=0).max() > 0.01
+    clips = animation_clips(html)
+    for name in ("diverged", "calm"):
+        times, _ = tracks(clips[f"/meshcat/runs/{name}/tip"])[".position"]
+        assert len(times) == FRAMES
 
 
 def test_a_run_without_q_d_has_no_ghost(vis, paper_2dof, synthetic_run):

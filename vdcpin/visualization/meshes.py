@@ -281,10 +281,16 @@ class Keyframes:
         self._poses.setdefault((path, node), []).append(pose)
 
     def lower(self) -> list[dict]:
-        """The animation as meshcat's ``set_animation`` command carries it."""
+        """The animation as meshcat's ``set_animation`` command carries it.
+
+        Every track is as long as the longest, its last pose held: meshcat loops each clip
+        over its own length, so a run that stopped early (diverged) would otherwise loop
+        faster than the others.
+        """
         clips: dict[str, list[dict]] = {}
+        frames = max((len(poses) for poses in self._poses.values()), default=0)
         for (path, node), poses in self._poses.items():
-            poses = np.asarray(poses)
+            poses = np.asarray(poses + [poses[-1]] * (frames - len(poses)))
             times = packed(np.arange(len(poses)))  # in frames: the clip's fps scales them
             quaternions = [pin.Quaternion(pose[:3, :3]).coeffs() for pose in poses]  # x y z w
             clips.setdefault(path, []).extend(
