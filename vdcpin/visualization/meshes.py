@@ -110,7 +110,7 @@ def geometry_color(geometry_object: pin.GeometryObject) -> tuple[float, ...]:
     return tuple(float(c) for c in geometry_object.meshColor)
 
 
-def _rgb_int(rgba: np.ndarray) -> int:
+def rgb_int(rgba: tuple[float, ...]) -> int:
     """``0xRRGGBB`` of an RGBA colour in [0, 1]."""
     red, green, blue = (round(255 * float(c)) for c in rgba[:3])
     return (red << 16) | (green << 8) | blue
@@ -119,7 +119,7 @@ def _rgb_int(rgba: np.ndarray) -> int:
 def _material_json(uuid: str, rgba: tuple[float, ...]) -> dict:
     """A Phong material of colour ``rgba``, translucent when its alpha is below 1."""
     material = mg.MeshPhongMaterial(
-        color=_rgb_int(np.asarray(rgba)),
+        color=rgb_int(rgba),
         transparent=rgba[3] < 1.0,
         opacity=float(rgba[3]),
     )

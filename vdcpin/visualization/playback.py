@@ -36,7 +36,7 @@ from ..robot import Robot
 from .geometry import CAPSULE_COLOR, chain_length, end_effector_frame, robot_geometry
 from .labels import text_label
 from .local_server import local_visualizer, start_local_server, stop_local_server
-from .meshes import Copy, Keyframes, RobotCopies
+from .meshes import Copy, Keyframes, RobotCopies, rgb_int
 from .page import legend, replay_page
 
 GHOST_COLOR = (0.2, 0.45, 0.95, 0.3)
@@ -71,12 +71,6 @@ FRAME_FILL = 0.8
 
 ROBOTS_NODE = "robots"
 """meshcat node of every run's robot and ghost (one :class:`~.meshes.RobotCopies`)."""
-
-
-def _rgb_int(rgba: tuple[float, ...]) -> int:
-    """``0xRRGGBB`` of an RGBA tuple in [0, 1]."""
-    red, green, blue = (round(255 * c) for c in rgba[:3])
-    return (red << 16) | (green << 8) | blue
 
 
 def _node_name(name: str) -> str:
@@ -148,7 +142,7 @@ def _trace(model: pin.Model, frame: int, configurations: np.ndarray) -> np.ndarr
 
 def _line(points: np.ndarray, rgba: tuple[float, ...]) -> mg.Line:
     """A polyline through ``points`` (3, M), in m, of colour ``rgba``."""
-    return mg.Line(mg.PointsGeometry(points), mg.LineBasicMaterial(color=_rgb_int(rgba)))
+    return mg.Line(mg.PointsGeometry(points), mg.LineBasicMaterial(color=rgb_int(rgba)))
 
 
 def _camera_direction() -> np.ndarray:
@@ -213,7 +207,7 @@ def _draw_run(
     vis[f"{base}/label"].set_object(text_label(label, LABEL_HEIGHT * reach))
     vis[f"{base}/label"].set_transform(_label_pose(reach))
     vis[f"{base}/tip"].set_object(
-        mg.Sphere(TIP_RADIUS * reach), mg.MeshLambertMaterial(color=_rgb_int(TIP_COLOR))
+        mg.Sphere(TIP_RADIUS * reach), mg.MeshLambertMaterial(color=rgb_int(TIP_COLOR))
     )
     vis[f"{base}/tip"].set_transform(translation_matrix(_tip(robot, tip, motion["q"][0])))
     for key, part, _ in _BODIES:
