@@ -151,6 +151,8 @@ def _sensor_faults(args: argparse.Namespace) -> tuple:
 
 def run(args: argparse.Namespace) -> int:
     """Run, print the table, write the files, optionally show the playback."""
+    if args.html and not Path(args.html).parent.is_dir():  # said before the runs, not after
+        raise ConfigError(f"no directory {Path(args.html).parent}", key="html")
     robot = load_robot(args.robot, elastic=args.elastic, tip=args.tip)
     settings = ComparisonSettings(
         controllers=tuple(name.strip() for name in args.controllers.split(",")),

@@ -65,3 +65,13 @@ def test_the_replay_and_the_interactive_figures_can_be_left_out(tmp_path):
     page.feed(text)
     assert page.frames == [] and len(page.images) >= 2  # ct has no estimates to plot
     assert "Interactive figures" not in text
+
+
+def test_an_html_file_in_no_directory_is_refused_before_the_runs(tmp_path, capsys):
+    argv = ["compare", "--robot", "paper_2dof", "--controllers", "ct", "--duration", "0.1"]
+    html = tmp_path / "missing" / "view.html"
+    assert main([*argv, "--out", str(tmp_path / "out"), "--html", str(html)]) == 2
+    assert capsys.readouterr().err.strip() == (
+        f"vdcpin compare: error: key 'html': no directory {html.parent}"
+    )
+    assert not (tmp_path / "out").exists()  # nothing ran
