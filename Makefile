@@ -14,6 +14,7 @@ $(STAMP): pyproject.toml
 	touch $(STAMP)
 
 demo: $(STAMP)
+	@echo "vdcpin: a first run compiles the numba kernels (2-3 minutes, once; cached after)"
 	$(BIN)/vdcpin reproduce --out out/reproduce
 
 lint: $(STAMP)
