@@ -12,6 +12,7 @@ from vdcpin.reproduction import (
     PLANES,
     ReproductionSettings,
     choice_effects,
+    explanations,
     format_choice_effects,
     reproduce,
     write_outputs,
@@ -103,12 +104,8 @@ def run(args: argparse.Namespace) -> int:
         return 0
     reproduction = reproduce(settings)
     print(reproduction.table())
-    for name, entry in reproduction.report["explanation"].items():
-        print(
-            f"{name}: the closed loop linearised at rest has an eigenvalue with real part "
-            f"{entry['largest_real_part']:+.3g} 1/s"
-            + (" (unstable: this is why it diverges)" if entry["largest_real_part"] > 0 else "")
-        )
+    for line in explanations(reproduction.report):
+        print(line)
     json_path = Path(args.json) if args.json else None
     written = write_outputs(reproduction, Path(args.out), json_path)
     for path in written:

@@ -244,6 +244,17 @@ def _cell(entry: dict, key: str, joint: int | None, scale: float = 1.0) -> str:
     return "never" if value is None else f"{value * scale:.3f}"
 
 
+def explanations(report: dict) -> list[str]:
+    """One line per controller whose closed loop was linearised at rest: its largest real part
+    (1/s), and whether that is why it diverges."""
+    return [
+        f"{name}: the closed loop linearised at rest has an eigenvalue with real part "
+        f"{entry['largest_real_part']:+.3g} 1/s"
+        + (" (unstable: this is why it diverges)" if entry["largest_real_part"] > 0 else "")
+        for name, entry in report["explanation"].items()
+    ]
+
+
 def table4(report: dict) -> tuple[list[str], list[tuple[str, list[str]]]]:
     """Table 4: the paper's columns beside ours (RMS in 10⁻³ rad).
 

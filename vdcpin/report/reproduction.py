@@ -7,7 +7,7 @@ import html
 from collections.abc import Mapping
 from pathlib import Path
 
-from ..reproduction import table4
+from ..reproduction import explanations, table4
 from ..result import Result
 from .interactive import interactive
 from .page import figures, replay, settings, table, write_page
@@ -31,13 +31,7 @@ def table4_html(report: dict) -> str:
 
 def explanation(report: dict) -> str:
     """Why a controller diverges, where the reproduction measured it."""
-    items = "".join(
-        f"<li>{html.escape(name)}: the closed loop linearised at rest has an eigenvalue with "
-        f"real part {entry['largest_real_part']:+.3g} 1/s"
-        + (" (unstable: this is why it diverges)" if entry["largest_real_part"] > 0 else "")
-        + "</li>"
-        for name, entry in report["explanation"].items()
-    )
+    items = "".join(f"<li>{html.escape(line)}</li>" for line in explanations(report))
     return f"<ul>{items}</ul>" if items else ""
 
 

@@ -198,9 +198,15 @@ def run_label(name: str, result: Result) -> str:
 
 
 def _draw_run(
-    vis: meshcat.Visualizer, robot: Robot, name: str, label: str, motion: dict[str, np.ndarray]
+    vis: meshcat.Visualizer,
+    robot: Robot,
+    name: str,
+    label: str,
+    motion: dict[str, np.ndarray],
+    data: pin.Data,
 ) -> None:
-    """Label, traces and tip marker of run ``name``, the marker at its start."""
+    """Label, traces and tip marker of run ``name``, the marker at its start (``data``: the
+    robot's, for the kinematics)."""
     base = f"runs/{_node_name(name)}"
     reach = chain_length(robot)
     tip = end_effector_frame(robot)
@@ -209,16 +215,15 @@ def _draw_run(
     vis[f"{base}/tip"].set_object(
         mg.Sphere(TIP_RADIUS * reach), mg.MeshLambertMaterial(color=rgb_int(TIP_COLOR))
     )
-    vis[f"{base}/tip"].set_transform(translation_matrix(_tip(robot, tip, motion["q"][0])))
+    vis[f"{base}/tip"].set_transform(translation_matrix(_tip(robot, data, tip, motion["q"][0])))
     for key, part, _ in _BODIES:
         if key in motion:
             trace = _trace(robot.model, tip, motion[key])
             vis[f"{base}/traces/{part}"].set_object(_line(trace, _TRACE_COLORS[key]))
 
 
-def _tip(robot: Robot, frame: int, q: np.ndarray) -> np.ndarray:
-    """Position of ``frame`` at configuration ``q``, m."""
-    data = robot.model.createData()
+def _tip(robot: Robot, data: pin.Data, frame: int, q: np.ndarray) -> np.ndarray:
+    """Position of ``frame`` at configuration ``q``, m (``data``: the robot's, overwritten)."""
     pin.forwardKinematics(robot.model, data, q)
     return pin.updateFramePlacement(robot.model, data, frame).translation
 
@@ -261,11 +266,12 @@ def build_scene(
     spacing = SPACING_PER_REACH * reach
     copies, posed = [], []  # posed: (copy, configurations, frame rows)
     keyframes = Keyframes(fps)
+    data = robot.model.createData()
     for position, (name, motion) in enumerate(motions.items()):
         base = f"runs/{_node_name(name)}"
         offset = translation_matrix([0.0, (position - (len(motions) - 1) / 2.0) * spacing, 0.0])
         vis[base].set_transform(offset)
-        _draw_run(vis, robot, name, run_label(name, results[name]), motion)
+        _draw_run(vis, robot, name, run_label(name, results[name]), motion, data)
         rows = _frame_indices(motion["t"], fps)
         for key, part, color in _BODIES:
             if key in motion:
@@ -273,7 +279,8 @@ def build_scene(
                 posed.append((copies[-1].name, motion[key], rows))
         tip_path = vis[f"{base}/tip"].path.lower()
         for row in rows:
-            keyframes.add(tip_path, "", translation_matrix(_tip(robot, tip, motion["q"][row])))
+            position = _tip(robot, data, tip, motion["q"][row])
+            keyframes.add(tip_path, "", translation_matrix(position))
     robots = RobotCopies(robot.model, robot_geometry(robot), copies)
     vis[ROBOTS_NODE].set_object(robots)
     robots_path = vis[ROBOTS_NODE].path.lower()
