@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import time
 from dataclasses import replace
 
 import numpy as np
@@ -125,6 +126,28 @@ def test_torque_limit_clips_what_is_applied_and_logged():
         torque_limit=[5.0, 2.0],
     )
     np.testing.assert_array_equal(result["u"], np.tile([5.0, -2.0], (10, 1)))
+
+
+class SlowTorque(ConstantTorque):
+    """A controller block that takes 1 ms of wall time a tick."""
+
+    def update(self, t, reference, state):
+        time.sleep(1e-3)
+        return super().update(t, reference, state)
+
+
+def test_a_run_past_its_wall_time_limit_stops_with_where_it_was():
+    robot = vdcpin.load_robot("paper_2dof")
+    with pytest.raises(vdcpin.RunTimeLimitExceeded, match="wall-time limit of 0.05 s") as caught:
+        simulate(
+            robot,
+            SlowTorque([0.0, 0.0], 1e-3),
+            paper_trajectory(),
+            duration=1.0,
+            wall_time_limit=0.05,
+        )
+    # checked every 64 ticks of >= 1 ms: stopped at the first check past 50 ms of wall time
+    assert 0.05 <= caught.value.time <= 0.13 and caught.value.duration == 1.0
 
 
 def test_disturbance_reaches_the_plant():

@@ -81,6 +81,23 @@ class SimulationDiverged(VdcpinError, FloatingPointError):
             super().__init__(f"{where}, {field} = {value:.6g}{detail}")
 
 
+class RunTimeLimitExceeded(VdcpinError, TimeoutError):
+    """A run took more wall time than it was allowed (a study's per-run limit).
+
+    Args:
+        limit: The wall-time limit, s.
+        time: Simulated time reached, s.
+        duration: Simulated time asked for, s.
+    """
+
+    def __init__(self, limit: float, time: float, duration: float) -> None:
+        self.limit, self.time, self.duration = limit, time, duration
+        super().__init__(
+            f"run stopped after its wall-time limit of {limit:.6g} s, at t = {time:.6g} s of "
+            f"{duration:.6g} s simulated (key 'wall_time_limit')"
+        )
+
+
 class ViewerError(VdcpinError, RuntimeError):
     """The meshcat viewer's server could not be started."""
 

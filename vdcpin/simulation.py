@@ -19,6 +19,7 @@ one block of it at a time when the run is streamed to disk or logs every k-th ti
 
 from __future__ import annotations
 
+import math
 import sys
 import time
 from collections.abc import Callable
@@ -30,7 +31,7 @@ import pinocchio as pin
 from tqdm.auto import tqdm
 
 from .config_file import positive_time
-from .exceptions import ConfigError, SimulationDiverged
+from .exceptions import ConfigError, RunTimeLimitExceeded, SimulationDiverged
 from .metrics import MetricsAccumulator
 from .plant import FlexibleJointPlant
 from .result import Result, ResultWriter
@@ -152,6 +153,7 @@ def simulate(
     motor_faults: tuple = (),
     hold: str = "zoh",
     progress: bool | None = None,
+    wall_time_limit: float | None = None,
 ) -> Result:
     """Run a closed loop and log it.
 
@@ -199,10 +201,15 @@ def simulate(
             half-period delay of a zero-order hold (Åström & Wittenmark, *Computer-Controlled
             Systems*, 3rd ed., 1997, sec. 8.2); ``u`` logs what the motors were given.
         progress: Show a progress bar; by default when stderr is a terminal and the run is long.
+        wall_time_limit: Largest wall time the run may take, s (checked every 64 ticks);
+            unbounded by default.
 
     Returns:
         The logs. A run that diverges raises :class:`SimulationDiverged` whose ``signals``
         holds the :class:`Result` up to the divergence.
+
+    Raises:
+        RunTimeLimitExceeded: The run took longer than ``wall_time_limit``.
     """
     control_dt = float(controller.dt if control_dt is None else control_dt)
     steps, substeps = control_ticks(duration, control_dt, plant_dt)
@@ -212,6 +219,8 @@ def simulate(
         raise ConfigError(f"must be at least 1 (every tick), got {log_every}", key="log_every")
     if hold not in HOLDS:
         raise ConfigError(f"must be one of {', '.join(HOLDS)}, got {hold!r}", key="hold")
+    if wall_time_limit is not None and not wall_time_limit > 0:
+        raise ConfigError(f"must be > 0 s, got {wall_time_limit!r}", key="wall_time_limit")
     model = robot.model
     start_q = None  # the start at rest on the springs, set up in the loop's try block
     if plant is None:
@@ -280,6 +289,7 @@ def simulate(
     q_d, dq_d, ddq_d, ddd_q, dddd_q = schedule.fields(references)
     instants = times.tolist()  # Python floats: cheaper to hand out than NumPy scalars
     started = time.perf_counter()
+    deadline = math.inf if wall_time_limit is None else started + wall_time_limit
     u_last = None
     previous = None if hold == "zoh" else np.empty(robot.nv)  # the last command, extrapolated
     plant_steps = 0  # the adaptive plant's, over the run
@@ -368,6 +378,8 @@ def simulate(
                     instants = times.tolist()
             if (k + 1) % every == 0:
                 bar.update(every)
+            if not k & 63 and clock() > deadline:
+                raise RunTimeLimitExceeded(wall_time_limit, plant.t, duration)
     except ConfigError as error:
         if logged == 0:  # at the first tick: the blocks do not fit the run (a set-up error)
             raise
