@@ -5,7 +5,7 @@ VENV ?= .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test bench lint
+.PHONY: demo test bench lint install-check
 
 $(STAMP): pyproject.toml
 	python3 -m venv $(VENV)
@@ -26,3 +26,29 @@ test: lint
 
 bench: $(STAMP)
 	$(BIN)/vdcpin bench plant
+
+# The wheel as a user gets it: built, installed into a new venv, run from an empty directory
+# (so nothing is imported from this tree); setuptools' own build/ is removed first, as it keeps
+# the files of earlier builds.
+INSTALL_CHECK := out/install-check
+install-check:
+	rm -rf $(INSTALL_CHECK) build vdcpin.egg-info && mkdir -p $(INSTALL_CHECK)/empty
+	python3 -m pip wheel --quiet --no-deps --wheel-dir $(INSTALL_CHECK)/dist .
+	python3 -m venv $(INSTALL_CHECK)/venv
+	$(INSTALL_CHECK)/venv/bin/pip install --quiet --upgrade pip
+	$(INSTALL_CHECK)/venv/bin/pip install --quiet $(INSTALL_CHECK)/dist/vdcpin-*.whl
+	cd $(INSTALL_CHECK)/empty && ../venv/bin/python -I -c "$$INSTALLED_CHECK"
+	cd $(INSTALL_CHECK)/empty && ../venv/bin/vdcpin --version
+	cd $(INSTALL_CHECK)/empty && ../venv/bin/vdcpin compare --robot paper_2dof --duration 0.1 \
+		--controllers vdc-ekf,ct --no-replay --no-interactive --out out
+	test -s $(INSTALL_CHECK)/empty/out/report.html
+
+define INSTALLED_CHECK
+import importlib.resources, pathlib, vdcpin, vdcpin.apps.cli
+where = pathlib.Path(vdcpin.__file__).resolve()
+assert "site-packages" in where.parts, f"vdcpin imported from {where}, not the installed wheel"
+specs = importlib.resources.files("vdcpin.studies.specs")
+assert (specs / "robustness.yaml").is_file(), "the studies' specs are not installed"
+print("vdcpin installed at", where.parent)
+endef
+export INSTALLED_CHECK
