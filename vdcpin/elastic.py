@@ -35,12 +35,14 @@ Without a sidecar, :func:`default_elasticity` gives documented defaults scaled t
 from __future__ import annotations
 
 import math
+from collections.abc import Collection
 from dataclasses import dataclass
 
 import numpy as np
 
-from .config_file import check_keys, check_names, number
+from .config_file import check_keys, check_names, check_robot, number, shown
 from .exceptions import ConfigError
+from .inertia import inertia_problem
 
 #: Keys a joint entry (or ``defaults``) may hold.
 JOINT_KEYS = (
@@ -134,6 +136,7 @@ def parse_elasticity(
     chain: list[str],
     known_joints: set[str],
     file: str = "<elastic>",
+    robot_names: Collection[str] | None = None,
 ) -> tuple[JointElasticity, np.ndarray | None]:
     """Validate a sidecar's content and return its arrays in chain order.
 
@@ -143,11 +146,15 @@ def parse_elasticity(
         known_joints: Every joint name of the URDF; entries for joints of the URDF that are
             locked (off the chain) are accepted and ignored.
         file: Name reported in errors.
+        robot_names: The names the sidecar's ``robot`` key may give (the robot's name and its
+            URDF's); ``None`` accepts any.
 
     Returns:
         The elastic parameters and the gravity vector (m/s², ``None`` if not given).
     """
     top = check_keys(data, file, None, TOP_KEYS)
+    if robot_names is not None:
+        check_robot(top, file, robot_names)
     defaults = check_keys(top.get("defaults"), file, "defaults", JOINT_KEYS)
     known = list(chain) + sorted(set(known_joints) - set(chain))
     joints = check_names(top.get("joints"), file, known, "joint", "joints")
@@ -169,7 +176,9 @@ def parse_elasticity(
         raw = top["gravity"]
         if not isinstance(raw, list) or len(raw) != 3:
             raise ConfigError(
-                f"must be a list of three numbers (m/s²), got {raw!r}", file=file, key="gravity"
+                f"must be a list of three numbers (m/s²), got {shown(raw)}",
+                file=file,
+                key="gravity",
             )
         gravity = np.array([number(x, file, None, "gravity") for x in raw])
     return JointElasticity(*(c.copy() for c in columns), source=file), gravity
@@ -200,7 +209,8 @@ class LinkInertia:
 def parse_link_inertias(data: object, links: list[str], file: str) -> dict[str, LinkInertia]:
     """The ``links`` section of a sidecar: per link ``mass`` (kg, > 0), ``com`` (3 numbers,
     m) and ``inertia`` (6 numbers, kg·m²), each checked: the inertia must be that of a body
-    (its principal moments positive and each at most the sum of the other two).
+    (:func:`vdcpin.inertia.inertia_problem`: its principal moments not negative and each at
+    most the sum of the other two).
 
     Args:
         data: The sidecar document.
@@ -221,17 +231,14 @@ def parse_link_inertias(data: object, links: list[str], file: str) -> dict[str, 
             for key, size in (("com", 3), ("inertia", 6))
         )
         link = LinkInertia(mass, com, inertia)
-        moments = np.linalg.eigvalsh(link.matrix)
         if not mass > 0.0:
             raise ConfigError(
-                f"link '{name}': must be positive, got {mass}", file=file, key="mass"
+                f"link '{name}': must be positive, got {mass:g}", file=file, key="mass"
             )
-        if not (moments.min() > 0.0 and 2.0 * moments.max() <= moments.sum() * (1 + 1e-12)):
+        problem = inertia_problem(mass, link.matrix)
+        if problem is not None:
             raise ConfigError(
-                f"link '{name}': not the inertia of a body (principal moments {moments}: each "
-                "must be positive and at most the sum of the other two)",
-                file=file,
-                key="inertia",
+                f"link '{name}': not the inertia of a body: {problem}", file=file, key="inertia"
             )
         inertias[name] = link
     return inertias
@@ -240,7 +247,9 @@ def parse_link_inertias(data: object, links: list[str], file: str) -> dict[str, 
 def _numbers(value: object, size: int, file: str, link: str, key: str) -> np.ndarray:
     if not isinstance(value, list) or len(value) != size:
         raise ConfigError(
-            f"link '{link}': must be a list of {size} numbers, got {value!r}", file=file, key=key
+            f"link '{link}': must be a list of {size} numbers, got {shown(value)}",
+            file=file,
+            key=key,
         )
     return np.array([number(x, file, None, key) for x in value])
 

@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-from .config_file import read_yaml
+from .config_file import read_yaml, shown
 from .elastic import (
     JointElasticity,
     LinkInertia,
@@ -36,6 +36,7 @@ class Robot:
         urdf_path: The URDF the model was built from.
         tip: The end link of the chain, or ``None`` if the URDF is serial and none was given.
         locked_joints: URDF joints held at their neutral value (off the base-to-tip chain).
+        urdf_name: The URDF's ``<robot name>``.
     """
 
     name: str
@@ -44,6 +45,7 @@ class Robot:
     urdf_path: Path
     tip: str | None = None
     locked_joints: tuple[str, ...] = ()
+    urdf_name: str = ""
     package_dirs: tuple[Path, ...] = field(default=(), repr=False)
     _full_model: pin.Model | None = field(default=None, repr=False)
 
@@ -61,6 +63,12 @@ class Robot:
     def joint_names(self) -> list[str]:
         """Controlled joints, base first."""
         return list(self.model.names)[1:]
+
+    @property
+    def file_names(self) -> set[str]:
+        """The names a file of the robot (a sidecar, a gains file) may give as its ``robot``:
+        the robot's name and its URDF's."""
+        return {self.name, self.urdf_name} - {""}
 
     @property
     def gravity(self) -> np.ndarray:
@@ -368,6 +376,7 @@ def _default_robot(
         urdf_path=source.urdf_path,
         tip=tip,
         locked_joints=locked,
+        urdf_name=tree.name,
         package_dirs=source.package_dirs,
         _full_model=full,
     )
@@ -434,7 +443,9 @@ def load_robot(
             stacklevel=2,
         )
     else:
-        elasticity, sidecar_gravity = parse_elasticity(sidecar, robot.joint_names, known, file)
+        elasticity, sidecar_gravity = parse_elasticity(
+            sidecar, robot.joint_names, known, file, robot.file_names
+        )
     chosen = gravity if gravity is not None else sidecar_gravity
     if chosen is not None:
         robot.model.gravity = pin.Motion(_gravity_vector(chosen), np.zeros(3))
@@ -445,7 +456,7 @@ def load_robot(
 
 def _gravity_vector(value: object) -> np.ndarray:
     """``value`` as a gravity vector in m/s², or a :class:`ConfigError` on the key ``gravity``."""
-    error = ConfigError(f"must be three finite numbers (m/s²), got {value!r}", key="gravity")
+    error = ConfigError(f"must be three finite numbers (m/s²), got {shown(value)}", key="gravity")
     try:
         vector = np.asarray(value, dtype=float)
     except (TypeError, ValueError):

@@ -12,9 +12,11 @@ from dataclasses import dataclass
 from pathlib import Path
 from xml.etree import ElementTree
 
+import numpy as np
 import yourdfpy
 
 from .exceptions import RobotModelError
+from .inertia import inertia_problem
 
 #: URDF joint types that vdcpin turns into elastic joints.
 SUPPORTED_TYPES = ("revolute", "continuous", "prismatic")
@@ -47,6 +49,7 @@ class UrdfTree:
         child_joints: For each link, the joints that hang from it.
         parent_joint: For each link but the root, the joint above it.
         massless_links: The links without an ``<inertial>`` element or with zero mass.
+        name: The URDF's ``<robot name>``.
     """
 
     path: Path
@@ -55,6 +58,7 @@ class UrdfTree:
     child_joints: dict[str, list[str]]
     parent_joint: dict[str, str]
     massless_links: frozenset[str] = frozenset()
+    name: str = ""
 
     @property
     def links(self) -> list[str]:
@@ -144,8 +148,9 @@ def inspect_urdf(path: Path) -> UrdfTree:
         path: The URDF file.
 
     Returns:
-        The tree; a :class:`RobotModelError` naming the file if it does not parse or is not a
-        tree.
+        The tree; a :class:`RobotModelError` naming the file if it does not parse, is not a
+        tree, or has a joint without an axis or a link whose inertia no body has (naming the
+        joint and the link).
     """
     try:  # yourdfpy would silently "recover" a malformed file, dropping what it cannot read
         root_element = ElementTree.parse(path).getroot()
@@ -228,7 +233,37 @@ def inspect_urdf(path: Path) -> UrdfTree:
             "their joints form a loop",
             file=str(path),
         )
+    _check_bodies(robot, ordered, path)
     massless = frozenset(
         link.name for link in robot.links if link.inertial is None or not link.inertial.mass
     )
-    return UrdfTree(Path(path), roots[0], joints, child_joints, ordered, massless)
+    return UrdfTree(Path(path), roots[0], joints, child_joints, ordered, massless, robot.name)
+
+
+def _check_bodies(robot: yourdfpy.Robot, parent_joint: dict[str, str], path: Path) -> None:
+    """Raise, naming the joint and the link, at a moving joint whose axis has no direction or
+    a link whose ``<inertial>`` is no body's (:func:`vdcpin.inertia.inertia_problem`), before
+    Pinocchio would take them in silently or blame the joints they reach."""
+    for j in robot.joints:
+        axis = np.asarray(j.axis, dtype=float)
+        if j.type != "fixed" and not (np.all(np.isfinite(axis)) and np.any(axis != 0.0)):
+            raise RobotModelError(
+                f"its <axis> has no direction ({' '.join(f'{x:g}' for x in axis)}): give the "
+                "direction it turns or slides along",
+                file=str(path),
+                joint=j.name,
+            )
+    for link in robot.links:
+        inertial = link.inertial
+        if inertial is None:
+            continue
+        mass = float(inertial.mass) if inertial.mass is not None else 0.0
+        matrix = np.zeros((3, 3)) if inertial.inertia is None else inertial.inertia
+        problem = inertia_problem(mass, np.asarray(matrix, dtype=float))
+        if problem is not None:
+            joint = parent_joint.get(link.name)
+            raise RobotModelError(
+                f"{'its child ' if joint else ''}link '{link.name}': <inertial> {problem}",
+                file=str(path),
+                joint=joint,
+            )

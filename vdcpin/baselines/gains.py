@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..config_file import check_keys, number, read_yaml
+from ..config_file import check_keys, check_robot, number, read_yaml
 from ..exceptions import ConfigError
 from ..robot import Robot
 from ..robot_sources import bundled_robots_dir
@@ -66,9 +66,9 @@ def read_baseline_gains(robot: Robot, baseline: type, path: str | Path | None = 
         path: A baselines file; by default :func:`find_baselines_file`.
 
     Raises:
-        ConfigError: A file that cannot be read, an unknown block or key, a count of values
-            that is not one or ``nv``, a value that is not a number or is negative (naming the
-            file and key).
+        ConfigError: A file that cannot be read, written for another robot, an unknown block
+            or key, a count of values that is not one or ``nv``, a value that is not a number
+            or is negative (naming the file and key).
     """
     base = baseline.default_gains(robot)
     path = Path(path) if path is not None else find_baselines_file(robot)
@@ -76,6 +76,7 @@ def read_baseline_gains(robot: Robot, baseline: type, path: str | Path | None = 
         return base
     file = str(path)
     top = check_keys(read_yaml(path, "baselines file"), file, None, ("robot", *BASELINES))
+    check_robot(top, file, robot.file_names)
     block = top.get(baseline.name, top.get(baseline.fallback) if baseline.fallback else None)
     keys = tuple(field.name for field in fields(baseline.Gains))
     entry = check_keys(block, file, None, keys)

@@ -57,7 +57,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-from ..config_file import check_keys, check_names, number, read_yaml
+from ..config_file import check_keys, check_names, check_robot, number, read_yaml, shown
 from ..exceptions import ConfigError
 from ..robot import Robot, effective_inertia
 from .joints import JointGains
@@ -160,7 +160,7 @@ def _per_item(value: object, width: int, file: str, name: str, key: str) -> np.n
     values = value if isinstance(value, list) else [value]
     if len(values) not in (1, width):
         raise ConfigError(
-            f"must be a number or a list of {width}, got {value!r}", file=file, key=key
+            f"must be a number or a list of {width}, got {shown(value)}", file=file, key=key
         )
     numbers_ = [number(x, file, name, key) for x in values]
     if min(numbers_) < 0.0:
@@ -178,6 +178,7 @@ def parse_gains(data: object, robot: Robot, file: str = "<gains>") -> VDCGains:
     """
     base = default_gains(robot)
     top = check_keys(data, file, None, TOP_KEYS)
+    check_robot(top, file, robot.file_names)
     links = check_names(
         top.get("links"), file, link_names(robot.model), "link", "links", defaults=True
     )
