@@ -153,6 +153,15 @@ def test_sidecar_of_another_robot(tmp_path):
     assert "is this file for another robot?" in str(error)
 
 
+def test_a_sidecar_for_another_robot_with_the_same_joints_is_refused(tmp_path):
+    """ur5's joints have ur10's names: only the sidecar's ``robot`` tells them apart."""
+    text = "robot: ur5\n" + (REPO_ROBOTS / "ur5.elastic.yaml").read_text()
+    path = sidecar(tmp_path, text, "ur5.elastic.yaml")
+    error = expect_config_error(path, None, "robot", source="ur10")
+    assert "written for robot 'ur5', not for this one (ur10)" in str(error)
+    assert vdcpin.load_robot("ur5", elastic=path).elasticity.source == str(path)
+
+
 @pytest.mark.parametrize(
     ("text", "key", "message"),
     [

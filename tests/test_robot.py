@@ -615,3 +615,79 @@ def test_a_sidecar_gives_the_mass_properties_a_urdf_lacks(tmp_path):
     bad["links"] = {"elbow": masses["l1"]}
     with pytest.raises(vdcpin.ConfigError, match="elbow"):
         vdcpin.load_robot(bare, elastic=bad)
+
+
+def two_link_urdf(tmp_path: Path, link2: str, axis2: str = "0 0 1") -> Path:
+    """j1 moves l1 (1 kg), j2 moves l2 (``link2``: its <inertial>) about ``axis2``."""
+    body = f'<link name="l1">{INERTIAL.format(mass=1.0)}</link><link name="l2">{link2}</link>'
+    body += joint_xml("j1", "revolute", "base", "l1")
+    return write_urdf(tmp_path, body + joint_xml("j2", "revolute", "l1", "l2", axis=axis2))
+
+
+BODY = (0.01, 0.02, 0.03, 0.0, 0.0, 0.0)
+
+
+@pytest.mark.parametrize(
+    ("link2", "axis2", "message"),
+    [
+        pytest.param(
+            inertial_xml(-1.0, "0 0 0", BODY),
+            "0 0 1",
+            "joint 'j2': its child link 'l2': <inertial> mass -1 kg: a mass must be finite and "
+            "not negative",
+            id="negative-mass",
+        ),
+        pytest.param(
+            inertial_xml(float("nan"), "0 0 0", BODY),
+            "0 0 1",
+            "joint 'j2': its child link 'l2': <inertial> mass nan kg",
+            id="nan-mass",
+        ),
+        pytest.param(  # a traceback from deep in the VDC gains before
+            inertial_xml(0.0, "0.1 0 0", BODY),
+            "0 0 1",
+            "joint 'j2': its child link 'l2': <inertial> mass 0 with a non-zero inertia",
+            id="no-mass-but-inertia",
+        ),
+        pytest.param(  # izz above ixx + iyy: no body
+            inertial_xml(1.0, "0.1 0 0", (0.01, 0.01, 0.05, 0.0, 0.0, 0.0)),
+            "0 0 1",
+            "joint 'j2': its child link 'l2': <inertial> inertia breaks the triangle inequality "
+            "(principal moments 0.01, 0.01, 0.05 kg·m²",
+            id="triangle",
+        ),
+        pytest.param(  # [[a, b], [b, a]] has the moments a - b and a + b
+            inertial_xml(1.0, "0.1 0 0", (0.01, 0.01, 0.01, 0.02, 0.0, 0.0)),
+            "0 0 1",
+            "joint 'j2': its child link 'l2': <inertial> inertia has a negative principal "
+            "moment (-0.01, 0.01, 0.03 kg·m²)",
+            id="not-positive",
+        ),
+        pytest.param(
+            INERTIAL.format(mass=1.0),
+            "0 0 0",
+            "joint 'j2': its <axis> has no direction (0 0 0)",
+            id="zero-axis",
+        ),
+    ],
+)
+def test_a_link_or_axis_no_body_has_names_its_own_joint_and_link(tmp_path, link2, axis2, message):
+    """Before, a bad link 2 was blamed on joint 1 ("moves no mass"), or simulated."""
+    path = two_link_urdf(tmp_path, link2, axis2)
+    for load in (vdcpin.load_robot, load_robot_with_defaults):
+        with pytest.raises(vdcpin.RobotModelError) as info:
+            load(path)
+        assert str(info.value).startswith(f"{path}: {message}")
+
+
+def test_a_massless_link_between_links_with_mass_is_a_robot(tmp_path):
+    """Mass 0 and zero inertia: a massless link (a frame), as many URDFs have."""
+    path = write_urdf(
+        tmp_path,
+        f'<link name="l1">{inertial_xml(0.0, "0 0 0", (0.0,) * 6)}</link>'
+        f'<link name="l2">{INERTIAL.format(mass=1.0)}</link>'
+        + joint_xml("j1", "revolute", "base", "l1", axis="0 1 0")
+        + joint_xml("j2", "revolute", "l1", "l2"),
+    )
+    robot = load_robot_with_defaults(path)
+    assert robot.model.inertias[1].mass == 0.0 and robot.model.inertias[2].mass == 1.0

@@ -74,6 +74,26 @@ def test_bad_gains_name_the_file_joint_and_key(tmp_path, document, message):
     assert str(path) in str(info.value)
 
 
+def test_a_gains_file_for_another_robot_is_refused(tmp_path):
+    """paper_2dof's gains on another two-joint arm of the same joint names: refused by the
+    file's ``robot``; a copy of paper_2dof's URDF (its ``<robot name>``) still reads them."""
+    robots = bundled_robots_dir()
+    text = (robots / "paper_2dof.urdf").read_text()
+    (tmp_path / "copy.urdf").write_text(text)
+    (tmp_path / "other.urdf").write_text(text.replace('name="paper_2dof"', 'name="other"', 1))
+    elastic = yaml.safe_load((robots / "paper_2dof.elastic.yaml").read_text())
+    del elastic["robot"]
+    gains = robots / "paper_2dof.gains.yaml"
+    copy = vdcpin.load_robot(tmp_path / "copy.urdf", elastic=elastic)
+    np.testing.assert_array_equal(load_gains(gains, copy).joints.k_p, [350.0, 200.0])
+    with pytest.raises(vdcpin.ConfigError) as info:
+        load_gains(gains, vdcpin.load_robot(tmp_path / "other.urdf", elastic=elastic))
+    assert str(info.value) == (
+        f"{gains}: key 'robot': written for robot 'paper_2dof', not for this one "
+        "(other): give this robot's file, or correct the key"
+    )
+
+
 def test_listed_gains_override_defaults_and_the_rest_stay():
     robot = vdcpin.load_robot("paper_2dof")
     gains = parse_gains({"joints": {"joint2": {"k_p": 123.0}}}, robot)
