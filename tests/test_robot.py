@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 import shutil
 import warnings
 from pathlib import Path
@@ -691,3 +692,16 @@ def test_a_massless_link_between_links_with_mass_is_a_robot(tmp_path):
     )
     robot = load_robot_with_defaults(path)
     assert robot.model.inertias[1].mass == 0.0 and robot.model.inertias[2].mass == 1.0
+
+
+def test_the_robots_doc_links_only_files_of_the_repository():
+    """docs/robots.md pointed at ``../shared/paper/NOTES.md``, outside the repository."""
+    root = Path(__file__).resolve().parents[1]
+    text = (root / "docs" / "robots.md").read_text()
+    targets = re.findall(r"\]\(([^)#\s]+)[^)]*\)", text) + re.findall(r"`(\.\./[^`]+)`", text)
+    assert targets
+    for target in targets:
+        if "://" in target:
+            continue
+        path = (root / "docs" / target).resolve()
+        assert path.is_relative_to(root) and path.is_file(), target

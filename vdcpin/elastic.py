@@ -27,7 +27,7 @@ every key that a joint's entry leaves out (all of them for a joint that ``joints
 list); a joint's own ``motor_inertia`` replaces the defaults' ``rotor_inertia`` and
 ``gear_ratio``, and the other way round. Numbers may be written ``3e4`` or ``7.0e-5`` (YAML 1.2
 style). The optional top-level ``gravity`` is the gravity vector of the robot in the world frame
-(m/s²).
+(m/s²); the optional ``robot`` names the robot the file is for (its name or its URDF's).
 
 Without a sidecar, :func:`default_elasticity` gives documented defaults scaled to the robot.
 """
