@@ -91,7 +91,7 @@ def shown(value: object) -> str:
         return f"a mapping of {len(value)} keys"
     if isinstance(value, list | tuple):
         return f"a list of {len(value)} items"
-    return f"a {type(value).__name__}"
+    return f"a value of type {type(value).__name__}"
 
 
 def label(value: object) -> str:
