@@ -15,7 +15,8 @@ import yaml
 from .exceptions import ConfigError
 
 #: Largest file :func:`read_yaml` reads, bytes: far above any gains file or sidecar (a
-#: 200-link chain's gains file is about 60 kB), far below what would exhaust memory.
+#: 200-link chain's gains file, every value written out, is 98 kB), far below what would
+#: exhaust memory.
 MAX_FILE_BYTES = 4 * 2**20
 
 
@@ -28,9 +29,9 @@ class SafeNumberLoader(yaml.SafeLoader):
     refuses aliases and repeated keys.
 
     PyYAML follows YAML 1.1, where a float needs a dot and a signed exponent (``3.0e+4``); the
-    other spellings, valid YAML 1.2 and common in data sheets, would be read as strings. An
-    alias (``*name``) lets a 1 kB file expand to billions of values (the "billion laughs"), and
-    a repeated key silently loses all but its last value.
+    other spellings, valid YAML 1.2 and common in data sheets, would be read as strings. Aliases
+    (``*name``) let a 440-byte file expand to a billion values (the "billion laughs"), and a
+    repeated key silently loses all but its last value.
     """
 
     def compose_node(self, parent: yaml.Node | None, index: object) -> yaml.Node | None:
