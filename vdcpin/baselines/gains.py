@@ -9,9 +9,10 @@ joint::
     fl: {poles: 20.0}
     torque-pd: {K_p: 400.0, B_ratio: 0.5}
 
-Keys a block leaves out take the baseline's defaults (scaled to the robot, see each class); a
-baseline without a block reads the block it falls back on (the rigid ones: ``ct-pd``, whose
-gains the paper gives), else its defaults. ``vdcpin init-gains --baselines`` writes a file.
+The optional ``robot`` must be the robot's name or its URDF's. Keys a block leaves out take
+the baseline's defaults (scaled to the robot, see each class); a baseline without a block reads
+the block it falls back on (the rigid ones: ``ct-pd``, whose gains the paper gives), else its
+defaults. ``vdcpin init-gains --baselines`` writes a file.
 """
 
 from __future__ import annotations

@@ -1,7 +1,8 @@
 r"""VDC gains: per link (eq. 9-10) and per joint (eq. 18-23), from YAML or from defaults.
 
 A gains file (``robots/<robot>.gains.yaml``) names links by their URDF link name and joints by
-their URDF joint name; ``defaults`` blocks fill what is not listed::
+their URDF joint name (and, optionally, its ``robot``: the robot's name or its URDF's, checked);
+``defaults`` blocks fill what is not listed::
 
     links:
       defaults: {k_B: 20.0, rho: 50.0}
