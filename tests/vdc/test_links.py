@@ -22,7 +22,7 @@ PRISMATIC_URDF = """<?xml version="1.0"?>
     <inertial>
       <origin xyz="0.01 0.02 0.2"/>
       <mass value="3.0"/>
-      <inertia ixx="0.05" ixy="0.001" ixz="0.002" iyy="0.04" iyz="0.003" izz="0.01"/>
+      <inertia ixx="0.05" ixy="0.001" ixz="0.002" iyy="0.04" iyz="0.003" izz="0.015"/>
     </inertial>
   </link>
   <link name="carriage">
