@@ -4,13 +4,17 @@ from __future__ import annotations
 
 import argparse
 from contextlib import nullcontext
-from dataclasses import asdict
+from dataclasses import asdict, replace
 from pathlib import Path
 
+import pandas as pd
+
+from vdcpin.config_file import positive_time
 from vdcpin.plots import plot_sweep
 from vdcpin.report import write_sweep_report
 from vdcpin.studies.cluster import dask_client
-from vdcpin.studies.sweep import SweepSpec, summarise, sweep
+from vdcpin.studies.sweep import SweepSpec, read_table, summarise, sweep
+from vdcpin.studies.tasks import error_text
 
 from .help import DefaultsShown
 
@@ -28,6 +32,15 @@ def register(commands: argparse._SubParsersAction) -> None:
     )
     parser.add_argument("--scheduler", help="address of a running Dask scheduler, tcp://host:port")
     parser.add_argument("--out", default="out/sweep", help="output directory (default out/sweep)")
+    parser.add_argument(
+        "--wall-time-limit",
+        type=float,
+        help="wall time a run may take, s (default: the spec's, else 60 s + 10 s per simulated "
+        "second); a run past it is a row that raised",
+    )
+    parser.add_argument(
+        "--retry-failed", action="store_true", help="run again the rows that raised"
+    )
     parser.set_defaults(run=run)
 
 
@@ -35,18 +48,46 @@ def run(args: argparse.Namespace) -> int:
     """Run what is missing, write the table, a figure per robot and the report, print a
     summary."""
     spec = SweepSpec.load(args.spec)
+    if args.wall_time_limit is not None:
+        limit = positive_time(args.wall_time_limit, "--wall-time-limit")
+        spec = replace(spec, wall_time_limit=limit)
+    spec.check_inputs()  # before a cluster starts
     out = Path(args.out)
     in_process = args.workers == 0 and args.scheduler is None
-    with nullcontext() if in_process else dask_client(args.scheduler, args.workers) as client:
-        table = sweep(spec, out, client=client)
+    try:
+        with nullcontext() if in_process else dask_client(args.scheduler, args.workers) as client:
+            table = sweep(spec, out, client=client, retry_failed=args.retry_failed)
+    except KeyboardInterrupt:
+        done = len(read_table(out))
+        print(f"wrote {out / 'results.parquet'}: {done} of {len(spec.runs())} runs done")
+        raise
     summary = summarise(table)
     print(summary.to_string(float_format=lambda x: f"{x:.3g}"))
     print(f"wrote {out / 'results.parquet'}")
-    pngs = []
+    pngs, skipped = [], []
     for robot in table["robot"].unique():
-        pngs += plot_sweep(table, robot, out / Path(robot).stem)
+        drawn, reason = robot_figures(table, robot, out / Path(robot).stem)
+        pngs += drawn
+        if reason is not None:
+            skipped.append(reason)
+            print(f"no figures of {reason}")
     for path in pngs:
         print(f"wrote {path}")
-    report = write_sweep_report(asdict(spec), table, summary, pngs, out / "report.html")
+    report = write_sweep_report(
+        asdict(spec), table, summary, pngs, out / "report.html", skipped=skipped
+    )
     print(f"wrote {report}")
     return 0
+
+
+def robot_figures(table: pd.DataFrame, robot: str, path: Path) -> tuple[list[Path], str | None]:
+    """The figures of ``robot``'s rows, or none and why (no run of it stayed, or the figure
+    failed: the report is written without it)."""
+    rows = table[table["robot"] == robot]
+    if not rows["diverged"].eq(False).any():
+        diverged, raised = int(rows["diverged"].eq(True).sum()), int(rows["error"].notna().sum())
+        return [], f"{robot}: no run stayed ({diverged} diverged, {raised} raised)"
+    try:
+        return plot_sweep(table, robot, path), None
+    except Exception as error:  # noqa: BLE001 - a figure that fails leaves the rest of the page
+        return [], f"{robot}: the figure failed ({error_text(error)})"

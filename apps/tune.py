@@ -15,7 +15,7 @@ from vdcpin.studies.cluster import dask_client
 from vdcpin.studies.objective import Objective
 from vdcpin.studies.space import search_space
 from vdcpin.studies.tasks import RobotSpec
-from vdcpin.studies.tuning import tune
+from vdcpin.studies.tuning import default_storage, open_storage, tune
 
 from .help import DefaultsShown
 
@@ -47,6 +47,12 @@ def register(commands: argparse._SubParsersAction) -> None:
         default=defaults.energy_weight,
         help="weight of the control energy in the score, rad/(N·m)² (default 1e-9)",
     )
+    parser.add_argument(
+        "--wall-time-limit",
+        type=float,
+        help="wall time a run may take, s (default: 60 s + 10 s per simulated second); a run "
+        "past it is a failed trial",
+    )
     parser.add_argument("--seed", type=int, default=0, help="the sampler's seed (default 0)")
     parser.add_argument("--storage", help="Optuna storage URL (default: sqlite:///OUT/study.db)")
     parser.add_argument("--study-name", help="study name (default: ROBOT-CONTROLLER)")
@@ -66,22 +72,32 @@ def run(args: argparse.Namespace) -> int:
     print(f"{robot.name}, {args.controller}: {args.trials} trials over")
     for entry in space.describe():
         print(f"  {entry['gain']:<12} x [{entry['low']:g}, {entry['high']:g}] (log-uniform)")
-    objective = Objective(duration=args.duration, energy_weight=args.energy_weight)
+    objective = Objective(
+        duration=args.duration,
+        energy_weight=args.energy_weight,
+        wall_time_limit=args.wall_time_limit,
+    )
     out = Path(args.out or f"out/tune/{robot.name}-{args.controller}")
+    out.mkdir(parents=True, exist_ok=True)
+    storage = open_storage(args.storage or default_storage(out))  # before a cluster starts
     in_process = args.workers == 0 and args.scheduler is None
-    with nullcontext() if in_process else dask_client(args.scheduler, args.workers) as client:
-        report = tune(
-            spec,
-            args.controller,
-            args.trials,
-            out=out,
-            storage=args.storage,
-            study_name=args.study_name,
-            objective=objective,
-            space=space,
-            client=client,
-            seed=args.seed,
-        )
+    try:
+        with nullcontext() if in_process else dask_client(args.scheduler, args.workers) as client:
+            report = tune(
+                spec,
+                args.controller,
+                args.trials,
+                out=out,
+                storage=storage,
+                study_name=args.study_name,
+                objective=objective,
+                space=space,
+                client=client,
+                seed=args.seed,
+            )
+    except KeyboardInterrupt:
+        print(f"wrote {out / 'trials.csv'} and the best gains so far in {out}")
+        raise
     print(report.summary())
     print(f"wrote {report.gains_file}")
     for name in ("tune.json", "trials.csv", "history.png"):

@@ -35,14 +35,15 @@ def test_the_sweep_report_counts_the_diverged_and_marks_the_best_median(tmp_path
     assert cells[cells.index("robots") + 1] == "paper_2dof"
     assert cells[cells.index("controllers") + 1] == "vdc-ekf, ct"
     assert cells[cells.index("cases per robot and controller") + 1] == "3"
-    # The medians of the runs that stayed: 2e-3 and 3e-2 rad; one run diverged, one raised.
+    # The medians of the runs that stayed: 2e-3 and 3e-2 rad; a vdc-ekf run diverged, a ct
+    # run raised (counted as raised, not as diverged).
     header = cells.index("median RMS [rad]")
     row = cells.index("vdc-ekf", header)
-    assert cells[row - 1 : row + 5] == ["paper_2dof", "vdc-ekf", "3", "1", "0.002", "0.0029"]
-    assert page.classes[row + 3] == "best"
+    assert cells[row - 1 : row + 6] == ["paper_2dof", "vdc-ekf", "3", "1", "0", "0.002", "0.0029"]
+    assert page.classes[row + 4] == "best"
     row = cells.index("ct", header)
-    assert cells[row - 1 : row + 5] == ["paper_2dof", "ct", "3", "1", "0.03", "0.039"]
-    assert page.classes[row + 3] == ""
+    assert cells[row - 1 : row + 6] == ["paper_2dof", "ct", "3", "0", "1", "0.03", "0.039"]
+    assert page.classes[row + 4] == ""
     assert ["k5", "ValueError: a bad case"] == cells[cells.index("k5") : cells.index("k5") + 2]
     data = json.loads(page.json)
     assert data["spec"]["seed"] == 4 and len(data["summary"]) == 2

@@ -51,6 +51,8 @@ SPEC = {
         ({"perturbation": {"motor_friction": [0.0, 2.0]}}, "perturbation.motor_friction"),
         ({"perturbation": {"stifness": 0.3}}, "key 'stifness': unknown key"),
         ({"duration": 0}, "key 'duration': must be positive"),
+        ({"cases": 10**9}, "key 'cases': 1 robots x 2 controllers x 1000000000 cases is more"),
+        ({"wall_time_limit": 0}, "key 'wall_time_limit': must be a positive number"),
     ],
 )
 def test_a_bad_spec_is_one_error_naming_the_file_and_key(tmp_path, change, message):
@@ -106,13 +108,40 @@ def test_an_interrupted_sweep_started_again_runs_only_what_is_missing(tmp_path, 
 real_run = module.run_case
 
 
-def test_a_run_that_raises_is_a_row_with_its_error(tmp_path):
-    spec = SweepSpec.parse(
-        {**SPEC, "cases": 1, "controllers": [{"name": "fl", "gains": str(tmp_path / "no.yaml")}]}
-    )
+def test_a_run_past_its_wall_time_limit_is_a_row_that_raised_with_its_reason(tmp_path):
+    # 0.1 ms: past at the check after 64 ticks (of more than 2 µs each)
+    spec = SweepSpec.parse({**SPEC, "cases": 1, "wall_time_limit": 1e-4})
     table = sweep(spec, tmp_path)
-    assert len(table) == 1 and table["diverged"].isna().all()
-    assert "ConfigError" in table["error"][0] and "no.yaml" in table["error"][0]
+    assert len(table) == 2 and table["diverged"].isna().all() and table["score"].isna().all()
+    assert (
+        table["error"]
+        .str.startswith("RunTimeLimitExceeded: run stopped after its wall-time limit of 0.0001 s")
+        .all()
+    )
+
+
+def test_a_spec_naming_a_missing_gains_file_is_refused_before_any_run(tmp_path):
+    missing = str(tmp_path / "tuned" / "{robot}.yaml")
+    controllers = ["vdc", {"name": "fl", "gains": missing}]
+    spec = SweepSpec.parse({**SPEC, "controllers": controllers}, "spec.yaml")
+    with pytest.raises(vdcpin.ConfigError) as info:
+        sweep(spec, tmp_path / "out")
+    message = str(info.value)
+    assert message.startswith("spec.yaml: key 'controllers[1].gains': ")
+    assert str(tmp_path / "tuned" / "paper_2dof.yaml") in message
+    assert not (tmp_path / "out").exists()
+
+
+def test_a_row_keeps_the_first_line_of_its_error_at_most_300_characters(tmp_path, monkeypatch):
+    def leaky(*_):  # an error quoting a whole file, as a bad gains file's once did
+        raise vdcpin.ConfigError("bad value " + "x" * 1000 + "\nroot:x:0:0:root:/root:/bin/sh")
+
+    monkeypatch.setattr(module, "perturbed_robot", leaky)
+    table = sweep(SweepSpec.parse({**SPEC, "cases": 1}), tmp_path)
+    errors = table["error"].tolist()
+    assert all(e.startswith("ConfigError: bad value xxx") and len(e) == 300 for e in errors)
+    assert not any("root:" in e for e in errors)
+    assert b"root:" not in (tmp_path / "results.parquet").read_bytes()
 
 
 def test_a_gains_file_may_name_its_robot(tmp_path):
@@ -205,3 +234,43 @@ def test_the_command_prints_the_summary_and_writes_the_table_and_figures(tmp_pat
     assert len(pd.read_parquet(tmp_path / "out" / "results.parquet")) == 4
     page = read_page(tmp_path / "out" / "report.html")
     assert len(page.images) == 1 and "torque-pd+ekf" in page.cells
+
+
+@pytest.mark.parametrize("address", ["bogus", "http://", "tls://", ""])
+def test_a_bad_scheduler_address_is_one_line_before_any_run(tmp_path, capsys, address):
+    import yaml
+
+    path = tmp_path / "spec.yaml"
+    path.write_text(yaml.safe_dump(SPEC))
+    argv = ["sweep", str(path), "--scheduler", address, "--out", str(tmp_path / "out")]
+    assert main(argv) == 2
+    error = capsys.readouterr().err
+    assert error == (
+        "vdcpin sweep: error: key 'scheduler': must be a Dask scheduler's address, "
+        f"tcp://host:port, got {address!r}\n"
+    )
+    assert not (tmp_path / "out").exists()
+
+
+def test_a_sweep_whose_every_run_raised_counts_them_and_still_writes_its_report(tmp_path, capsys):
+    """Every run past a 0.1 ms limit: raised, not diverged; no figure, the page says why; then
+    ``--retry-failed`` runs them again (without the limit: they stay)."""
+    import yaml
+
+    path, out = tmp_path / "spec.yaml", tmp_path / "out"
+    path.write_text(yaml.safe_dump({**SPEC, "cases": 2}))
+    argv = ["sweep", str(path), "--workers", "0", "--out", str(out)]
+    assert main([*argv, "--wall-time-limit", "1e-4"]) == 0
+    page = read_page(out / "report.html")
+    header = page.cells.index("p95 RMS [rad]")
+    row = page.cells.index("vdc-ekf", header)
+    assert page.cells[row - 1 : row + 4] == ["paper_2dof", "vdc-ekf", "2", "0", "2"]
+    reason = "No figures of paper_2dof: no run stayed (0 diverged, 4 raised)."
+    assert reason in (out / "report.html").read_text()
+    assert not page.images and not (out / "paper_2dof.png").exists()
+    assert main(argv) == 0  # resumed: the rows that raised are kept
+    assert pd.read_parquet(out / "results.parquet")["error"].notna().all()
+    assert main([*argv, "--retry-failed"]) == 0
+    table = pd.read_parquet(out / "results.parquet")
+    assert len(table) == 4 and table["error"].isna().all() and table["diverged"].eq(False).all()
+    assert len(read_page(out / "report.html").images) == 1

@@ -83,3 +83,39 @@ def test_the_command_prints_its_space_and_writes_a_file_compare_takes(tmp_path, 
     argv = ["compare", "--robot", "paper_2dof", "--controllers", "fl", "--duration", "0.2"]
     assert main([*argv, "--baseline-gains", str(gains), "--out", str(tmp_path / "c")]) == 0
     assert main(["tune", "--robot", "paper_2dof", "--controller", "fl", "--trials", "0"]) == 2
+
+
+@pytest.mark.parametrize(
+    ("option", "value", "reason"),
+    [
+        ("--storage", "bogus://x", "Can't load plugin: sqlalchemy.dialects:bogus"),
+        ("--storage", "study.db", "Could not parse SQLAlchemy URL"),
+        ("--storage", "postgresql://user@localhost/db", "ImportError: Failed to import DB"),
+        ("--scheduler", "tls://", "must be a Dask scheduler's address"),
+    ],
+)
+def test_a_bad_storage_or_scheduler_is_one_line_before_any_trial(
+    tmp_path, capsys, option, value, reason
+):
+    out = tmp_path / "out"
+    argv = ["tune", "--robot", "paper_2dof", "--controller", "fl", "--out", str(out)]
+    assert main([*argv, option, value]) == 2
+    error = capsys.readouterr().err
+    key = option.removeprefix("--")
+    assert error.startswith(f"vdcpin tune: error: key '{key}': ") and error.count("\n") == 1
+    assert reason in error
+    assert not (out / "trials.csv").exists()
+
+
+def test_a_trial_past_its_wall_time_limit_fails_with_its_reason(tmp_path):
+    spec, out = RobotSpec("paper_2dof"), tmp_path / "out"
+    # 0.1 ms: past at the check after 64 ticks (of more than 2 µs each)
+    limited = Objective(duration=0.5, wall_time_limit=1e-4)
+    with pytest.raises(vdcpin.VdcpinError, match="no trial of study 'paper_2dof-fl' completed"):
+        tune(spec, "fl", 2, out=out, objective=limited)
+    study = optuna.load_study(study_name="paper_2dof-fl", storage=f"sqlite:///{out / 'study.db'}")
+    assert [t.state for t in study.trials] == [optuna.trial.TrialState.FAIL] * 2
+    for trial in study.trials:
+        assert trial.user_attrs["error"].startswith(
+            "RunTimeLimitExceeded: run stopped after its wall-time limit of 0.0001 s"
+        )

@@ -5,6 +5,9 @@ With no address, a ``LocalCluster`` of one single-threaded worker process per co
 ``tcp://host:port``, the scheduler of a
 cluster started with the ordinary ``dask scheduler`` and ``dask worker`` commands (each worker
 with vdcpin installed). Runs are tasks (``client.submit``); results come back as they finish.
+
+Dask's scheduler has no authentication and its workers and client unpickle what they are sent:
+use a cluster on a trusted network only.
 """
 
 from __future__ import annotations
@@ -14,6 +17,7 @@ import os
 import sys
 from collections.abc import Iterator
 from contextlib import contextmanager
+from urllib.parse import urlsplit
 
 import dask
 from distributed import WorkerPlugin
@@ -35,6 +39,26 @@ class LongerGILTurns(WorkerPlugin):
         sys.setswitchinterval(SWITCH_INTERVAL)
 
 
+def scheduler_address(address: str) -> str:
+    """``address`` if it is a scheduler's ``tcp://host:port``.
+
+    Raises:
+        ConfigError: Any other address (key ``scheduler``): another scheme (``tls://`` needs
+            certificates a study does not set up), no host, no port.
+    """
+    parts = urlsplit(address)
+    try:
+        port = parts.port
+    except ValueError:  # not a number, or out of range
+        port = None
+    if parts.scheme != "tcp" or not parts.hostname or port is None or parts.path:
+        raise ConfigError(
+            f"must be a Dask scheduler's address, tcp://host:port, got {address!r}",
+            key="scheduler",
+        )
+    return address
+
+
 @contextmanager
 def dask_client(scheduler: str | None = None, workers: int | None = None) -> Iterator:
     """A ``distributed.Client``: to ``scheduler`` if given, else to a new ``LocalCluster``.
@@ -44,8 +68,8 @@ def dask_client(scheduler: str | None = None, workers: int | None = None) -> Ite
         workers: Worker processes of the local cluster; by default one per core.
 
     Raises:
-        ConfigError: ``workers`` below 1, or a scheduler that cannot be reached (key
-            ``scheduler``).
+        ConfigError: ``workers`` below 1, or a scheduler address that is not ``tcp://host:port``
+            or cannot be reached (key ``scheduler``).
     """
     from distributed import Client, LocalCluster
 
@@ -53,7 +77,7 @@ def dask_client(scheduler: str | None = None, workers: int | None = None) -> Ite
         raise ConfigError(f"must be at least 1, got {workers}", key="workers")
     if scheduler is not None:
         try:
-            client = Client(scheduler, timeout="10s")
+            client = Client(scheduler_address(scheduler), timeout="10s")
         except (OSError, TimeoutError) as error:
             raise ConfigError(
                 f"cannot reach the Dask scheduler at {scheduler}: {error}", key="scheduler"

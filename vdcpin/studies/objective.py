@@ -17,6 +17,11 @@ Tuning evaluates :math:`J` on the training run (``vdcpin compare``'s trajectory 
 reports it on a held-out run: another excitation inside the joint limits (a different
 fundamental frequency, four components instead of three), so that gains fitted to one curve
 show it.
+
+Every run is bounded in wall time (:attr:`Objective.wall_time_limit`): by default
+:data:`WALL_TIME_BASE` plus :data:`WALL_TIME_PER_SECOND` per simulated second, far above what a
+run takes, so that only a run that cannot make progress meets it (it raises
+:class:`~vdcpin.exceptions.RunTimeLimitExceeded`: a failed trial, a sweep's row that raised).
 """
 
 from __future__ import annotations
@@ -29,6 +34,7 @@ import pinocchio as pin
 
 from ..baselines import BASELINE_CLASSES
 from ..comparison import desired_motion
+from ..config_file import positive_time
 from ..controllers import make_controller
 from ..exceptions import ConfigError, SimulationDiverged
 from ..metrics import compute_metrics
@@ -36,6 +42,13 @@ from ..robot import Robot
 from ..sensors import Sensors
 from ..simulation import simulate
 from ..trajectories import Trajectory, default_excitation
+
+#: The default wall-time limit of a run, s: this much...
+WALL_TIME_BASE = 60.0
+#: ... plus this much per simulated second, s/s. A 3 s run of ur5 or panda with VDC+EKF takes
+#: about 0.3-1 s alone (bench); the margin covers a loaded machine and a first run that loads
+#: its compiled kernels.
+WALL_TIME_PER_SECOND = 10.0
 
 
 @dataclass(frozen=True)
@@ -52,6 +65,8 @@ class Objective:
         control_dt: Control period, s.
         phi_noise: Motor encoder noise, rad (standard deviation).
         dphi_noise: Motor velocity noise, rad/s.
+        wall_time_limit: Largest wall time of a run, s; ``None``: :data:`WALL_TIME_BASE` plus
+            :data:`WALL_TIME_PER_SECOND` times ``duration``.
     """
 
     duration: float = 3.0
@@ -62,6 +77,7 @@ class Objective:
     control_dt: float = 1e-3
     phi_noise: float = 0.0
     dphi_noise: float = 0.0
+    wall_time_limit: float | None = None
 
     def __post_init__(self) -> None:
         for key in ("duration", "control_dt"):
@@ -70,6 +86,14 @@ class Objective:
         for key in ("energy_weight", "saturation_penalty", "divergence_penalty"):
             if not getattr(self, key) >= 0.0:
                 raise ConfigError(f"must not be negative, got {getattr(self, key)}", key=key)
+        if self.wall_time_limit is not None:
+            positive_time(self.wall_time_limit, "wall_time_limit")
+
+    def run_time_limit(self) -> float:
+        """The wall-time limit of each run, s (see :attr:`wall_time_limit`)."""
+        if self.wall_time_limit is not None:
+            return self.wall_time_limit
+        return WALL_TIME_BASE + WALL_TIME_PER_SECOND * self.duration
 
 
 def training_motion(robot: Robot, duration: float) -> tuple[Trajectory, np.ndarray]:
@@ -129,6 +153,9 @@ def score_run(
         objective: How the run is scored.
         plant: The robot simulated, if not ``robot`` (a perturbed plant).
         seed: Seed of the sensors' noise.
+
+    Raises:
+        RunTimeLimitExceeded: The run took longer than ``objective.run_time_limit()``.
     """
     trajectory, start = motion
     baseline = controller.partition("+")[0] in BASELINE_CLASSES
@@ -153,6 +180,7 @@ def score_run(
             initial_q=start,
             after=objective.after,
             progress=False,
+            wall_time_limit=objective.run_time_limit(),
         )
     except SimulationDiverged as error:
         wall = time.perf_counter() - began

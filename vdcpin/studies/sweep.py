@@ -8,6 +8,7 @@ key)::
     cases: 100          # per robot; every controller runs the same cases
     seed: 0
     duration: 3.0       # s per run
+    wall_time_limit: 90 # s of wall time per run (default: 60 s + 10 s per simulated second)
     perturbation:       # vdcpin.studies.perturbation
       mass: 0.3
       inertia: 0.3
@@ -17,14 +18,18 @@ key)::
       motor_friction: [0.5, 2.0]
       phi_noise: 1.0e-4
 
-A controller's ``gains`` file may name its robot as ``{robot}`` (one file per robot). Case
+A controller's ``gains`` file may name its robot as ``{robot}`` (one file per robot); every
+robot and every gains file is loaded before the first run, so a missing or wrong one is refused
+naming the spec and its key. A sweep holds at most :data:`MAX_RUNS` runs. Case
 ``c`` of robot ``r`` is drawn from the seed sequence ``(seed, r, c)``: the same case for
 every controller, reproducible alone. Each run is a Dask task; its row (the case, the metrics
-of ``vdcpin compare``, diverged or not, the error of a run that raised, wall time) is written to
+of ``vdcpin compare``, diverged or not, the error of a run that raised (its first line; a run
+past its wall-time limit raises too), wall time) is written to
 ``OUT/rows/`` as a Parquet file the moment it comes back, so the directory is the table
 (``pandas.read_parquet(OUT / "rows")``) at any time; a sweep started again with the same spec
-and output runs only the rows that are missing. At the end ``OUT/results.parquet`` holds the
-table and ``OUT/<robot>.png`` its figures.
+and output runs only the rows that are missing (and, with ``retry_failed``, those that
+raised). At the end, or when interrupted, ``OUT/results.parquet`` holds the table of the rows
+done.
 """
 
 from __future__ import annotations
@@ -33,7 +38,7 @@ import hashlib
 import json
 import sys
 import time
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -45,13 +50,24 @@ from tqdm.auto import tqdm
 from ..baselines import BASELINE_CLASSES, read_baseline_gains
 from ..config_file import check_keys, number, read_yaml
 from ..controllers import require_known
-from ..exceptions import ConfigError
+from ..exceptions import ConfigError, VdcpinError
 from ..vdc.gains import load_gains
 from .objective import Objective, score_run, training_motion
 from .perturbation import Perturbation, draw_case, perturbed_robot
-from .tasks import RobotSpec
+from .tasks import RobotSpec, error_text
 
-TOP_KEYS = ("robots", "controllers", "cases", "seed", "duration", "perturbation")
+TOP_KEYS = (
+    "robots",
+    "controllers",
+    "cases",
+    "seed",
+    "duration",
+    "wall_time_limit",
+    "perturbation",
+)
+#: The most runs (robots x controllers x cases) a sweep may hold: its table and its tasks are
+#: held in memory (the study of docs/studies.md has 2,100).
+MAX_RUNS = 100_000
 
 
 @dataclass(frozen=True)
@@ -73,6 +89,8 @@ class SweepSpec:
     seed: int = 0
     duration: float = 3.0
     perturbation: Perturbation = Perturbation()
+    wall_time_limit: float | None = None
+    file: str = field(default="<sweep>", compare=False)
 
     @classmethod
     def load(cls, path: str | Path) -> SweepSpec:
@@ -98,6 +116,13 @@ class SweepSpec:
             raise ConfigError(
                 f"must be a whole number >= 1, got {cases!r}", file=file, key="cases"
             )
+        if len(robots) * len(controllers) * cases > MAX_RUNS:
+            raise ConfigError(
+                f"{len(robots)} robots x {len(controllers)} controllers x {cases} cases is more "
+                f"than the {MAX_RUNS:,} runs a sweep may hold",
+                file=file,
+                key="cases",
+            )
         seed = top.get("seed", 0)
         if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
             raise ConfigError(f"must be a whole number >= 0, got {seed!r}", file=file, key="seed")
@@ -105,7 +130,35 @@ class SweepSpec:
         if not duration > 0.0:
             raise ConfigError(f"must be positive, got {duration}", file=file, key="duration")
         perturbation = Perturbation.parse(top.get("perturbation"), file)
-        return cls(robots, controllers, cases, seed, duration, perturbation)
+        limit = top.get("wall_time_limit")
+        if limit is not None:
+            limit = number(limit, file, None, "wall_time_limit")
+            if not 0.0 < limit < np.inf:
+                raise ConfigError(
+                    f"must be a positive number of seconds, got {limit}",
+                    file=file,
+                    key="wall_time_limit",
+                )
+        return cls(robots, controllers, cases, seed, duration, perturbation, limit, file)
+
+    def check_inputs(self) -> None:
+        """Load every robot and every gains file of the spec, as the runs will.
+
+        Raises:
+            ConfigError: A robot or a gains file that cannot be loaded, naming the spec file
+                and its key (``robots[i]``, ``controllers[i].gains``).
+        """
+        for r, robot_spec in enumerate(self.robots):
+            try:
+                robot = robot_spec.load()
+            except VdcpinError as error:
+                raise ConfigError(str(error), file=self.file, key=f"robots[{r}]") from error
+            for c, controller_spec in enumerate(self.controllers):
+                try:
+                    _gains(controller_spec, robot)
+                except VdcpinError as error:
+                    key = f"controllers[{c}].gains"
+                    raise ConfigError(str(error), file=self.file, key=key) from error
 
     def runs(self) -> list[tuple[int, int, int]]:
         """Every run: (robot, controller, case) indices."""
@@ -189,7 +242,10 @@ def run_case(spec: SweepSpec, robot: int, controller: int, case: int) -> dict:
             }
         )
         objective = Objective(
-            duration=spec.duration, phi_noise=drawn.phi_noise, dphi_noise=drawn.dphi_noise
+            duration=spec.duration,
+            phi_noise=drawn.phi_noise,
+            dphi_noise=drawn.dphi_noise,
+            wall_time_limit=spec.wall_time_limit,
         )
         score = score_run(
             nominal,
@@ -212,7 +268,7 @@ def run_case(spec: SweepSpec, robot: int, controller: int, case: int) -> dict:
             }
         )
     except Exception as error:  # noqa: BLE001 - a run that raises is a row with its error
-        row.update({"diverged": None, "error": f"{type(error).__name__}: {error}"})
+        row.update({"diverged": None, "error": error_text(error)})
     row["wall_time"] = time.perf_counter() - began
     return row
 
@@ -275,7 +331,12 @@ def read_table(out: Path) -> pd.DataFrame:
 
 
 def sweep(
-    spec: SweepSpec, out: Path, *, client=None, progress: bool | None = None
+    spec: SweepSpec,
+    out: Path,
+    *,
+    client=None,
+    progress: bool | None = None,
+    retry_failed: bool = False,
 ) -> pd.DataFrame:
     """Run every missing row of ``spec`` into ``out`` and return the whole table.
 
@@ -283,36 +344,47 @@ def sweep(
         spec: The sweep.
         out: Output directory (``rows/``, ``results.parquet``, figures).
         client: A ``distributed.Client``; ``None``: in this process.
-        progress: Show a progress bar (runs done, diverged so far, time left); by default
-            when stderr is a terminal.
+        progress: Show a progress bar (runs done, diverged and raised so far, time left); by
+            default when stderr is a terminal.
+        retry_failed: Run again the rows that raised.
+
+    Raises:
+        ConfigError: A robot or gains file of the spec cannot be loaded (before any run).
+        KeyboardInterrupt: Interrupted; ``results.parquet`` then holds the rows done.
     """
+    spec.check_inputs()
     rows = Path(out) / "rows"
     rows.mkdir(parents=True, exist_ok=True)
     done = {part.stem for part in rows.glob("*.parquet")}
+    if retry_failed:
+        table = read_table(out)
+        done -= set(table.loc[table["error"].notna(), "key"])
     missing = [run for run in spec.runs() if spec.key(*run) not in done]
     total = len(spec.runs())
     show = progress if progress is not None else sys.stderr.isatty()
     bar = tqdm(total=total, initial=total - len(missing), unit="run", disable=not show)
-    diverged = 0
+    diverged = raised = 0
     try:
         for row in _results(spec, missing, client):
             _write_row(row, rows)
             diverged += bool(row.get("diverged"))
-            bar.set_postfix(diverged=diverged, refresh=False)
+            raised += row.get("error") is not None
+            bar.set_postfix(diverged=diverged, raised=raised, refresh=False)
             bar.update(1)
-    finally:
+    finally:  # interrupted too: the table of the rows done
         bar.close()
-    table = read_table(out)
-    table.to_parquet(Path(out) / "results.parquet", index=False)
+        table = read_table(out)
+        table.to_parquet(Path(out) / "results.parquet", index=False)
     return table
 
 
 def summarise(table: pd.DataFrame) -> pd.DataFrame:
-    """Per robot and controller: runs, runs diverged (or raised), and the median and 95th
-    percentile of the after-transient RMS of the runs that stayed, rad."""
+    """Per robot and controller: runs, runs diverged, runs that raised (no metrics), and the
+    median and 95th percentile of the after-transient RMS of the runs that stayed, rad."""
     return table.groupby(["robot", "controller"]).agg(
         runs=("key", "size"),
-        diverged=("diverged", lambda d: int((~d.eq(False)).sum())),
+        diverged=("diverged", lambda d: int(d.eq(True).sum())),
+        raised=("error", lambda e: int(e.notna().sum())),
         median=("rms_after", "median"),
         p95=("rms_after", lambda r: r.quantile(0.95)),
     )

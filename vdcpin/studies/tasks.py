@@ -18,6 +18,17 @@ from .objective import Objective, Score, held_out_motion, score_run, training_mo
 #: The runs a tuning trial can be scored on.
 MOTIONS = {"training": training_motion, "held-out": held_out_motion}
 
+#: The longest error text a row or a trial keeps, characters: its first line, cut there.
+ERROR_CHARS = 300
+
+
+def error_text(error: BaseException) -> str:
+    """``error`` as a row's or a trial's reason: its type and the first line of its message,
+    at most :data:`ERROR_CHARS` characters (never a whole file's text, never a traceback)."""
+    message = str(error).strip().partition("\n")[0]
+    text = f"{type(error).__name__}: {message}" if message else type(error).__name__
+    return text if len(text) <= ERROR_CHARS else text[: ERROR_CHARS - 1] + "…"
+
 
 @dataclass(frozen=True)
 class RobotSpec:
@@ -53,3 +64,14 @@ def score_gains(
     return score_run(
         robot, controller, gains, MOTIONS[motion](robot, objective.duration), objective
     )
+
+
+def try_score_gains(
+    spec: RobotSpec, controller: str, gains: object, objective: Objective, motion: str
+) -> Score | str:
+    """:func:`score_gains`, or the :func:`error_text` of what it raised: a task's failure
+    comes back as data, whatever its exception's class (not every one survives pickling)."""
+    try:
+        return score_gains(spec, controller, gains, objective, motion)
+    except Exception as error:  # noqa: BLE001 - a failed trial is data
+        return error_text(error)

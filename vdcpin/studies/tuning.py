@@ -11,10 +11,14 @@ in this process.
 The study lives in an Optuna storage: SQLite under the output directory by default (one file,
 nothing to start), or any RDB URL several machines share. Started again with the same storage
 and name, it runs only the trials still missing from the budget; trials an interrupted run
-left running are marked failed. The best gains are written as a file that ``vdcpin compare``
-takes (``--gains`` for VDC, ``--baseline-gains`` for a baseline), and scored on the held-out
-motion. Beside them: ``tune.json`` (the start and the best), ``trials.csv`` (every trial,
-Optuna's table) and ``history.png`` (Optuna's optimisation history).
+left running are marked failed, and a run interrupted (Ctrl-C) tells the trials it had in flight
+failed before it stops, and writes the best gains so far and ``trials.csv``. A trial whose run
+raised (past its wall-time limit too: :class:`~vdcpin.studies.objective.Objective`) is a failed
+trial with its error, the first line of it, in its ``error`` attribute. The best gains are
+written as a file that ``vdcpin compare`` takes (``--gains`` for VDC, ``--baseline-gains`` for
+a baseline), and scored on the held-out motion. Beside them: ``tune.json`` (the start and the
+best), ``trials.csv`` (every trial, Optuna's table) and ``history.png`` (Optuna's optimisation
+history).
 """
 
 from __future__ import annotations
@@ -27,11 +31,11 @@ from pathlib import Path
 import optuna
 from tqdm.auto import tqdm
 
-from ..exceptions import ConfigError
+from ..exceptions import ConfigError, VdcpinError
 from ..plots import plot_tuning_history
 from .objective import Objective, Score
 from .space import SearchSpace, search_space
-from .tasks import RobotSpec, score_gains
+from .tasks import RobotSpec, error_text, score_gains, try_score_gains
 
 
 @dataclass
@@ -66,6 +70,31 @@ class TuneReport:
 _FINISHED = (optuna.trial.TrialState.COMPLETE, optuna.trial.TrialState.FAIL)
 
 
+def open_storage(url: str) -> optuna.storages.RDBStorage:
+    """The Optuna storage at ``url`` (an SQLAlchemy URL), opened.
+
+    Raises:
+        ConfigError: ``url`` is not a database URL, its driver is not installed, or the
+            database cannot be opened (key ``storage``).
+    """
+    import sqlalchemy.exc
+
+    try:
+        return optuna.storages.RDBStorage(url)
+    except (ImportError, sqlalchemy.exc.SQLAlchemyError, ValueError) as error:
+        raise ConfigError(
+            f"cannot open the Optuna storage {url!r} ({error_text(error)}); it takes a database "
+            "URL with its driver installed, such as sqlite:///study.db or "
+            "postgresql://user@host/db (with psycopg2)",
+            key="storage",
+        ) from error
+
+
+def default_storage(out: Path) -> str:
+    """The storage of a study written under ``out``: one SQLite file."""
+    return f"sqlite:///{(out / 'study.db').resolve()}"
+
+
 def _factors(space: SearchSpace, trial) -> dict[str, float]:
     return {f.name: trial.suggest_float(f.name, f.low, f.high, log=True) for f in space.factors}
 
@@ -76,7 +105,7 @@ def tune(
     trials: int,
     *,
     out: Path,
-    storage: str | None = None,
+    storage: str | optuna.storages.RDBStorage | None = None,
     study_name: str | None = None,
     objective: Objective | None = None,
     space: SearchSpace | None = None,
@@ -91,13 +120,19 @@ def tune(
         controller: A controller name.
         trials: The budget: trials the study holds when this ends (at least 1).
         out: Output directory (the SQLite study by default, the gains file, the report).
-        storage: An Optuna storage URL; by default ``sqlite:///OUT/study.db``.
+        storage: An Optuna storage URL or an opened storage (:func:`open_storage`); by
+            default :func:`default_storage`.
         study_name: The study's name; by default ``<robot>-<controller>``.
         objective: How runs are scored; :class:`Objective` by default.
         space: The search space; by default :func:`search_space` from the found gains.
         client: A ``distributed.Client``; ``None``: in this process.
         seed: The sampler's seed.
         progress: Show a progress bar (tqdm); by default when stderr is a terminal.
+
+    Raises:
+        ConfigError: A bad budget or storage, or a study of that name made for another space.
+        KeyboardInterrupt: Interrupted: the trials in flight told failed, the best gains so
+            far and ``trials.csv`` written.
     """
     if not int(trials) >= 1:
         raise ConfigError(f"must be at least 1, got {trials}", key="trials")
@@ -105,7 +140,8 @@ def tune(
     robot = spec.load()
     space = space or search_space(robot, controller)
     out.mkdir(parents=True, exist_ok=True)
-    storage = storage or f"sqlite:///{(out / 'study.db').resolve()}"
+    if not isinstance(storage, optuna.storages.RDBStorage):
+        storage = open_storage(storage or default_storage(out))
     name = study_name or f"{robot.name}-{controller}"
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     study = optuna.create_study(
@@ -119,7 +155,7 @@ def tune(
     recorded = study.user_attrs.get("study")
     if recorded is not None and recorded != json.loads(json.dumps(described)):
         raise ConfigError(
-            f"study {name!r} in {storage} was made for {recorded}, not {described}",
+            f"study {name!r} in {storage.url} was made for {recorded}, not {described}",
             key="study_name",
         )
     study.set_user_attr("study", described)
@@ -141,11 +177,18 @@ def tune(
     )
     try:
         _run_trials(study, space, spec, controller, objective, remaining, client, bar)
+    except KeyboardInterrupt:
+        _write_best(study, space, robot, out)  # what was finished, readable
+        raise
     finally:
         bar.close()
-    best_gains = space.gains(study.best_params)
-    path = out / (f"{robot.name}.gains.yaml" if space.is_vdc else f"{robot.name}.baselines.yaml")
-    path.write_text(space.gains_file(robot, best_gains))
+    best_gains, path = _write_best(study, space, robot, out)
+    if best_gains is None:
+        last = study.trials[-1].user_attrs.get("error", "")
+        raise VdcpinError(
+            f"no trial of study {name!r} completed (the last: {last}); "
+            f"{out / 'trials.csv'} has every trial"
+        )
     report = TuneReport(
         controller,
         len(study.get_trials(deepcopy=False, states=_FINISHED)),
@@ -156,68 +199,81 @@ def tune(
     (out / "tune.json").write_text(
         json.dumps({**asdict(report), "gains_file": str(path), **described}, indent=2)
     )
-    study.trials_dataframe().to_csv(out / "trials.csv", index=False)
     plot_tuning_history(study, out / "history")
     return report
 
 
+def _write_best(study, space: SearchSpace, robot, out: Path) -> tuple[object, Path]:
+    """Write ``trials.csv`` and the best gains so far (if a trial completed); return them
+    and their file."""
+    study.trials_dataframe().to_csv(out / "trials.csv", index=False)
+    path = out / (f"{robot.name}.gains.yaml" if space.is_vdc else f"{robot.name}.baselines.yaml")
+    if not study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.COMPLETE,)):
+        return None, path
+    gains = space.gains(study.best_params)
+    path.write_text(space.gains_file(robot, gains))
+    return gains, path
+
+
 def _run_trials(study, space, spec, controller, objective, remaining, client, bar) -> None:
     """Ask, run and tell ``remaining`` trials: as many in flight as the client has workers.
-    A trial whose run raises is told failed (its error kept), and the study goes on."""
+    A trial whose run raises is told failed (its error kept), and the study goes on;
+    interrupted, the trials in flight are told failed (error ``interrupted``)."""
+    in_flight = {}  # the trials asked and not told, by their task's key
 
-    def task(trial):
-        gains = space.gains(_factors(space, trial))
-        return score_gains, spec, controller, gains, objective, "training"
-
-    if client is None:
-        for _ in range(max(remaining, 0)):
-            trial = study.ask()
-            function, *arguments = task(trial)
-            try:
-                result = function(*arguments)
-            except Exception as error:  # noqa: BLE001 - a failed trial is data
-                _fail(study, trial, error, bar)
-                continue
-            _tell(study, trial, result, bar)
-        return
-    from distributed import as_completed
-
-    slots = max(1, len(client.scheduler_info()["workers"]))
-    running, trials = as_completed(), {}
-
-    def submit() -> None:
+    def ask():
         trial = study.ask()
-        function, *arguments = task(trial)
-        future = client.submit(function, *arguments, pure=False)
-        trials[future.key] = trial
-        running.add(future)
+        gains = space.gains(_factors(space, trial))
+        return trial, (spec, controller, gains, objective, "training")
 
-    for _ in range(min(slots, max(remaining, 0))):
-        submit()
-    asked = min(slots, max(remaining, 0))
-    for future in running:
-        trial = trials.pop(future.key)
-        try:
-            result = future.result()
-        except Exception as error:  # noqa: BLE001 - a failed trial is data
-            _fail(study, trial, error, bar)
-        else:
-            _tell(study, trial, result, bar)
-        if asked < remaining:
+    try:
+        if client is None:
+            for number in range(max(remaining, 0)):
+                trial, arguments = ask()
+                in_flight[number] = trial
+                result = try_score_gains(*arguments)
+                _tell(study, in_flight.pop(number), result, bar)
+            return
+        from distributed import as_completed
+
+        slots = max(1, len(client.scheduler_info()["workers"]))
+        running = as_completed()
+
+        def submit() -> None:
+            trial, arguments = ask()
+            future = client.submit(try_score_gains, *arguments, pure=False)
+            in_flight[future.key] = trial
+            running.add(future)
+
+        asked = min(slots, max(remaining, 0))
+        for _ in range(asked):
             submit()
-            asked += 1
+        for future in running:
+            try:
+                result = future.result()
+            except Exception as error:  # noqa: BLE001 - a lost worker: a failed trial
+                result = error_text(error)
+            _tell(study, in_flight.pop(future.key), result, bar)
+            if asked < remaining:
+                submit()
+                asked += 1
+    except KeyboardInterrupt:
+        for trial in in_flight.values():
+            trial.set_user_attr("error", "interrupted")
+            study.tell(trial, state=optuna.trial.TrialState.FAIL)
+        raise
 
 
-def _tell(study, trial, result: Score, bar) -> None:
+def _tell(study, trial, result: Score | str, bar) -> None:
+    """Tell ``trial``'s score, or that it failed (``result``: its error)."""
+    if isinstance(result, str):
+        trial.set_user_attr("error", result)
+        study.tell(trial, state=optuna.trial.TrialState.FAIL)
+        bar.done(diverged=False)
+        return
     trial.set_user_attr("score", asdict(result))
     study.tell(trial, result.value)
     bar.done(diverged=result.diverged_at is not None)
-
-
-def _fail(study, trial, error: Exception, bar) -> None:
-    trial.set_user_attr("error", f"{type(error).__name__}: {error}")
-    study.tell(trial, state=optuna.trial.TrialState.FAIL)
-    bar.done(diverged=False)
 
 
 def _both(spec, controller, gains, objective, client) -> dict:

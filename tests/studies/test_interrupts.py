@@ -1,0 +1,87 @@
+"""Ctrl-C in ``vdcpin sweep`` and ``vdcpin tune``: a real process, interrupted with SIGINT, leaves
+what it finished written and readable."""
+
+from __future__ import annotations
+
+import signal
+import subprocess
+import sys
+import time
+from collections.abc import Callable
+
+import numpy as np
+import optuna
+import pandas as pd
+import yaml
+
+from vdcpin.baselines import BASELINE_CLASSES, read_baseline_gains
+from vdcpin.robot import load_robot
+from vdcpin.studies.space import search_space
+
+
+def interrupt(argv: list[str], ready: Callable[[], bool], timeout: float = 240.0):
+    """Run ``vdcpin ARGV`` in a process, send it SIGINT once ``ready()``, return it ended."""
+    process = subprocess.Popen(
+        [sys.executable, "-m", "vdcpin.apps.cli", *argv],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        end = time.monotonic() + timeout
+        while not ready():
+            assert process.poll() is None, process.communicate()
+            assert time.monotonic() < end, "never ready"
+            time.sleep(0.2)
+        process.send_signal(signal.SIGINT)
+        stdout, stderr = process.communicate(timeout=60)
+    finally:
+        process.kill()
+    return process.returncode, stdout, stderr
+
+
+def test_an_interrupted_sweep_writes_the_table_of_the_rows_done(tmp_path):
+    spec = {"robots": ["paper_2dof"], "controllers": ["pd-gravity"], "cases": 500}
+    path, out = tmp_path / "spec.yaml", tmp_path / "out"
+    path.write_text(yaml.safe_dump({**spec, "duration": 0.2}))
+    rows = out / "rows"
+    code, stdout, _ = interrupt(
+        ["sweep", str(path), "--workers", "0", "--out", str(out)],
+        lambda: len(list(rows.glob("*.parquet"))) >= 3,
+    )
+    assert code != 0
+    table = pd.read_parquet(out / "results.parquet")
+    done = len(list(rows.glob("*.parquet")))
+    assert 3 <= len(table) == done < 500 and table["error"].isna().all()
+    assert f"{done} of 500 runs done" in stdout
+
+
+def test_an_interrupted_tune_leaves_its_study_consistent_and_its_best_gains(tmp_path):
+    out = tmp_path / "out"
+    storage = f"sqlite:///{out / 'study.db'}"
+    state = optuna.trial.TrialState
+
+    def completed() -> int:
+        if not (out / "study.db").exists():
+            return 0
+        try:
+            study = optuna.load_study(study_name="paper_2dof-fl", storage=storage)
+        except (KeyError, ValueError):  # not made yet
+            return 0
+        return len(study.get_trials(deepcopy=False, states=(state.COMPLETE,)))
+
+    argv = ["tune", "--robot", "paper_2dof", "--controller", "fl", "--trials", "500"]
+    code, stdout, _ = interrupt(
+        [*argv, "--duration", "0.3", "--workers", "0", "--out", str(out)],
+        lambda: completed() >= 2,
+    )
+    study = optuna.load_study(study_name="paper_2dof-fl", storage=storage)
+    states = [t.state for t in study.trials]
+    assert state.RUNNING not in states and len(states) < 500  # the one in flight told failed
+    trials = pd.read_csv(out / "trials.csv")
+    assert len(trials) == len(states)
+    robot = load_robot("paper_2dof")
+    written = read_baseline_gains(robot, BASELINE_CLASSES["fl"], out / "paper_2dof.baselines.yaml")
+    best = search_space(robot, "fl").gains(study.best_params)  # the best so far
+    np.testing.assert_allclose(written.poles, best.poles, rtol=1e-12)
+    assert code != 0 and "best gains so far" in stdout
