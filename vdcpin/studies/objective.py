@@ -45,9 +45,9 @@ from ..trajectories import Trajectory, default_excitation
 
 #: The default wall-time limit of a run, s: this much...
 WALL_TIME_BASE = 60.0
-#: ... plus this much per simulated second, s/s. A 3 s run of ur5 or panda with VDC+EKF takes
-#: about 0.3-1 s alone (bench); the margin covers a loaded machine and a first run that loads
-#: its compiled kernels.
+#: ... plus this much per simulated second, s/s. A 3 s run takes 0.16-1.8 s (paper_2dof, ur5
+#: and panda with vdc-ekf and fl+ekf, measured on 2 cores at a load of 6): 50 times that, for a
+#: loaded machine and a first run that loads its compiled kernels.
 WALL_TIME_PER_SECOND = 10.0
 
 
