@@ -5,7 +5,6 @@ from __future__ import annotations
 import subprocess
 import sys
 import time
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -161,16 +160,17 @@ def test_a_gains_file_may_name_its_robot(tmp_path):
     assert table.loc["torque-pd+ekf", "rms_after"] > 2 * table.loc["torque-pd", "rms_after"]
 
 
-DASK = str(Path(sys.executable).with_name("dask"))  # the ordinary command, of this environment
+#: ``dask scheduler``, of this interpreter (its ``dask`` script may be another environment's)
+DASK_SCHEDULER = [sys.executable, "-m", "distributed.cli.dask_scheduler"]
 
 
 @pytest.fixture
 def dask_cluster(tmp_path):
-    """A real scheduler and two workers on 127.0.0.1, started with the dask commands."""
+    """A real scheduler and two workers on 127.0.0.1, started as the dask commands do."""
     scheduler_file = tmp_path / "scheduler.json"
     common = ["--no-dashboard"]
     scheduler = subprocess.Popen(
-        [DASK, "scheduler", "--host", "127.0.0.1",
+        [*DASK_SCHEDULER, "--host", "127.0.0.1",
          "--port", "0", "--scheduler-file", str(scheduler_file), *common],
         stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
     )  # fmt: skip

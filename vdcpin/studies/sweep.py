@@ -54,7 +54,7 @@ from ..exceptions import ConfigError, VdcpinError
 from ..vdc.gains import load_gains
 from .objective import Objective, score_run, training_motion
 from .perturbation import Perturbation, draw_case, perturbed_robot
-from .tasks import RobotSpec, error_text
+from .tasks import RobotSpec, error_text, first_line
 
 TOP_KEYS = (
     "robots",
@@ -152,13 +152,14 @@ class SweepSpec:
             try:
                 robot = robot_spec.load()
             except VdcpinError as error:
-                raise ConfigError(str(error), file=self.file, key=f"robots[{r}]") from error
+                reason = first_line(str(error))
+                raise ConfigError(reason, file=self.file, key=f"robots[{r}]") from error
             for c, controller_spec in enumerate(self.controllers):
                 try:
                     _gains(controller_spec, robot)
                 except VdcpinError as error:
                     key = f"controllers[{c}].gains"
-                    raise ConfigError(str(error), file=self.file, key=key) from error
+                    raise ConfigError(first_line(str(error)), file=self.file, key=key) from error
 
     def runs(self) -> list[tuple[int, int, int]]:
         """Every run: (robot, controller, case) indices."""

@@ -22,12 +22,17 @@ MOTIONS = {"training": training_motion, "held-out": held_out_motion}
 ERROR_CHARS = 300
 
 
+def first_line(text: str) -> str:
+    """The first line of ``text``, at most :data:`ERROR_CHARS` characters (never a whole
+    file's text, never a traceback)."""
+    line = text.strip().partition("\n")[0]
+    return line if len(line) <= ERROR_CHARS else line[: ERROR_CHARS - 1] + "…"
+
+
 def error_text(error: BaseException) -> str:
-    """``error`` as a row's or a trial's reason: its type and the first line of its message,
-    at most :data:`ERROR_CHARS` characters (never a whole file's text, never a traceback)."""
-    message = str(error).strip().partition("\n")[0]
-    text = f"{type(error).__name__}: {message}" if message else type(error).__name__
-    return text if len(text) <= ERROR_CHARS else text[: ERROR_CHARS - 1] + "…"
+    """``error`` as a row's or a trial's reason: its type and the :func:`first_line` of its
+    message."""
+    return first_line(f"{type(error).__name__}: {error}")
 
 
 @dataclass(frozen=True)

@@ -35,7 +35,7 @@ from ..exceptions import ConfigError, VdcpinError
 from ..plots import plot_tuning_history
 from .objective import Objective, Score
 from .space import SearchSpace, search_space
-from .tasks import RobotSpec, error_text, score_gains, try_score_gains
+from .tasks import RobotSpec, error_text, try_score_gains
 
 
 @dataclass
@@ -280,13 +280,16 @@ def _both(spec, controller, gains, objective, client) -> dict:
     """The score of ``gains`` on the training and the held-out motion."""
     motions = ("training", "held-out")
     if client is None:
-        scores = [score_gains(spec, controller, gains, objective, m) for m in motions]
+        scores = [try_score_gains(spec, controller, gains, objective, m) for m in motions]
     else:
         futures = [
-            client.submit(score_gains, spec, controller, gains, objective, m, pure=False)
+            client.submit(try_score_gains, spec, controller, gains, objective, m, pure=False)
             for m in motions
         ]
         scores = [future.result() for future in futures]
+    for motion, score in zip(motions, scores, strict=True):
+        if isinstance(score, str):
+            raise VdcpinError(f"the {motion} run of {controller} raised: {score}")
     return {m: s.value for m, s in zip(motions, scores, strict=True)} | {
         f"{m} rms_after": s.rms_after for m, s in zip(motions, scores, strict=True)
     }
