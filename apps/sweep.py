@@ -63,6 +63,9 @@ def run(args: argparse.Namespace) -> int:
         raise
     summary = summarise(table)
     print(summary.to_string(float_format=lambda x: f"{x:.3g}"))
+    if summary["raised"].any():
+        print(f"{summary['raised'].sum()} runs raised (their errors: report.html); "
+              "--retry-failed runs them again")  # fmt: skip
     print(f"wrote {out / 'results.parquet'}")
     pngs, skipped = [], []
     for robot in table["robot"].unique():

@@ -261,6 +261,7 @@ def test_a_sweep_whose_every_run_raised_counts_them_and_still_writes_its_report(
     path.write_text(yaml.safe_dump({**SPEC, "cases": 2}))
     argv = ["sweep", str(path), "--workers", "0", "--out", str(out)]
     assert main([*argv, "--wall-time-limit", "1e-4"]) == 0
+    assert "4 runs raised (their errors: report.html); --retry-failed" in capsys.readouterr().out
     page = read_page(out / "report.html")
     header = page.cells.index("p95 RMS [rad]")
     row = page.cells.index("vdc-ekf", header)
