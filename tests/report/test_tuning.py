@@ -25,6 +25,7 @@ TRIALS = pd.DataFrame(
         "value": [0.02, 0.005, float("nan")],
         "state": ["COMPLETE", "COMPLETE", "FAIL"],
         "params_poles": [1.0, 2.5, 7.0],
+        "user_attrs_error": [float("nan"), float("nan"), "RunTimeLimitExceeded: run stopped"],
     }
 )
 
@@ -40,5 +41,8 @@ def test_the_tuning_report_shows_both_scores_the_factors_and_every_trial(tmp_pat
     gains = cells.index("poles")
     assert cells[gains : gains + 3] == ["poles", "2.5", "0.1 – 10"]
     trials = cells.index("trial")
-    assert cells[trials : trials + 4] == ["trial", "state", "J [rad]", "poles"]
-    assert cells[trials + 12 : trials + 16] == ["2", "FAIL", "nan", "7"]
+    assert cells[trials : trials + 5] == ["trial", "state", "J [rad]", "poles", "error"]
+    assert cells[trials + 5 : trials + 10] == ["0", "COMPLETE", "0.02", "1", "—"]
+    assert cells[trials + 15 : trials + 20] == [
+        "2", "FAIL", "nan", "7", "RunTimeLimitExceeded: run stopped"
+    ]  # fmt: skip

@@ -42,13 +42,18 @@ def factors(tune: dict) -> str:
 
 
 def trials_table(trials: pd.DataFrame) -> str:
-    """Every trial: its number, state, J and factors (Optuna's ``trials_dataframe``)."""
+    """Every trial: its number, state, J, factors (Optuna's ``trials_dataframe``) and, for a
+    trial that failed, why."""
     columns = ["number", "state", "value"] + [c for c in trials if c.startswith("params_")]
     headers = ["trial", "state", "J [rad]"] + [c.removeprefix("params_") for c in columns[3:]]
     rows = [
         [number(row[c].item() if hasattr(row[c], "item") else row[c]) for c in columns]
         for _, row in trials.iterrows()
     ]
+    if "user_attrs_error" in trials:  # a study with a failed trial
+        headers.append("error")
+        for cells, error in zip(rows, trials["user_attrs_error"], strict=True):
+            cells.append(number(error if isinstance(error, str) else None))
     return table(headers, rows)
 
 
