@@ -44,6 +44,19 @@ def test_the_sweep_report_counts_the_diverged_and_marks_the_best_median(tmp_path
     row = cells.index("ct", header)
     assert cells[row - 1 : row + 6] == ["paper_2dof", "ct", "3", "0", "1", "0.03", "0.039"]
     assert page.classes[row + 4] == ""
-    assert ["k5", "ValueError: a bad case"] == cells[cells.index("k5") : cells.index("k5") + 2]
+    errors = cells.index("first run") + 1
+    assert cells[errors:] == ["ValueError: a bad case", "1", "k5"]
     data = json.loads(page.json)
     assert data["spec"]["seed"] == 4 and len(data["summary"]) == 2
+
+
+def test_the_runs_that_raised_are_one_row_per_error_the_most_frequent_first(tmp_path):
+    """2,100 runs that raised the same error are one row, not 2,100."""
+    errors = [None, "B: once", "A: thrice", "A: thrice", None, "A: thrice"]
+    results = RESULTS.assign(error=errors, diverged=[False, None, None, None, False, None])
+    path = write_sweep_report(
+        asdict(SPEC), results, summarise(results), [], tmp_path / "report.html"
+    )
+    cells = read_page(path).cells
+    first = cells.index("first run") + 1
+    assert cells[first:] == ["A: thrice", "3", "k2", "B: once", "1", "k1"]

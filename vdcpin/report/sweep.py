@@ -43,14 +43,18 @@ def summary_table(summary: pd.DataFrame) -> str:
 
 
 def errors_table(table_: pd.DataFrame) -> str:
-    """The runs that raised, with their error (none: a line saying so)."""
+    """The errors of the runs that raised, one row per error, the most frequent first, with
+    how many runs raised it and the first of them (none: a line saying so)."""
     raised = table_[table_["error"].fillna("") != ""]
     if raised.empty:
         return "<p>No run raised an error.</p>"
+    counts = raised.groupby("error")["key"].agg(["size", "min"])
+    counts = counts.sort_values("size", ascending=False, kind="stable")
     rows = [
-        [html.escape(str(r["key"])), html.escape(str(r["error"]))] for _, r in raised.iterrows()
+        [html.escape(str(error)), number(int(entry["size"])), html.escape(str(entry["min"]))]
+        for error, entry in counts.iterrows()
     ]
-    return table(["run", "error"], rows)
+    return table(["error", "runs", "first run"], rows)
 
 
 def spec_settings(spec: dict) -> dict:
