@@ -58,8 +58,9 @@ def run(args: argparse.Namespace) -> int:
         with nullcontext() if in_process else dask_client(args.scheduler, args.workers) as client:
             table = sweep(spec, out, client=client, retry_failed=args.retry_failed)
     except KeyboardInterrupt:
-        done = len(read_table(out))
-        print(f"wrote {out / 'results.parquet'}: {done} of {len(spec.runs())} runs done")
+        if (out / "results.parquet").exists():  # else interrupted before the first run
+            done = len(read_table(out))
+            print(f"wrote {out / 'results.parquet'}: {done} of {len(spec.runs())} runs done")
         raise
     summary = summarise(table)
     print(summary.to_string(float_format=lambda x: f"{x:.3g}"))

@@ -96,7 +96,8 @@ def run(args: argparse.Namespace) -> int:
                 seed=args.seed,
             )
     except KeyboardInterrupt:
-        print(f"wrote {out / 'trials.csv'} and the best gains so far in {out}")
+        if (out / "trials.csv").exists():  # else interrupted before the first trial
+            print(f"wrote {out / 'trials.csv'} and the best gains so far in {out}")
         raise
     print(report.summary())
     print(f"wrote {report.gains_file}")
