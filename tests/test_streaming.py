@@ -2,6 +2,10 @@
 
 from __future__ import annotations
 
+import signal
+import subprocess
+import sys
+import time
 import tracemalloc
 from dataclasses import fields
 
@@ -13,7 +17,7 @@ import vdcpin
 from vdcpin.baselines import PDGravity
 from vdcpin.result import Result
 from vdcpin.simulation import simulate
-from vdcpin.trajectories import paper_trajectory
+from vdcpin.trajectories import Sinusoid, paper_trajectory
 from vdcpin.vdc.controller import VDCController
 
 
@@ -108,3 +112,83 @@ def test_a_log_of_every_kth_tick_keeps_those_ticks_and_the_metrics_of_every_one(
         compute_metrics(kept, after=0.2)
     with pytest.raises(vdcpin.ConfigError, match="key 'log_every'"):
         paper_run(log_every=0)
+
+
+class StopsAt:
+    """A PD-gravity controller interrupted (as by Ctrl-C) at its tick ``tick``."""
+
+    def __init__(self, robot, tick: int) -> None:
+        self.inner, self.tick, self.dt = PDGravity(robot, dt=1e-3), tick, 1e-3
+        self.seen = 0
+
+    def reset(self) -> None:
+        self.inner.reset()
+        self.seen = 0
+
+    def update(self, t, reference, state) -> np.ndarray:
+        self.seen += 1
+        if self.seen > self.tick:
+            raise KeyboardInterrupt
+        return self.inner.update(t, reference, state)
+
+
+def test_a_stream_reused_after_an_interrupted_run_holds_the_new_run_only(tmp_path):
+    """A run interrupted at tick 150 (blocks of 64), then another run with other settings
+    into the same directory: the directory holds the second run, row for row as in memory
+    (it used to read the first run's leftover rows)."""
+    robot = vdcpin.load_robot("paper_2dof")
+    with pytest.raises(KeyboardInterrupt):
+        simulate(robot, StopsAt(robot, 150), paper_trajectory(), duration=1.0,
+                 stream=tmp_path / "run", block=64)  # fmt: skip
+    other = Sinusoid(offset=0.0, amplitude=[0.1, 0.2], frequency=[2.0, 3.0], phase=[0.0, 0.0])
+    fresh = lambda **stream: simulate(  # noqa: E731
+        robot, PDGravity(robot, dt=1e-3), other, duration=0.1, **stream
+    )
+    streamed = fresh(stream=tmp_path / "run", block=64)
+    memory = fresh()
+    reopened = Result.load_stream(tmp_path / "run")
+    for name, value in memory.signals.items():
+        np.testing.assert_array_equal(streamed[name], value, err_msg=name)
+        np.testing.assert_array_equal(reopened[name], value, err_msg=name)
+    assert reopened.info["complete"] and reopened.info["duration"] == 0.1
+
+
+STREAMING = """
+import sys
+import vdcpin
+from vdcpin.baselines import PDGravity
+from vdcpin.simulation import simulate
+from vdcpin.trajectories import paper_trajectory
+
+robot = vdcpin.load_robot("paper_2dof")
+simulate(robot, PDGravity(robot, dt=1e-3), paper_trajectory(), duration=1e4,
+         stream=sys.argv[1], block=200)
+"""
+
+
+@pytest.mark.parametrize("how", [signal.SIGINT, signal.SIGKILL], ids=["ctrl-c", "kill"])
+def test_a_streamed_run_interrupted_is_readable_up_to_its_last_block(how, tmp_path):
+    """A real process streaming a long run, interrupted once it has written a few blocks:
+    the directory opens with Result.load_stream, marked incomplete, every signal as long as
+    the others and equal to a run in memory of that many ticks (a Ctrl-C also writes the
+    rows of the block under way; a kill loses them). It used to hold only raw files."""
+    run = tmp_path / "run"
+    process = subprocess.Popen([sys.executable, "-c", STREAMING, str(run)], stderr=subprocess.PIPE)
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and process.poll() is None:
+        if any(run.glob("*")):  # the run has started writing: let it write a few blocks
+            time.sleep(1.0)
+            break
+        time.sleep(0.1)
+    process.send_signal(how)
+    process.communicate(timeout=60)
+    kept = Result.load_stream(run)
+    ticks = len(kept["t"])
+    assert ticks >= 200 and not kept.info["complete"]
+    if how == signal.SIGKILL:
+        assert ticks % 200 == 0
+    assert {len(value) for value in kept.signals.values()} == {ticks}
+    robot = vdcpin.load_robot("paper_2dof")
+    memory = simulate(robot, PDGravity(robot, dt=1e-3), paper_trajectory(), duration=ticks * 1e-3)
+    for name, value in memory.signals.items():
+        np.testing.assert_array_equal(kept[name], value, err_msg=name)

@@ -3,13 +3,31 @@
 from __future__ import annotations
 
 import json
-import shutil
+import math
+import os
+import struct
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 from .exceptions import ConfigError
+
+
+def strict_json(value: object, **options) -> str:
+    """``json.dumps`` of ``value`` as strict JSON: every non-finite float (``inf``, ``nan``,
+    which Python would write as the invalid ``Infinity`` and ``NaN``) written as ``null``."""
+    return json.dumps(_finite(value), allow_nan=False, **options)
+
+
+def _finite(value: object) -> object:
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, dict):
+        return {key: _finite(item) for key, item in value.items()}
+    if isinstance(value, list | tuple):
+        return [_finite(item) for item in value]
+    return value
 
 
 @dataclass
@@ -43,7 +61,7 @@ class Result:
         """Write every signal and the info (as JSON) to one ``.npz`` file; returns its path."""
         path = Path(path)
         arrays = {f"signal.{name}": value for name, value in self.signals.items()}
-        np.savez_compressed(path, __info__=np.array(json.dumps(self.info)), **arrays)
+        np.savez_compressed(path, __info__=np.array(strict_json(self.info)), **arrays)
         return path if path.suffix == ".npz" else path.with_name(path.name + ".npz")
 
     @classmethod
@@ -64,12 +82,17 @@ class Result:
     @classmethod
     def load_stream(cls, directory: str | Path) -> Result:
         """Open a run streamed to ``directory`` (:class:`ResultWriter`): each signal a
-        memory-mapped ``<name>.npy``, read from disk as it is used."""
+        memory-mapped ``<name>.npy``, read from disk as it is used.
+
+        A run that did not end (interrupted, killed) has ``info["complete"]`` false and its
+        ticks up to the last block written (``info["ticks"]``)."""
         directory = Path(directory)
         try:
-            info = json.loads((directory / "info.json").read_text())
+            info = json.loads((directory / INFO).read_text())
+            ticks = info.get("ticks")
             signals = {
-                path.stem: np.load(path, mmap_mode="r") for path in sorted(directory.glob("*.npy"))
+                path.stem: np.load(path, mmap_mode="r")[:ticks]
+                for path in sorted(directory.glob("*.npy"))
             }
         except (OSError, ValueError) as error:
             raise ConfigError(
@@ -78,42 +101,93 @@ class Result:
         return cls(signals, info)
 
 
+#: A streamed run's info file (what marks a directory as a stream).
+INFO = "info.json"
+
+
 class ResultWriter:
     """Writes a run's signals to a directory as the run goes, a block of ticks at a time: one
     ``<name>.npy`` per signal and ``info.json`` (what :meth:`Result.load_stream` opens).
 
-    The blocks go to raw files first; :meth:`close` writes each ``.npy`` header, now that the
-    number of ticks is known, and copies the rows behind it piece by piece, so that memory
-    stays that of one block however long the run.
+    The directory is readable at every moment, so that a run interrupted or killed keeps its
+    ticks up to its last full block: ``info.json`` is written first, with ``"complete":
+    false``; each block's rows go to the end of each ``.npy``, whose header (of a fixed
+    size) is then rewritten with the new number of rows, and ``info.json`` last, with
+    ``"ticks"``, the rows that every signal holds (rewritten whole, then renamed over the
+    old one). :meth:`close` writes the final info, ``"complete": true``. Memory stays that of
+    one block however long the run.
+
+    A run starts its directory afresh: the files of an earlier stream there are removed
+    (a run never appends to another's rows); a directory that holds other ``.npy`` files is
+    refused.
 
     Args:
-        directory: Where to write (made if needed; files of the same names are replaced).
+        directory: Where to write (made if needed).
+        info: The run's settings, written at once.
+
+    Raises:
+        ConfigError: ``directory`` holds ``.npy`` or ``.raw`` files that are not a stream's.
     """
 
-    _PIECE = 1 << 16  # bytes copied at a time by close()
-
-    def __init__(self, directory: str | Path) -> None:
+    def __init__(self, directory: str | Path, info: dict) -> None:
         self.directory = Path(directory)
         self.directory.mkdir(parents=True, exist_ok=True)
+        _clear_stream(self.directory)
         self._rows: dict[str, tuple[int, tuple[int, ...]]] = {}
+        self.ticks = 0
+        self._write_info({**info, "complete": False})
 
     def append(self, signals: dict[str, np.ndarray]) -> None:
         """Add the next rows of every signal (the same signals, float64, at every call)."""
         for name, rows in signals.items():
             rows = np.ascontiguousarray(rows, dtype=np.float64)
             count, shape = self._rows.get(name, (0, rows.shape[1:]))
-            with open(self.directory / f"{name}.raw", "ab") as file:
+            path = self.directory / f"{name}.npy"
+            with open(path, "r+b" if name in self._rows else "wb") as file:
+                file.seek(_HEADER + count * rows.itemsize * math.prod(shape))
                 file.write(rows.tobytes())
+                file.seek(0)
+                file.write(_npy_header((count + rows.shape[0], *shape)))
             self._rows[name] = (count + rows.shape[0], shape)
+        self.ticks += len(next(iter(signals.values()))) if signals else 0
+        self._info["ticks"] = self.ticks
+        self._write_info(self._info)
 
     def close(self, info: dict) -> Result:
-        """Write the ``.npy`` files and ``info.json``; returns the run, memory-mapped."""
-        for name, (count, shape) in self._rows.items():
-            raw = self.directory / f"{name}.raw"
-            header = {"descr": "<f8", "fortran_order": False, "shape": (count, *shape)}
-            with open(self.directory / f"{name}.npy", "wb") as target, open(raw, "rb") as source:
-                np.lib.format.write_array_header_1_0(target, header)
-                shutil.copyfileobj(source, target, self._PIECE)
-            raw.unlink()
-        (self.directory / "info.json").write_text(json.dumps(info))
+        """Write the final ``info.json`` (``"complete": true``); returns the run,
+        memory-mapped."""
+        self._write_info({**info, "ticks": self.ticks, "complete": True})
         return Result.load_stream(self.directory)
+
+    def _write_info(self, info: dict) -> None:
+        self._info = info
+        staged = self.directory / f"{INFO}.part"
+        staged.write_text(strict_json(info))
+        os.replace(staged, self.directory / INFO)  # never half an info file
+
+
+#: Bytes of every ``.npy`` header a stream writes: fixed, so that it can be rewritten in
+#: place as rows are added (room for shapes of up to 60 characters).
+_HEADER = 128
+
+
+def _npy_header(shape: tuple[int, ...]) -> bytes:
+    """A ``.npy`` (format 1.0) header of float64 rows of ``shape``, :data:`_HEADER` bytes."""
+    text = repr({"descr": "<f8", "fortran_order": False, "shape": shape})
+    lead = np.lib.format.magic(1, 0)
+    size = _HEADER - len(lead) - 2  # 2 bytes: the header's length
+    return lead + struct.pack("<H", size) + (text.ljust(size - 1) + "\n").encode("latin1")
+
+
+def _clear_stream(directory: Path) -> None:
+    """Remove an earlier stream's files from ``directory``; refuse foreign ones."""
+    if (directory / INFO).is_file():
+        for path in (*directory.glob("*.npy"), directory / INFO):
+            path.unlink()
+    foreign = sorted(directory.glob("*.npy")) + sorted(directory.glob("*.raw"))
+    if foreign:
+        raise ConfigError(
+            f"holds {foreign[0].name}, which is no part of a vdcpin stream (no {INFO}): "
+            "stream to an empty directory",
+            file=str(directory),
+        )

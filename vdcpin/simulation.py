@@ -261,12 +261,23 @@ def simulate(
     flows = power_flows and hasattr(controller, "virtual_power_flows")
     if flows:
         sizes.update(p_parent=nv, p_link_side=nv)  # one link per joint
+    info = {
+        "robot": robot.name,
+        "controller": type(controller).__name__,
+        "observer": type(observer).__name__ if observer is not None else None,
+        "control_dt": control_dt,
+        "plant_dt": plant_dt,
+        "duration": duration,
+        "hold": hold,
+        "diverged": False,
+    }
     sink = None  # where full blocks go: a file writer, or the decimated log in memory
     if stream is not None or log_every > 1:
         totals = None  # the full log (streamed) holds every tick: no metrics as it goes
         if log_every > 1:
             totals = MetricsAccumulator(nv, steps, steps * control_dt, band=band, after=after)
-        sink = _Sink(ResultWriter(stream) if stream is not None else None, int(log_every), totals)
+        writer = ResultWriter(stream, info) if stream is not None else None
+        sink = _Sink(writer, int(log_every), totals)
     logs = {name: np.empty((rows, size)) for name, size in sizes.items()}
     logs["state"] = np.empty((rows, 4, nv))  # the plant's v, phi, dphi, tau, in one copy
     if adaptive:
@@ -295,16 +306,6 @@ def simulate(
     plant_steps = 0  # the adaptive plant's, over the run
     logged = 0  # ticks whose rows are complete
     base = 0  # the first tick of the block in memory
-    info = {
-        "robot": robot.name,
-        "controller": type(controller).__name__,
-        "observer": type(observer).__name__ if observer is not None else None,
-        "control_dt": control_dt,
-        "plant_dt": plant_dt,
-        "duration": duration,
-        "hold": hold,
-        "diverged": False,
-    }
     clock = time.perf_counter
     spent_observer = spent_controller = spent_plant = 0.0  # s, the blocks' own time
     y = np.empty(2 * nv)  # the motor encoders' readings, rewritten every tick
@@ -399,6 +400,10 @@ def simulate(
     except SimulationDiverged as error:
         info.update(diverged=True, diverged_at=error.time, divergence=str(error))
         error.signals = _finish(model, times, references, logs, logged, parents, base, sink, info)
+        raise
+    except KeyboardInterrupt:  # a stream keeps the rows of the block under way (incomplete)
+        if sink is not None and sink.writer is not None and logged > base:
+            sink.append(_signals(model, times, references, logs, logged - base, parents), base)
         raise
     finally:
         bar.close()
