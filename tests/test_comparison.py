@@ -207,3 +207,23 @@ def test_a_comparison_that_logs_every_tenth_tick_reports_the_metrics_of_every_ti
         assert len(vdcpin.Result.load(out / "run_ct.npz")["t"]) == 300 // int(every)
     assert numbers(reports[1]) == pytest.approx(numbers(reports[0]), rel=1e-12)
     assert json.dumps(reports[1]).count("null") == json.dumps(reports[0]).count("null")
+
+
+def strict(path):
+    """The JSON of ``path``, refusing Python's non-standard Infinity and NaN."""
+
+    def refuse(constant):
+        raise AssertionError(f"{path.name} holds {constant}: not JSON")
+
+    return json.loads(path.read_text(), parse_constant=refuse)
+
+
+def test_no_limit_is_written_null_never_infinity(tmp_path):
+    """--torque-limit inf (no limit: paper_2dof's drives have none) on a streamed run:
+    metrics.json and the stream's info.json are strict JSON, the limit null (it used to be
+    a bare Infinity, which JSON has not)."""
+    argv = ["compare", "--robot", "paper_2dof", "--controllers", "pd-gravity", "--stream"]
+    argv += ["--torque-limit", "inf", "--duration", "0.05", "--out", str(tmp_path)]
+    assert main(argv) == 0
+    assert strict(tmp_path / "metrics.json")["settings"]["torque_limit"] == [None]
+    assert strict(tmp_path / "run_pd-gravity" / "info.json")["torque_limit"] == [None, None]

@@ -8,6 +8,7 @@ from dataclasses import replace
 import numpy as np
 import pinocchio as pin
 import pytest
+from builders import with_elasticity
 
 import vdcpin
 from vdcpin.baselines import RigidComputedTorque
@@ -126,6 +127,36 @@ def test_torque_limit_clips_what_is_applied_and_logged():
         torque_limit=[5.0, 2.0],
     )
     np.testing.assert_array_equal(result["u"], np.tile([5.0, -2.0], (10, 1)))
+
+
+class ToldTorque(ConstantTorque):
+    """A controller block that records the torque limit the run tells it."""
+
+    def set_torque_limit(self, limit):
+        self.told = np.array(limit)
+
+
+def test_one_torque_limit_at_most_the_robots_is_told_clipped_to_and_logged():
+    """A robot whose drives give 3 and 1 N·m: a run may ask for less (the controller is told
+    it, u is clipped to it and logs what a plant held by hand with it delivers), never for
+    more (it used to clip at 5 N·m, tell the controller 5, and log 5 where the plant gave 3)."""
+    robot = with_elasticity(vdcpin.load_robot("paper_2dof"), torque_limit=[3.0, 1.0])
+    controller = ToldTorque([50.0, -50.0], 1e-3)
+    plant, by_hand = FlexibleJointPlant(robot), FlexibleJointPlant(robot)
+    run = lambda limit: simulate(  # noqa: E731
+        robot, controller, paper_trajectory(), duration=0.01, torque_limit=limit, plant=plant
+    )
+    result = run([2.0, 1.0])
+    np.testing.assert_array_equal(controller.told, [2.0, 1.0])
+    np.testing.assert_array_equal(result["u"], np.tile([2.0, -1.0], (10, 1)))
+    np.testing.assert_array_equal(result.info["torque_limit"], [2.0, 1.0])
+    for u in result["u"]:
+        by_hand.advance(u, 1e-3)
+    np.testing.assert_array_equal(plant.q, by_hand.q)
+    with pytest.raises(
+        vdcpin.ConfigError, match=r"joint 'joint1'.*'torque_limit': 5 N·m is above the 3 N·m"
+    ):
+        run([5.0, 1.0])
 
 
 class SlowTorque(ConstantTorque):

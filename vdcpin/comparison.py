@@ -8,7 +8,6 @@ topic, one curve per controller, PNG and SVG) and each run's :class:`~vdcpin.res
 
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import asdict, dataclass, replace
 from pathlib import Path
@@ -20,7 +19,7 @@ from .controllers import CONTROLLER_NAMES, make_controller, require_distinct
 from .exceptions import ConfigError, SimulationDiverged
 from .metrics import report_entry, transient_end
 from .plots import plot_topic
-from .result import Result
+from .result import Result, strict_json
 from .robot import Robot
 from .sensors import Sensors
 from .simulation import control_ticks, simulate
@@ -48,8 +47,10 @@ class ComparisonSettings:
             or less (:func:`vdcpin.metrics.transient_end`).
         phi_noise: Motor encoder noise, rad (standard deviation).
         dphi_noise: Motor velocity noise, rad/s.
-        torque_limit: Motor torque limits, N·m (N): one number or one per joint, applied by
-            the plant's drives and told to the controllers; ``None``: the robot's own.
+        torque_limit: Motor torque limits, N·m (N): one number or one per joint, at most the
+            robot's own (:func:`vdcpin.simulation.simulate`), applied to every run and told
+            to the controllers; ``None``: the robot's own. ``inf`` (no limit, where the robot
+            has none) is written ``null`` in the JSON.
         gains: A VDC gains file for the VDC controllers; by default
             :func:`~vdcpin.vdc.controller.find_gains`.
         baseline_gains: A baselines file for the baselines (a block each); by default
@@ -250,7 +251,7 @@ def write_comparison(comparison: Comparison, out: Path) -> list[Path]:
     table = out / "table.txt"
     table.write_text(format_comparison_table(comparison.report) + "\n")
     report = out / "metrics.json"
-    report.write_text(json.dumps(comparison.report, indent=2))
+    report.write_text(strict_json(comparison.report, indent=2))
     written += [table, report]
     joints, links = robot.joint_names, link_names(robot.model)
     after = transient_end(comparison.settings.duration, comparison.settings.after)

@@ -6,7 +6,6 @@ documented there; ``docs/paper.md`` discusses the evidence behind each.
 
 from __future__ import annotations
 
-import json
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 
@@ -18,7 +17,7 @@ from .controllers import make_controller, require_distinct
 from .exceptions import SimulationDiverged
 from .metrics import report_entry
 from .plots import plot_joint_signal
-from .result import Result
+from .result import Result, strict_json
 from .robot import Robot, load_robot
 from .simulation import control_ticks, simulate
 from .trajectories import paper_trajectory
@@ -318,6 +317,6 @@ def write_outputs(reproduction: Reproduction, out: Path, json_path: Path | None)
         written.append(result.save(out / f"run_{name}.npz"))
     json_path = json_path or out / "table4.json"
     json_path.parent.mkdir(parents=True, exist_ok=True)
-    json_path.write_text(json.dumps(reproduction.report, indent=2))
+    json_path.write_text(strict_json(reproduction.report, indent=2))
     written.append(json_path)
     return written

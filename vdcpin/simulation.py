@@ -111,9 +111,16 @@ def control_ticks(
 
 
 def _torque_limit(robot: Robot, torque_limit: float | np.ndarray | None) -> np.ndarray:
-    """The largest ``|u|`` per joint, N·m (N): the robot's, or ``torque_limit`` checked."""
+    """The run's largest ``|u|`` per joint, N·m (N): the robot's, or ``torque_limit`` checked.
+
+    The robot's limit (its sidecar's ``torque_limit``) is what its drives can deliver: a run
+    may ask for less, never more, so that the one limit the run clips to, tells the
+    controller and logs is what the motors give (the plant's own clip at the robot's limit
+    never binds).
+    """
+    own = np.broadcast_to(robot.torque_limit, (robot.nv,))
     if torque_limit is None:
-        return np.broadcast_to(robot.torque_limit, (robot.nv,))
+        return own
     try:
         limit = np.broadcast_to(np.asarray(torque_limit, dtype=float), (robot.nv,))
     except ValueError:
@@ -125,6 +132,15 @@ def _torque_limit(robot: Robot, torque_limit: float | np.ndarray | None) -> np.n
         raise ConfigError(
             f"must be positive, got {limit[bad[0]]}",
             joint=robot.joint_names[bad[0]],
+            key="torque_limit",
+        )
+    above = np.flatnonzero(limit > own)
+    if above.size:
+        i = above[0]
+        raise ConfigError(
+            f"{limit[i]:g} N·m is above the {own[i]:g} N·m the robot's drives deliver (its "
+            "sidecar's torque_limit): ask for at most that, or raise it in the sidecar",
+            joint=robot.joint_names[i],
             key="torque_limit",
         )
     return limit
@@ -171,7 +187,9 @@ def simulate(
             sensors on).
         noise: Sensors (noise, quantisation); ideal motor encoders by default.
         disturbance: Motor disturbance torque :math:`u_d(t)`, N·m.
-        torque_limit: Largest ``|u|``, N·m; the robot's own limit by default.
+        torque_limit: Largest ``|u|``, N·m (one number or one per joint), at most the robot's
+            own limit, which is the default; ``u`` is clipped to it before it is logged and
+            the controller is told it (``set_torque_limit``).
         initial_q: Initial link configuration (at rest, springs holding gravity); neutral by
             default.
         plant: A plant to use as it is (its state is the initial state); overrides
@@ -269,6 +287,7 @@ def simulate(
         "plant_dt": plant_dt,
         "duration": duration,
         "hold": hold,
+        "torque_limit": limit.tolist(),  # N·m; null (inf) where unlimited
         "diverged": False,
     }
     sink = None  # where full blocks go: a file writer, or the decimated log in memory
