@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import signal
+
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -374,3 +376,45 @@ def test_error_controlled_steps_raise_on_bad_input_divergence_and_endless_shrink
     for tolerance in (0.0, -1e-6, np.nan):
         with pytest.raises(vdcpin.ConfigError, match="key 'tolerance'"):
             FlexibleJointPlant(robot, tolerance=tolerance)
+
+
+@pytest.fixture
+def alarm():
+    """Fail a test that runs past 60 s (a plant that cannot make progress used to hang)."""
+
+    def expire(signum, frame):
+        raise AssertionError("still running after 60 s")
+
+    previous = signal.signal(signal.SIGALRM, expire)
+    signal.alarm(60)
+    yield
+    signal.alarm(0)
+    signal.signal(signal.SIGALRM, previous)
+
+
+@pytest.mark.parametrize(
+    ("changes", "mode"),
+    [
+        ({"motor_friction": [1.0, 1e12]}, r"motor_inertia / motor_friction = 5e-13 s"),
+        ({"motor_inertia": [2.0, 1e-12]}, r"motor_inertia / motor_friction = 2e-12 s"),
+        ({"stiffness": [1e4, 1e15]}, r"sqrt\(motor_inertia / stiffness\) = 2.24e-08 s"),
+    ],
+    ids=["friction", "inertia", "stiffness"],
+)
+def test_a_plant_that_cannot_make_progress_stops_naming_the_joint_and_the_value(
+    changes, mode, alarm
+):
+    """Sidecar values accepted (friction 1e12, inertia 1e-12, stiffness 1e15 on joint 2)
+    whose modes need steps far below a control period: the plant stops after MAX_STEPS
+    trial steps in one period, naming the joint and its fastest mode (friction and inertia
+    ran > 20 s without end for 0.01 s; stiffness took 25,000 steps a period)."""
+    from vdcpin.baselines import PDGravity
+    from vdcpin.exceptions import PlantStalled
+    from vdcpin.plant import MAX_STEPS
+    from vdcpin.simulation import simulate
+    from vdcpin.trajectories import paper_trajectory
+
+    robot = with_elasticity(vdcpin.load_robot("paper_2dof"), **changes)
+    with pytest.raises(PlantStalled, match=rf"joint 'joint2', step = .*{mode}") as info:
+        simulate(robot, PDGravity(robot, dt=1e-3), paper_trajectory(), duration=0.01)
+    assert f"more than {MAX_STEPS} steps in one period of 0.001 s" in str(info.value)

@@ -81,6 +81,13 @@ class SimulationDiverged(VdcpinError, FloatingPointError):
             super().__init__(f"{where}, {field} = {value:.6g}{detail}")
 
 
+class PlantStalled(SimulationDiverged):
+    """The plant cannot make progress: its error-controlled steps had to shrink below their
+    floor, or would take more than :data:`vdcpin.plant.MAX_STEPS` for one control period (a
+    mode far faster than the period, e.g. from a sidecar value off by orders of magnitude).
+    Its ``field`` is ``"step"``, its ``value`` the last step tried, s."""
+
+
 class RunTimeLimitExceeded(VdcpinError, TimeoutError):
     """A run took more wall time than it was allowed (a study's per-run limit).
 

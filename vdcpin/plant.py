@@ -31,7 +31,7 @@ import pinocchio as pin
 
 from . import plant_kernels as kernels
 from .config_file import positive_time
-from .exceptions import ConfigError, SimulationDiverged
+from .exceptions import ConfigError, PlantStalled, SimulationDiverged
 from .robot import Robot
 from .state import joint_vector
 
@@ -40,6 +40,11 @@ from .state import joint_vector
 DEFAULT_TOLERANCE = 1e-6
 #: The first trial step of :meth:`FlexibleJointPlant.advance`, s; it adapts from there.
 INITIAL_STEP = 1e-4
+#: Most trial steps one call of :meth:`FlexibleJointPlant.advance` may take (a control
+#: period): the shipped robots take 1 to 3 per millisecond, so a plant that needs this many
+#: has a mode some 10⁴ times faster than the period and stops (:class:`PlantStalled`) in
+#: well under a second rather than run without end.
+MAX_STEPS = 10_000
 
 
 @dataclass(frozen=True)
@@ -371,16 +376,22 @@ class FlexibleJointPlant:
             The number of steps accepted.
 
         Raises:
-            SimulationDiverged: A value beyond its bound or not finite, or a step that had to
-                shrink below ``1e-12 * duration``.
+            SimulationDiverged: A value beyond its bound or not finite.
+            PlantStalled: A step that had to shrink below ``1e-12 * duration``, or more than
+                :data:`MAX_STEPS` trial steps for ``duration``.
         """
         u, disturbance = self._inputs(u, u_d)
         remaining = positive_time(duration, "duration")
         end = self._t + remaining
         model, data, refs, joint_torque = self.model, self._data, self._refs, self._joint_torque
         qs, vs = self._pair_inputs
-        accepted = 0
+        accepted = tried = 0
         while remaining > 0.0:
+            if tried == MAX_STEPS:
+                self._raise_stalled(
+                    self._h, f"more than {MAX_STEPS} steps in one period of {duration:.3g} s"
+                )
+            tried += 1
             last = self._h >= remaining * (1.0 - 1e-12)
             h = remaining if last else self._h
             self._stages(u, disturbance, h)
@@ -395,8 +406,18 @@ class FlexibleJointPlant:
                     self._raise_at(bad)
                 if last and h < self._h:
                     continue  # a step cut short to end the period says nothing new
-            elif not norm == norm or h < 1e-12 * duration:
-                self._raise_step(h, norm, 1e-12 * duration)
+            elif not norm == norm:
+                raise SimulationDiverged(
+                    self._t,
+                    self.robot.joint_names[int(self._w[kernels.W_TOL, 1])],
+                    "step",
+                    h,
+                    reason="a trial step met a value that is not finite",
+                )
+            elif h < 1e-12 * duration:
+                self._raise_stalled(
+                    h, f"shorter than {1e-12 * duration:.3g} s, it still had error norm {norm:.3g}"
+                )
             growth = 0.9 * norm ** (-1.0 / (kernels.PAIR_ORDER + 1)) if norm > 0.0 else 5.0
             self._h = h * min(5.0, max(0.2, growth))
         return accepted
@@ -417,15 +438,27 @@ class FlexibleJointPlant:
         )[bad // self._nv]
         self._raise_if_beyond(field, values, bound)
 
-    def _raise_step(self, h: float, norm: float, smallest: float) -> None:
-        """A step that found a non-finite value, or had to shrink without end."""
-        what = (
-            "a trial step met a value that is not finite"
-            if not norm == norm
-            else f"shorter than {smallest:.3g} s, it still had error norm {norm:.3g}"
+    def _raise_stalled(self, h: float, what: str) -> None:
+        """Steps that cannot make progress: name the joint and its fastest motor mode."""
+        i = int(self._w[kernels.W_TOL, 1])
+        inertia, friction, stiffness = (
+            float(self._params[row, i]) for row in (kernels.J_INV, kernels.F_, kernels.K_)
         )
-        joint = self.robot.joint_names[int(self._w[kernels.W_TOL, 1])]
-        raise SimulationDiverged(self._t, joint, "step", h, reason=what)
+        inertia = 1.0 / inertia
+        modes = {
+            "motor_inertia / motor_friction": inertia / friction if friction else math.inf,
+            "sqrt(motor_inertia / stiffness)": math.sqrt(inertia / stiffness),
+        }
+        name = min(modes, key=modes.__getitem__)
+        raise PlantStalled(
+            self._t,
+            self.robot.joint_names[i],
+            "step",
+            h,
+            reason=f"{what}: this joint's fastest motor mode is {name} = {modes[name]:.3g} s "
+            f"(motor_inertia {inertia:.3g}, motor_friction {friction:.3g}, stiffness "
+            f"{stiffness:.3g}): check these values",
+        )
 
     def energy(self) -> PlantEnergy:
         """Energies at the current state; conserved when ``u``, friction and damping are zero."""
