@@ -128,3 +128,35 @@ def test_a_fault_on_a_joint_the_robot_lacks_is_named_before_the_run():
             duration=0.01,
             motor_faults=(MotorFault(joint=2, start=0.0, fraction=0.5),),
         )
+
+
+class Listening:
+    """The indirect EKF, recording the torque the run hands it at each tick."""
+
+    def __init__(self, robot) -> None:
+        from vdcpin.observers import IndirectEKF
+
+        self.inner, self.given = IndirectEKF(robot, dt=1e-3), []
+
+    def reset(self) -> None:
+        self.inner.reset()
+        self.given = []
+
+    def update(self, u, y):
+        self.given.append(None if u is None else np.array(u))
+        return self.inner.update(u, y)
+
+
+def test_an_observer_is_given_the_commanded_torque_not_what_a_faulty_motor_delivers():
+    """VDC on the EKF with joint 2's motor at 30 % from 0.03 s: at every tick the EKF gets the
+    torque commanded the tick before (what the controller knows), not what the motor gave."""
+    robot = vdcpin.load_robot("paper_2dof")
+    observer = Listening(robot)
+    fault = MotorFault(joint=1, start=0.03, fraction=0.3)
+    result = simulate(
+        robot, VDCController(robot, dt=1e-3), paper_trajectory(), duration=0.06,
+        observer=observer, motor_faults=(fault,),
+    )  # fmt: skip
+    assert observer.given[0] is None
+    np.testing.assert_array_equal(np.array(observer.given[1:]), result["u"][:-1])
+    assert not np.allclose(result["u_applied"][30:, 1], result["u"][30:, 1])
