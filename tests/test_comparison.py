@@ -227,3 +227,32 @@ def test_no_limit_is_written_null_never_infinity(tmp_path):
     assert main(argv) == 0
     assert strict(tmp_path / "metrics.json")["settings"]["torque_limit"] == [None]
     assert strict(tmp_path / "run_pd-gravity" / "info.json")["torque_limit"] == [None, None]
+
+
+def test_a_short_run_on_the_default_excitation_demands_no_more_than_a_long_one():
+    """kinova, 0.1 s against 3 s of compare's default excitation: the fade-in is set in
+    seconds, so the short run's peak speed and inverse-dynamics torque stay below the long
+    one's (a fade-in of a quarter of the run demanded 182 rad/s and 192 N·m at 0.1 s, 13.6
+    N·m at 3 s)."""
+    import pinocchio as pin
+
+    from vdcpin.comparison import desired_motion
+    from vdcpin.trajectories import sample_references
+
+    robot = vdcpin.load_robot("kinova")
+    data = robot.model.createData()
+
+    def peaks(duration):
+        _, trajectory, _ = desired_motion(robot, "excitation", duration)
+        r = sample_references(trajectory, np.linspace(0.0, duration, 1001))
+        torque = [
+            pin.rnea(robot.model, data, pin.integrate(robot.model, pin.neutral(robot.model), q),
+                     dq, ddq)
+            for q, dq, ddq in zip(r.q, r.dq, r.ddq, strict=True)
+        ]  # fmt: skip
+        return np.abs(r.dq).max(), np.abs(torque).max()
+
+    (short_speed, short_torque), (long_speed, long_torque) = peaks(0.1), peaks(3.0)
+    assert short_speed < long_speed and short_torque < long_torque, (
+        short_speed, short_torque, long_speed, long_torque,
+    )  # fmt: skip

@@ -162,12 +162,15 @@ def test_default_excitation_derivatives_match_finite_differences():
     excitation = default_excitation(load_robot("ur5"), duration=6.0, ramp=1.5)
     _assert_derivatives(excitation, (-0.5, 0.3, 1.0, 2.2, 3.0, 4.6, 5.5, 6.5))
     _assert_derivatives(excitation, (0.0, 1.5, 4.5, 6.0), **JOIN)  # the window's joins
+    short = default_excitation(load_robot("ur5"), duration=1.0, ramp=2.0)  # never fully in
+    _assert_derivatives(short, (0.2, 0.5, 0.8))
+    _assert_derivatives(short, (0.0, 1.0), **JOIN)
 
 
 def test_default_excitation_errors_name_the_field():
     robot = load_robot("paper_2dof")
     with pytest.raises(ConfigError, match="'ramp'"):
-        default_excitation(robot, duration=2.0, ramp=1.5)
+        default_excitation(robot, duration=2.0, ramp=0.0)
     with pytest.raises(ConfigError, match="'amplitude_fraction'"):
         default_excitation(robot, amplitude_fraction=1.5)
     with pytest.raises(ConfigError, match="'margin'"):

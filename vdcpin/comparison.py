@@ -27,6 +27,9 @@ from .trajectories import Trajectory, default_excitation, paper_trajectory
 from .vdc.gains import link_names, load_gains
 
 TRAJECTORIES = ("auto", "paper", "excitation")
+#: Fade-in (and fade-out) of the default excitation, s, whatever the run's duration: a short
+#: run then stays as gentle as a long run's start instead of fading in over a quarter of it.
+FADE_IN = 2.0
 
 
 @dataclass(frozen=True)
@@ -37,8 +40,8 @@ class ComparisonSettings:
         controllers: Names (see :mod:`vdcpin.controllers`).
         trajectory: ``"paper"`` (eq. 59 on every joint, from rest at the neutral posture),
             ``"excitation"`` (:func:`vdcpin.trajectories.default_excitation`, inside the
-            joint limits, from rest), or ``"auto"``: the paper's on ``paper_2dof``, the
-            excitation elsewhere.
+            joint limits, from rest, faded in over :data:`FADE_IN` s), or ``"auto"``: the
+            paper's on ``paper_2dof``, the excitation elsewhere.
         duration: Simulated time, s.
         control_dt: Control and observer period, s.
         plant_dt: Fixed plant step, s (RK4); ``None``: the plant's own error-controlled steps.
@@ -115,8 +118,7 @@ def desired_motion(robot: Robot, kind: str, duration: float) -> tuple[str, Traje
     neutral = pin.neutral(robot.model)
     if kind == "paper":
         return kind, paper_trajectory(robot.nv), neutral
-    ramp = min(2.0, duration / 4)  # the ramp-in must fit short runs
-    trajectory = default_excitation(robot, duration=duration, ramp=ramp)
+    trajectory = default_excitation(robot, duration=duration, ramp=FADE_IN)
     return kind, trajectory, pin.integrate(robot.model, neutral, trajectory.start)
 
 

@@ -249,12 +249,16 @@ class Excitation:
     .. math::
 
         q_d(t) = c + w(t) \\sum_k a_k \\sin(2\\pi f_k t + \\psi_k), \\qquad
-        w(t) = p(\\min(t, D - t) / T_r)
+        w(t) = p(t / T_r)\\, p((D - t) / T_r)
 
     with :math:`p` the nonic smoothstep of :class:`NonicMove`, so :math:`w` and its first four
     derivatives vanish at :math:`t = 0` and :math:`t = D`: the motion starts and ends at rest at
     :math:`c`, and :math:`q_d = c` outside :math:`[0, D]`. Since :math:`0 \\le w \\le 1`,
-    :math:`|q_d - c| \\le \\sum_k |a_k|`.
+    :math:`|q_d - c| \\le \\sum_k |a_k|`. The fade-in :math:`T_r` is a time, whatever
+    :math:`D`: for :math:`D \\ge 2 T_r` the window is 1 in :math:`[T_r, D - T_r]`; a shorter
+    run never reaches the full amplitude, and its motion is no faster than a long run's
+    fade-in (:math:`|\\dot w| \\le \\max |p'| / T_r` either way, the two factors' slopes being
+    of opposite signs).
 
     Attributes:
         start: :math:`c`, rad (m), joint coordinates, size ``nv``: where a simulation starts.
@@ -262,7 +266,7 @@ class Excitation:
         frequency: :math:`f_k`, Hz, shape (``nv``, K).
         phase: :math:`\\psi_k`, rad, shape (``nv``, K).
         duration: :math:`D`, s.
-        ramp: :math:`T_r`, s, at most :math:`D / 2`.
+        ramp: :math:`T_r`, s, the fade-in and the fade-out.
     """
 
     start: np.ndarray
@@ -286,13 +290,19 @@ class Excitation:
         t = np.asarray(times, dtype=float)
         components = self._components(t[:, None, None])  # (N, nv, K)
         wave = [getattr(components, name).sum(axis=2) for name in _DERIVATIVES]
-        sign = np.where(t <= 0.5 * self.duration, 1.0, -1.0)
-        window = _smoothstep(_NONIC_TABLE, np.minimum(t, self.duration - t) / self.ramp)
-        window = (window * (sign / self.ramp) ** np.arange(5)[:, None])[:, :, None]
-        motion = [  # Leibniz: (w s)^(n) = sum_j C(n, j) w^(j) s^(n - j)
-            sum(math.comb(n, j) * window[j] * wave[n - j] for j in range(n + 1)) for n in range(5)
-        ]
+        scale = (1.0 / self.ramp) ** np.arange(5)[:, None]
+        fade_in = _smoothstep(_NONIC_TABLE, t / self.ramp) * scale
+        fade_out = _smoothstep(_NONIC_TABLE, (self.duration - t) / self.ramp) * scale
+        fade_out[1::2] *= -1.0  # d/dt of p((D - t) / T_r)
+        window = np.array(_leibniz(fade_in, fade_out))[:, :, None]
+        motion = _leibniz(window, wave)
         return Reference(self.start + motion[0], *motion[1:])
+
+
+def _leibniz(f: np.ndarray, g: np.ndarray) -> list[np.ndarray]:
+    """:math:`(f g)^{(n)} = \\sum_j \\binom{n}{j} f^{(j)} g^{(n - j)}`, n = 0..4, from the
+    derivatives of ``f`` and ``g`` (first axis: the order)."""
+    return [sum(math.comb(n, j) * f[j] * g[n - j] for j in range(n + 1)) for n in range(5)]
 
 
 def _row(references: Reference) -> Reference:
@@ -358,7 +368,8 @@ def default_excitation(
         amplitude_fraction: :math:`\\alpha \\in (0, 1]`, share of the room used.
         margin: :math:`m \\in [0, 1/4)`, share of each limit's range kept free at both ends.
         frequency: :math:`f`, fundamental frequency, Hz.
-        ramp: :math:`T_r \\in (0, D/2]`, fade-in and fade-out time, s.
+        ramp: :math:`T_r > 0`, fade-in and fade-out time, s, whatever the duration (a run
+            shorter than :math:`2 T_r` fades out before it is fully in).
         max_half_range: :math:`\\rho_{max}`, rad (m): the room of a continuous joint, and the
             cap on any joint's.
         components: :math:`K`, sinusoids per joint.
@@ -373,8 +384,7 @@ def default_excitation(
         raise ConfigError(f"must be in (0, 1], got {amplitude_fraction}", key="amplitude_fraction")
     if not 0.0 <= margin < 0.25:
         raise ConfigError(f"must be in [0, 0.25), got {margin}", key="margin")
-    if not 0.0 < ramp <= 0.5 * duration:
-        raise ConfigError(f"must be in (0, duration / 2], got {ramp} s", key="ramp")
+    _check_positive("ramp", ramp)
     if components < 1:
         raise ConfigError(f"must be at least 1, got {components}", key="components")
     model, nv = robot.model, robot.nv
