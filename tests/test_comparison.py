@@ -256,3 +256,25 @@ def test_a_short_run_on_the_default_excitation_demands_no_more_than_a_long_one()
     assert short_speed < long_speed and short_torque < long_torque, (
         short_speed, short_torque, long_speed, long_torque,
     )  # fmt: skip
+
+
+def test_a_run_that_starts_on_the_reference_reports_no_settling_time(tmp_path):
+    """The default excitation starts on the reference: no settling to measure, so null with
+    its reason in metrics.json and '–' in the table, with the reason under it (it used to
+    be 0 for every controller); the paper's trajectory starts off it and keeps its figure."""
+    argv = ["compare", "--robot", "paper_2dof", "--controllers", "ct,pd-gravity"]
+    argv += ["--duration", "0.2", "--out", str(tmp_path / "on")]
+    assert main([*argv, "--trajectory", "excitation"]) == 0
+    entries = strict(tmp_path / "on" / "metrics.json")["controllers"]
+    for entry in entries.values():
+        assert entry["settling_time"] is None
+        assert "starts on the reference" in entry["settling_time_reason"]
+    table = (tmp_path / "on" / "table.txt").read_text().splitlines()
+    column = table[0].index("settling [s]") + len("settling [s]")
+    assert [row[column - 3 : column + 1].strip() for row in table[1:3]] == ["–", "–"]
+    assert table[-1].startswith("– settling of ct, pd-gravity: the run starts on the reference")
+    argv[-1] = str(tmp_path / "off")
+    assert main([*argv, "--trajectory", "paper"]) == 0
+    entries = strict(tmp_path / "off" / "metrics.json")["controllers"]
+    for entry in entries.values():
+        assert len(entry["settling_time"]) == 2 and "settling_time_reason" not in entry

@@ -17,7 +17,7 @@ import pinocchio as pin
 
 from .controllers import CONTROLLER_NAMES, make_controller, require_distinct
 from .exceptions import ConfigError, SimulationDiverged
-from .metrics import report_entry, transient_end
+from .metrics import STARTS_ON_REFERENCE, report_entry, transient_end
 from .plots import plot_topic
 from .result import Result, strict_json
 from .robot import Robot
@@ -197,7 +197,7 @@ def compare(
 COLUMNS = (
     ("RMS |e| [rad]", lambda e: e["rms_norm"]),
     ("RMS |e| after [rad]", lambda e: math.sqrt(sum(x * x for x in e["rms_after"]))),
-    ("settling [s]", lambda e: _worst(e["settling_time"])),
+    ("settling [s]", lambda e: None if e["settling_time"] is None else _worst(e["settling_time"])),
     ("settled [s]", lambda e: _worst(e["settling_time_stay"])),
     ("max |u| [N·m]", lambda e: max(e["max_torque"])),
     ("max |u| after [N·m]", lambda e: max(e["max_torque_after"])),
@@ -210,15 +210,22 @@ def _worst(values: list[float | None]) -> float:
     return math.inf if any(v is None for v in values) else max(values)
 
 
+def _cell(value: float | None) -> str:
+    if value is None:
+        return "–"  # not measured: the footnote says why
+    return "never" if math.isinf(value) else f"{value:.4g}"
+
+
 def table_figures(report: dict) -> tuple[dict[str, list[float] | None], list[float]]:
-    """The figures of :data:`COLUMNS` per controller (``None`` for a diverged run) and the
-    best (lowest) of each column."""
+    """The figures of :data:`COLUMNS` per controller (``None`` for a diverged run; a figure
+    ``None`` where it is not measured) and the best (lowest) of each column."""
     figures = {
         name: None if entry["diverged"] else [get(entry) for _, get in COLUMNS]
         for name, entry in report["controllers"].items()
     }
     finite = [f for f in figures.values() if f is not None]
-    return figures, [min(column) for column in zip(*finite, strict=True)] if finite else []
+    columns = [[v for v in column if v is not None] for column in zip(*finite, strict=True)]
+    return figures, [min(column, default=None) for column in columns]
 
 
 def format_comparison_table(report: dict) -> str:
@@ -235,13 +242,16 @@ def format_comparison_table(report: dict) -> str:
             lines.append(f"{name:<18}  diverged at {entries[name]['diverged_at']:.3g} s")
             continue
         cells = [
-            ("never" if math.isinf(v) else f"{v:.4g}") + ("*" if v == b else " ")
+            _cell(v) + ("*" if v == b and v is not None else " ")
             for v, b in zip(values, best, strict=True)
         ]
         lines.append(
             f"{name:<18}" + "".join(f"{c:>{w}}" for c, w in zip(cells, widths, strict=True))
         )
     lines.append("* best of the column; 'after' is from the after-transient time on")
+    unsettled = [name for name, entry in entries.items() if entry.get("settling_time_reason")]
+    if unsettled:
+        lines.append(f"– settling of {', '.join(unsettled)}: {STARTS_ON_REFERENCE}")
     return "\n".join(lines)
 
 

@@ -244,11 +244,18 @@ def _finite_or_none(value: float | np.ndarray) -> float | list[float | None] | N
     return value if math.isfinite(value) else None
 
 
+#: Why a run has no settling time (:func:`report_entry`).
+STARTS_ON_REFERENCE = "the run starts on the reference (inside the band): nothing to settle"
+
+
 def report_entry(result: Result, *, band: float = 1.15e-3, after: float | None = None) -> dict:
     """A run's entry in the JSON reports (RMS in rad, times in s, torques in N·m; ``after``
     as in :func:`compute_metrics`, the window's start recorded).
 
-    A diverged run has ``"diverged": true`` with the time; its metrics are ``null``.
+    A diverged run has ``"diverged": true`` with the time; its metrics are ``null``. A run
+    that starts on the reference (every joint's error inside the band at the first tick) has
+    no settling to measure: its ``settling_time`` is ``null``, with ``settling_time_reason``
+    (:data:`STARTS_ON_REFERENCE`); per joint, ``null`` is a joint that never enters the band.
     """
     if result.diverged:
         return {
@@ -262,11 +269,15 @@ def report_entry(result: Result, *, band: float = 1.15e-3, after: float | None =
             "diverged_at": result.info["diverged_at"],
             "divergence": result.info["divergence"],
         }
-    metrics = compute_metrics(result, band=band, after=after).to_dict()
+    computed = compute_metrics(result, band=band, after=after)
+    metrics = computed.to_dict()
+    settling = {"settling_time": metrics["settling_time"]}
+    if not np.any(computed.settling_time):  # every joint inside the band at the first tick
+        settling = {"settling_time": None, "settling_time_reason": STARTS_ON_REFERENCE}
     return {
         "rms": metrics["rms"],
         "rms_norm": metrics["rms_norm"],
-        "settling_time": metrics["settling_time"],
+        **settling,
         "settling_time_stay": metrics["settling_time_stay"],
         "max_torque": metrics["max_torque"],
         "max_torque_after": metrics["max_torque_after"],

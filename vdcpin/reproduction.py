@@ -232,14 +232,19 @@ def format_choice_effects(effects: dict[str, dict]) -> str:
     return "\n".join(lines)
 
 
-def _pair(values: list[float | None], spec: str) -> str:
+def _pair(values: list[float | None] | None, spec: str) -> str:
+    if values is None:
+        return "–"  # not measured (settling of a run that starts on the reference)
     return " / ".join("never" if x is None else format(x, spec) for x in values)
 
 
 def _cell(entry: dict, key: str, joint: int | None, scale: float = 1.0) -> str:
     if entry.get("diverged"):
         return f"diverged {entry['diverged_at']:.3g} s"
-    value = entry[key] if joint is None else entry[key][joint]
+    value = entry[key]
+    if value is None:
+        return "–"  # not measured (settling of a run that starts on the reference)
+    value = value if joint is None else value[joint]
     return "never" if value is None else f"{value * scale:.3f}"
 
 
