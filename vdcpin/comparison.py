@@ -29,7 +29,9 @@ from .vdc.gains import link_names, load_gains
 TRAJECTORIES = ("auto", "paper", "excitation")
 #: Fade-in (and fade-out) of the default excitation, s, whatever the run's duration: a short
 #: run then stays as gentle as a long run's start instead of fading in over a quarter of it.
-FADE_IN = 2.0
+#: 0.75 s is what the 3 s runs of the docs and the studies had (a quarter of 3 s), so they
+#: are unchanged.
+FADE_IN = 0.75
 
 
 @dataclass(frozen=True)
