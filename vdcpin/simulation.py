@@ -287,7 +287,8 @@ def simulate(
         "plant_dt": plant_dt,
         "duration": duration,
         "hold": hold,
-        "torque_limit": limit.tolist(),  # N·m; null (inf) where unlimited
+        # N·m, None where unlimited: the info as JSON will hold it (JSON has no inf)
+        "torque_limit": [x if math.isfinite(x) else None for x in limit.tolist()],
         "diverged": False,
     }
     sink = None  # where full blocks go: a file writer, or the decimated log in memory
