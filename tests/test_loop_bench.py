@@ -11,9 +11,10 @@ from vdcpin.apps.cli import main
 from vdcpin.loop_bench import REFERENCE_DT, LoopRow, bench_loop, format_loop_table
 
 #: Largest link-position difference of a 0.5 s VDC+EKF run at the plant's default error
-#: control from the same run at a fixed 1e-5 s step, rad: measured 3.9e-8, 2.8e-8, 1.0e-7 and
-#: 7.0e-8; each bound is at most 2.5 times that, all well inside the documented 1e-6.
-DEVIATION_BOUNDS = {"paper_2dof": 1e-7, "ur5": 7e-8, "panda": 2.5e-7, "kinova": 1.75e-7}
+#: control from the same run at a fixed 1e-5 s step, rad: measured 3.9e-8, 3.4e-10, 7.3e-10
+#: and 5.7e-7 (ur5, panda and kinova on the excitation faded in over 0.75 s, which a 0.5 s run
+#: never completes); each bound is at most 2.5 times that, all inside the documented 1e-6.
+DEVIATION_BOUNDS = {"paper_2dof": 1e-7, "ur5": 8.5e-10, "panda": 1.8e-9, "kinova": 8.5e-7}
 
 
 @pytest.mark.parametrize("name", list(DEVIATION_BOUNDS))
