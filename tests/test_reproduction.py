@@ -158,3 +158,16 @@ def test_default_plant_step_loses_no_accuracy():
     coarse, fine = (run.report["controllers"]["vdc-ekf"] for run in runs)
     np.testing.assert_allclose(coarse["rms"], fine["rms"], rtol=1e-6)
     np.testing.assert_allclose(coarse["max_torque_after"], fine["max_torque_after"], rtol=1e-4)
+
+
+def test_table4_json_is_strict_json_with_a_setting_at_infinity(tmp_path):
+    """--cutoff-hz inf (accepted: the model-based derivatives use no filter) is written null
+    in table4.json, never as Python's bare Infinity, which JSON has not."""
+
+    def refuse(constant):
+        raise AssertionError(f"table4.json holds {constant}")
+
+    argv = ["reproduce", "--duration", "0.2", "--controllers", "vdc-ekf", "--no-replay"]
+    assert main([*argv, "--cutoff-hz", "inf", "--out", str(tmp_path)]) == 0
+    report = json.loads((tmp_path / "table4.json").read_text(), parse_constant=refuse)
+    assert report["settings"]["cutoff_hz"] is None
