@@ -151,6 +151,12 @@ def test_a_stream_reused_after_an_interrupted_run_holds_the_new_run_only(tmp_pat
         np.testing.assert_array_equal(streamed[name], value, err_msg=name)
         np.testing.assert_array_equal(reopened[name], value, err_msg=name)
     assert reopened.info["complete"] and reopened.info["duration"] == 0.1
+    foreign = tmp_path / "mine"  # no stream's info.json: its files are kept, the run refused
+    foreign.mkdir()
+    np.save(foreign / "data.npy", np.ones(3))
+    with pytest.raises(vdcpin.ConfigError, match=r"mine: holds data.npy, which is no part"):
+        fresh(stream=foreign)
+    np.testing.assert_array_equal(np.load(foreign / "data.npy"), np.ones(3))
 
 
 STREAMING = """

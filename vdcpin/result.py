@@ -117,9 +117,10 @@ class ResultWriter:
     old one). :meth:`close` writes the final info, ``"complete": true``. Memory stays that of
     one block however long the run.
 
-    A run starts its directory afresh: the files of an earlier stream there are removed
-    (a run never appends to another's rows); a directory that holds other ``.npy`` files is
-    refused.
+    A run starts its directory afresh: the files of an earlier stream there (its
+    ``info.json`` and the ``.npy`` files beside it) are removed, so that a run never appends
+    to another's rows; a directory that holds ``.npy`` or ``.raw`` files without a stream's
+    ``info.json`` is refused.
 
     Args:
         directory: Where to write (made if needed).
@@ -133,23 +134,30 @@ class ResultWriter:
         self.directory = Path(directory)
         self.directory.mkdir(parents=True, exist_ok=True)
         _clear_stream(self.directory)
-        self._rows: dict[str, tuple[int, tuple[int, ...]]] = {}
-        self.ticks = 0
+        self._written: set[str] = set()  # the signals whose .npy files exist
+        self.ticks = 0  # rows of every signal, as info.json counts them
         self._write_info({**info, "complete": False})
 
-    def append(self, signals: dict[str, np.ndarray]) -> None:
-        """Add the next rows of every signal (the same signals, float64, at every call)."""
+    def append(self, signals: dict[str, np.ndarray], at: int | None = None) -> None:
+        """Write the next rows of every signal (the same signals, float64, at every call).
+
+        Args:
+            signals: The rows, by signal.
+            at: The row they start at: the end by default; at most the rows written. A call
+                interrupted, then made again with the same rows ``at`` the same row, leaves
+                them written once.
+        """
+        start = self.ticks if at is None else at
         for name, rows in signals.items():
             rows = np.ascontiguousarray(rows, dtype=np.float64)
-            count, shape = self._rows.get(name, (0, rows.shape[1:]))
             path = self.directory / f"{name}.npy"
-            with open(path, "r+b" if name in self._rows else "wb") as file:
-                file.seek(_HEADER + count * rows.itemsize * math.prod(shape))
+            with open(path, "r+b" if name in self._written else "wb") as file:
+                file.seek(_HEADER + start * rows.itemsize * math.prod(rows.shape[1:]))
                 file.write(rows.tobytes())
                 file.seek(0)
-                file.write(_npy_header((count + rows.shape[0], *shape)))
-            self._rows[name] = (count + rows.shape[0], shape)
-        self.ticks += len(next(iter(signals.values()))) if signals else 0
+                file.write(_npy_header((start + rows.shape[0], *rows.shape[1:])))
+            self._written.add(name)
+        self.ticks = start + (len(next(iter(signals.values()))) if signals else 0)
         self._info["ticks"] = self.ticks
         self._write_info(self._info)
 
@@ -164,6 +172,15 @@ class ResultWriter:
         staged = self.directory / f"{INFO}.part"
         staged.write_text(strict_json(info))
         os.replace(staged, self.directory / INFO)  # never half an info file
+
+
+def _json_object(path: Path) -> dict:
+    """The JSON object in ``path``; empty if there is none (no file, or another content)."""
+    try:
+        value = json.loads(path.read_text())
+    except (OSError, ValueError):
+        return {}
+    return value if isinstance(value, dict) else {}
 
 
 #: Bytes of every ``.npy`` header a stream writes: fixed, so that it can be rewritten in
@@ -181,7 +198,7 @@ def _npy_header(shape: tuple[int, ...]) -> bytes:
 
 def _clear_stream(directory: Path) -> None:
     """Remove an earlier stream's files from ``directory``; refuse foreign ones."""
-    if (directory / INFO).is_file():
+    if "controller" in _json_object(directory / INFO):  # what every stream's info holds
         for path in (*directory.glob("*.npy"), directory / INFO):
             path.unlink()
     foreign = sorted(directory.glob("*.npy")) + sorted(directory.glob("*.raw"))

@@ -198,7 +198,10 @@ def simulate(
             (:class:`vdcpin.result.ResultWriter`): memory then holds one block whatever the
             run's length, and the :class:`Result` returned (or carried by a
             :class:`SimulationDiverged`) is memory-mapped from those files
-            (:meth:`Result.load_stream`).
+            (:meth:`Result.load_stream`). The directory is started afresh (an earlier
+            stream there removed), and readable up to the last block written if the run is
+            interrupted (a ``KeyboardInterrupt`` writes the rows of the block under way
+            first) or killed.
         block: Ticks per block written when streaming (or kept, with ``log_every``).
         log_every: Log every k-th tick only (the first, the (k+1)-th, ...). The metrics are
             still computed on every tick, as the run goes, into ``info["metrics"]``, with
@@ -423,6 +426,8 @@ def simulate(
         raise
     except KeyboardInterrupt:  # a stream keeps the rows of the block under way (incomplete)
         if sink is not None and sink.writer is not None and logged > base:
+            # the rows of the block in memory, in their place (whether or not the writing of
+            # a full block was under way)
             sink.append(_signals(model, times, references, logs, logged - base, parents), base)
         raise
     finally:
@@ -530,8 +535,8 @@ class _Sink:
             self.totals.add(t, dt, signals["e"], signals["u"], signals["dphi"])
         offset = -first % self.every  # the ticks logged are the multiples of every
         kept = {name: value[offset :: self.every] for name, value in signals.items()}
-        if self.writer is not None:
-            self.writer.append(kept)
+        if self.writer is not None:  # at the row of tick first: a block written again stays one
+            self.writer.append(kept, at=-(-first // self.every))
         else:
             self.kept.append({name: value.copy() for name, value in kept.items()})
 
