@@ -207,3 +207,74 @@ def test_a_comparison_that_logs_every_tenth_tick_reports_the_metrics_of_every_ti
         assert len(vdcpin.Result.load(out / "run_ct.npz")["t"]) == 300 // int(every)
     assert numbers(reports[1]) == pytest.approx(numbers(reports[0]), rel=1e-12)
     assert json.dumps(reports[1]).count("null") == json.dumps(reports[0]).count("null")
+
+
+def strict(path):
+    """The JSON of ``path``, refusing Python's non-standard Infinity and NaN."""
+
+    def refuse(constant):
+        raise AssertionError(f"{path.name} holds {constant}: not JSON")
+
+    return json.loads(path.read_text(), parse_constant=refuse)
+
+
+def test_no_limit_is_written_null_never_infinity(tmp_path):
+    """--torque-limit inf (no limit: paper_2dof's drives have none) on a streamed run:
+    metrics.json and the stream's info.json are strict JSON, the limit null (it used to be
+    a bare Infinity, which JSON has not)."""
+    argv = ["compare", "--robot", "paper_2dof", "--controllers", "pd-gravity", "--stream"]
+    argv += ["--torque-limit", "inf", "--duration", "0.05", "--out", str(tmp_path)]
+    assert main(argv) == 0
+    assert strict(tmp_path / "metrics.json")["settings"]["torque_limit"] == [None]
+    assert strict(tmp_path / "run_pd-gravity" / "info.json")["torque_limit"] == [None, None]
+
+
+def test_a_short_run_on_the_default_excitation_demands_no_more_than_a_long_one():
+    """kinova, 0.1 s against 3 s of compare's default excitation: the fade-in is set in
+    seconds, so the short run's peak speed and inverse-dynamics torque stay below the long
+    one's (a fade-in of a quarter of the run demanded 182 rad/s and 192 N·m at 0.1 s, 13.6
+    N·m at 3 s)."""
+    import pinocchio as pin
+
+    from vdcpin.comparison import desired_motion
+    from vdcpin.trajectories import sample_references
+
+    robot = vdcpin.load_robot("kinova")
+    data = robot.model.createData()
+
+    def peaks(duration):
+        _, trajectory, _ = desired_motion(robot, "excitation", duration)
+        r = sample_references(trajectory, np.linspace(0.0, duration, 1001))
+        torque = [
+            pin.rnea(robot.model, data, pin.integrate(robot.model, pin.neutral(robot.model), q),
+                     dq, ddq)
+            for q, dq, ddq in zip(r.q, r.dq, r.ddq, strict=True)
+        ]  # fmt: skip
+        return np.abs(r.dq).max(), np.abs(torque).max()
+
+    (short_speed, short_torque), (long_speed, long_torque) = peaks(0.1), peaks(3.0)
+    assert short_speed < long_speed and short_torque < long_torque, (
+        short_speed, short_torque, long_speed, long_torque,
+    )  # fmt: skip
+
+
+def test_a_run_that_starts_on_the_reference_reports_no_settling_time(tmp_path):
+    """The default excitation starts on the reference: no settling to measure, so null with
+    its reason in metrics.json and '–' in the table, with the reason under it (it used to
+    be 0 for every controller); the paper's trajectory starts off it and keeps its figure."""
+    argv = ["compare", "--robot", "paper_2dof", "--controllers", "ct,pd-gravity"]
+    argv += ["--duration", "0.2", "--out", str(tmp_path / "on")]
+    assert main([*argv, "--trajectory", "excitation"]) == 0
+    entries = strict(tmp_path / "on" / "metrics.json")["controllers"]
+    for entry in entries.values():
+        assert entry["settling_time"] is None
+        assert "starts on the reference" in entry["settling_time_reason"]
+    table = (tmp_path / "on" / "table.txt").read_text().splitlines()
+    column = table[0].index("settling [s]") + len("settling [s]")
+    assert [row[column - 3 : column + 1].strip() for row in table[1:3]] == ["–", "–"]
+    assert table[-1].startswith("– settling of ct, pd-gravity: the run starts on the reference")
+    argv[-1] = str(tmp_path / "off")
+    assert main([*argv, "--trajectory", "paper"]) == 0
+    entries = strict(tmp_path / "off" / "metrics.json")["controllers"]
+    for entry in entries.values():
+        assert len(entry["settling_time"]) == 2 and "settling_time_reason" not in entry

@@ -8,7 +8,6 @@ topic, one curve per controller, PNG and SVG) and each run's :class:`~vdcpin.res
 
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import asdict, dataclass, replace
 from pathlib import Path
@@ -18,9 +17,9 @@ import pinocchio as pin
 
 from .controllers import CONTROLLER_NAMES, make_controller, require_distinct
 from .exceptions import ConfigError, SimulationDiverged
-from .metrics import report_entry, transient_end
+from .metrics import STARTS_ON_REFERENCE, report_entry, transient_end
 from .plots import plot_topic
-from .result import Result
+from .result import Result, strict_json
 from .robot import Robot
 from .sensors import Sensors
 from .simulation import control_ticks, simulate
@@ -28,6 +27,11 @@ from .trajectories import Trajectory, default_excitation, paper_trajectory
 from .vdc.gains import link_names, load_gains
 
 TRAJECTORIES = ("auto", "paper", "excitation")
+#: Fade-in (and fade-out) of the default excitation, s, whatever the run's duration: a short
+#: run then stays as gentle as a long run's start instead of fading in over a quarter of it.
+#: 0.75 s is what the 3 s runs of the docs and the studies had (a quarter of 3 s), so they
+#: are unchanged.
+FADE_IN = 0.75
 
 
 @dataclass(frozen=True)
@@ -38,8 +42,8 @@ class ComparisonSettings:
         controllers: Names (see :mod:`vdcpin.controllers`).
         trajectory: ``"paper"`` (eq. 59 on every joint, from rest at the neutral posture),
             ``"excitation"`` (:func:`vdcpin.trajectories.default_excitation`, inside the
-            joint limits, from rest), or ``"auto"``: the paper's on ``paper_2dof``, the
-            excitation elsewhere.
+            joint limits, from rest, faded in over :data:`FADE_IN` s), or ``"auto"``: the
+            paper's on ``paper_2dof``, the excitation elsewhere.
         duration: Simulated time, s.
         control_dt: Control and observer period, s.
         plant_dt: Fixed plant step, s (RK4); ``None``: the plant's own error-controlled steps.
@@ -48,8 +52,10 @@ class ComparisonSettings:
             or less (:func:`vdcpin.metrics.transient_end`).
         phi_noise: Motor encoder noise, rad (standard deviation).
         dphi_noise: Motor velocity noise, rad/s.
-        torque_limit: Motor torque limits, N·m (N): one number or one per joint, applied by
-            the plant's drives and told to the controllers; ``None``: the robot's own.
+        torque_limit: Motor torque limits, N·m (N): one number or one per joint, at most the
+            robot's own (:func:`vdcpin.simulation.simulate`), applied to every run and told
+            to the controllers; ``None``: the robot's own. ``inf`` (no limit, where the robot
+            has none) is written ``null`` in the JSON.
         gains: A VDC gains file for the VDC controllers; by default
             :func:`~vdcpin.vdc.controller.find_gains`.
         baseline_gains: A baselines file for the baselines (a block each); by default
@@ -114,8 +120,7 @@ def desired_motion(robot: Robot, kind: str, duration: float) -> tuple[str, Traje
     neutral = pin.neutral(robot.model)
     if kind == "paper":
         return kind, paper_trajectory(robot.nv), neutral
-    ramp = min(2.0, duration / 4)  # the ramp-in must fit short runs
-    trajectory = default_excitation(robot, duration=duration, ramp=ramp)
+    trajectory = default_excitation(robot, duration=duration, ramp=FADE_IN)
     return kind, trajectory, pin.integrate(robot.model, neutral, trajectory.start)
 
 
@@ -194,7 +199,7 @@ def compare(
 COLUMNS = (
     ("RMS |e| [rad]", lambda e: e["rms_norm"]),
     ("RMS |e| after [rad]", lambda e: math.sqrt(sum(x * x for x in e["rms_after"]))),
-    ("settling [s]", lambda e: _worst(e["settling_time"])),
+    ("settling [s]", lambda e: None if e["settling_time"] is None else _worst(e["settling_time"])),
     ("settled [s]", lambda e: _worst(e["settling_time_stay"])),
     ("max |u| [N·m]", lambda e: max(e["max_torque"])),
     ("max |u| after [N·m]", lambda e: max(e["max_torque_after"])),
@@ -207,15 +212,22 @@ def _worst(values: list[float | None]) -> float:
     return math.inf if any(v is None for v in values) else max(values)
 
 
+def _cell(value: float | None) -> str:
+    if value is None:
+        return "–"  # not measured: the footnote says why
+    return "never" if math.isinf(value) else f"{value:.4g}"
+
+
 def table_figures(report: dict) -> tuple[dict[str, list[float] | None], list[float]]:
-    """The figures of :data:`COLUMNS` per controller (``None`` for a diverged run) and the
-    best (lowest) of each column."""
+    """The figures of :data:`COLUMNS` per controller (``None`` for a diverged run; a figure
+    ``None`` where it is not measured) and the best (lowest) of each column."""
     figures = {
         name: None if entry["diverged"] else [get(entry) for _, get in COLUMNS]
         for name, entry in report["controllers"].items()
     }
     finite = [f for f in figures.values() if f is not None]
-    return figures, [min(column) for column in zip(*finite, strict=True)] if finite else []
+    columns = [[v for v in column if v is not None] for column in zip(*finite, strict=True)]
+    return figures, [min(column, default=None) for column in columns]
 
 
 def format_comparison_table(report: dict) -> str:
@@ -232,13 +244,16 @@ def format_comparison_table(report: dict) -> str:
             lines.append(f"{name:<18}  diverged at {entries[name]['diverged_at']:.3g} s")
             continue
         cells = [
-            ("never" if math.isinf(v) else f"{v:.4g}") + ("*" if v == b else " ")
+            _cell(v) + ("*" if v == b and v is not None else " ")
             for v, b in zip(values, best, strict=True)
         ]
         lines.append(
             f"{name:<18}" + "".join(f"{c:>{w}}" for c, w in zip(cells, widths, strict=True))
         )
     lines.append("* best of the column; 'after' is from the after-transient time on")
+    unsettled = [name for name, entry in entries.items() if entry.get("settling_time_reason")]
+    if unsettled:
+        lines.append(f"– settling of {', '.join(unsettled)}: {STARTS_ON_REFERENCE}")
     return "\n".join(lines)
 
 
@@ -250,7 +265,7 @@ def write_comparison(comparison: Comparison, out: Path) -> list[Path]:
     table = out / "table.txt"
     table.write_text(format_comparison_table(comparison.report) + "\n")
     report = out / "metrics.json"
-    report.write_text(json.dumps(comparison.report, indent=2))
+    report.write_text(strict_json(comparison.report, indent=2))
     written += [table, report]
     joints, links = robot.joint_names, link_names(robot.model)
     after = transient_end(comparison.settings.duration, comparison.settings.after)

@@ -6,7 +6,6 @@ documented there; ``docs/paper.md`` discusses the evidence behind each.
 
 from __future__ import annotations
 
-import json
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 
@@ -18,7 +17,7 @@ from .controllers import make_controller, require_distinct
 from .exceptions import SimulationDiverged
 from .metrics import report_entry
 from .plots import plot_joint_signal
-from .result import Result
+from .result import Result, strict_json
 from .robot import Robot, load_robot
 from .simulation import control_ticks, simulate
 from .trajectories import paper_trajectory
@@ -233,14 +232,19 @@ def format_choice_effects(effects: dict[str, dict]) -> str:
     return "\n".join(lines)
 
 
-def _pair(values: list[float | None], spec: str) -> str:
+def _pair(values: list[float | None] | None, spec: str) -> str:
+    if values is None:
+        return "–"  # not measured (settling of a run that starts on the reference)
     return " / ".join("never" if x is None else format(x, spec) for x in values)
 
 
 def _cell(entry: dict, key: str, joint: int | None, scale: float = 1.0) -> str:
     if entry.get("diverged"):
         return f"diverged {entry['diverged_at']:.3g} s"
-    value = entry[key] if joint is None else entry[key][joint]
+    value = entry[key]
+    if value is None:
+        return "–"  # not measured (settling of a run that starts on the reference)
+    value = value if joint is None else value[joint]
     return "never" if value is None else f"{value * scale:.3f}"
 
 
@@ -318,6 +322,6 @@ def write_outputs(reproduction: Reproduction, out: Path, json_path: Path | None)
         written.append(result.save(out / f"run_{name}.npz"))
     json_path = json_path or out / "table4.json"
     json_path.parent.mkdir(parents=True, exist_ok=True)
-    json_path.write_text(json.dumps(reproduction.report, indent=2))
+    json_path.write_text(strict_json(reproduction.report, indent=2))
     written.append(json_path)
     return written

@@ -111,9 +111,16 @@ def control_ticks(
 
 
 def _torque_limit(robot: Robot, torque_limit: float | np.ndarray | None) -> np.ndarray:
-    """The largest ``|u|`` per joint, N·m (N): the robot's, or ``torque_limit`` checked."""
+    """The run's largest ``|u|`` per joint, N·m (N): the robot's, or ``torque_limit`` checked.
+
+    The robot's limit (its sidecar's ``torque_limit``) is what its drives can deliver: a run
+    may ask for less, never more, so that the one limit the run clips to, tells the
+    controller and logs is what the motors give (the plant's own clip at the robot's limit
+    never binds).
+    """
+    own = np.broadcast_to(robot.torque_limit, (robot.nv,))
     if torque_limit is None:
-        return np.broadcast_to(robot.torque_limit, (robot.nv,))
+        return own
     try:
         limit = np.broadcast_to(np.asarray(torque_limit, dtype=float), (robot.nv,))
     except ValueError:
@@ -125,6 +132,15 @@ def _torque_limit(robot: Robot, torque_limit: float | np.ndarray | None) -> np.n
         raise ConfigError(
             f"must be positive, got {limit[bad[0]]}",
             joint=robot.joint_names[bad[0]],
+            key="torque_limit",
+        )
+    above = np.flatnonzero(limit > own)
+    if above.size:
+        i = above[0]
+        raise ConfigError(
+            f"{limit[i]:g} N·m is above the {own[i]:g} N·m the robot's drives deliver (its "
+            "sidecar's torque_limit): ask for at most that, or raise it in the sidecar",
+            joint=robot.joint_names[i],
             key="torque_limit",
         )
     return limit
@@ -171,7 +187,9 @@ def simulate(
             sensors on).
         noise: Sensors (noise, quantisation); ideal motor encoders by default.
         disturbance: Motor disturbance torque :math:`u_d(t)`, N·m.
-        torque_limit: Largest ``|u|``, N·m; the robot's own limit by default.
+        torque_limit: Largest ``|u|``, N·m (one number or one per joint), at most the robot's
+            own limit, which is the default; ``u`` is clipped to it before it is logged and
+            the controller is told it (``set_torque_limit``).
         initial_q: Initial link configuration (at rest, springs holding gravity); neutral by
             default.
         plant: A plant to use as it is (its state is the initial state); overrides
@@ -180,7 +198,10 @@ def simulate(
             (:class:`vdcpin.result.ResultWriter`): memory then holds one block whatever the
             run's length, and the :class:`Result` returned (or carried by a
             :class:`SimulationDiverged`) is memory-mapped from those files
-            (:meth:`Result.load_stream`).
+            (:meth:`Result.load_stream`). The directory is started afresh (an earlier
+            stream there removed), and readable up to the last block written if the run is
+            interrupted (a ``KeyboardInterrupt`` writes the rows of the block under way
+            first) or killed.
         block: Ticks per block written when streaming (or kept, with ``log_every``).
         log_every: Log every k-th tick only (the first, the (k+1)-th, ...). The metrics are
             still computed on every tick, as the run goes, into ``info["metrics"]``, with
@@ -261,12 +282,25 @@ def simulate(
     flows = power_flows and hasattr(controller, "virtual_power_flows")
     if flows:
         sizes.update(p_parent=nv, p_link_side=nv)  # one link per joint
+    info = {
+        "robot": robot.name,
+        "controller": type(controller).__name__,
+        "observer": type(observer).__name__ if observer is not None else None,
+        "control_dt": control_dt,
+        "plant_dt": plant_dt,
+        "duration": duration,
+        "hold": hold,
+        # N·m, None where unlimited: the info as JSON will hold it (JSON has no inf)
+        "torque_limit": [x if math.isfinite(x) else None for x in limit.tolist()],
+        "diverged": False,
+    }
     sink = None  # where full blocks go: a file writer, or the decimated log in memory
     if stream is not None or log_every > 1:
         totals = None  # the full log (streamed) holds every tick: no metrics as it goes
         if log_every > 1:
             totals = MetricsAccumulator(nv, steps, steps * control_dt, band=band, after=after)
-        sink = _Sink(ResultWriter(stream) if stream is not None else None, int(log_every), totals)
+        writer = ResultWriter(stream, info) if stream is not None else None
+        sink = _Sink(writer, int(log_every), totals)
     logs = {name: np.empty((rows, size)) for name, size in sizes.items()}
     logs["state"] = np.empty((rows, 4, nv))  # the plant's v, phi, dphi, tau, in one copy
     if adaptive:
@@ -295,16 +329,6 @@ def simulate(
     plant_steps = 0  # the adaptive plant's, over the run
     logged = 0  # ticks whose rows are complete
     base = 0  # the first tick of the block in memory
-    info = {
-        "robot": robot.name,
-        "controller": type(controller).__name__,
-        "observer": type(observer).__name__ if observer is not None else None,
-        "control_dt": control_dt,
-        "plant_dt": plant_dt,
-        "duration": duration,
-        "hold": hold,
-        "diverged": False,
-    }
     clock = time.perf_counter
     spent_observer = spent_controller = spent_plant = 0.0  # s, the blocks' own time
     y = np.empty(2 * nv)  # the motor encoders' readings, rewritten every tick
@@ -399,6 +423,12 @@ def simulate(
     except SimulationDiverged as error:
         info.update(diverged=True, diverged_at=error.time, divergence=str(error))
         error.signals = _finish(model, times, references, logs, logged, parents, base, sink, info)
+        raise
+    except KeyboardInterrupt:  # a stream keeps the rows of the block under way (incomplete)
+        if sink is not None and sink.writer is not None and logged > base:
+            # the rows of the block in memory, in their place (whether or not the writing of
+            # a full block was under way)
+            sink.append(_signals(model, times, references, logs, logged - base, parents), base)
         raise
     finally:
         bar.close()
@@ -505,8 +535,8 @@ class _Sink:
             self.totals.add(t, dt, signals["e"], signals["u"], signals["dphi"])
         offset = -first % self.every  # the ticks logged are the multiples of every
         kept = {name: value[offset :: self.every] for name, value in signals.items()}
-        if self.writer is not None:
-            self.writer.append(kept)
+        if self.writer is not None:  # at the row of tick first: a block written again stays one
+            self.writer.append(kept, at=-(-first // self.every))
         else:
             self.kept.append({name: value.copy() for name, value in kept.items()})
 
