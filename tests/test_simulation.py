@@ -169,6 +169,7 @@ class SlowTorque(ConstantTorque):
 
 def test_a_run_past_its_wall_time_limit_stops_with_where_it_was():
     robot = vdcpin.load_robot("paper_2dof")
+    started = time.perf_counter()
     with pytest.raises(vdcpin.RunTimeLimitExceeded, match="wall-time limit of 0.05 s") as caught:
         simulate(
             robot,
@@ -177,8 +178,9 @@ def test_a_run_past_its_wall_time_limit_stops_with_where_it_was():
             duration=1.0,
             wall_time_limit=0.05,
         )
-    # checked every 64 ticks of >= 1 ms: stopped at the first check past 50 ms of wall time
-    assert 0.05 <= caught.value.time <= 0.13 and caught.value.duration == 1.0
+    assert time.perf_counter() - started >= 0.05
+    # checked every tick, each >= 1 ms of wall time: stopped by the first tick past 50 ms
+    assert 0.0 < caught.value.time <= 0.052 and caught.value.duration == 1.0
 
 
 def test_disturbance_reaches_the_plant():

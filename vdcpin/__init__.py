@@ -4,6 +4,7 @@ from .elastic import JointElasticity
 from .exceptions import (
     ConfigError,
     DefaultElasticityWarning,
+    PlantStalled,
     RobotModelError,
     RunTimeLimitExceeded,
     SimulationDiverged,
@@ -21,6 +22,7 @@ __all__ = [
     "DefaultElasticityWarning",
     "FlexibleJointPlant",
     "JointElasticity",
+    "PlantStalled",
     "Result",
     "Robot",
     "RobotModelError",

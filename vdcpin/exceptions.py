@@ -31,6 +31,7 @@ class ConfigError(VdcpinError, ValueError):
         self.file = file
         self.joint = joint
         self.key = key
+        self.message = message
         where = []
         if file is not None:
             where.append(str(file))
@@ -39,6 +40,11 @@ class ConfigError(VdcpinError, ValueError):
         if key is not None:
             where.append(f"key '{key}'")
         super().__init__(f"{': '.join(where)}: {message}" if where else message)
+
+    def __reduce__(self):
+        # pickled whole (a study's worker hands its errors back to the client)
+        fields = {"file": self.file, "joint": self.joint, "key": self.key}
+        return _rebuild, (type(self), (self.message,), fields)
 
 
 class RobotModelError(ConfigError):
@@ -73,12 +79,18 @@ class SimulationDiverged(VdcpinError, FloatingPointError):
         self.field = field
         self.value = value
         self.signals = signals
+        self.reason = reason
         where = f"simulation diverged at t = {time:.6g} s: joint '{joint}'"
         if value is None:
             super().__init__(f"{where}: {reason}")
         else:
             detail = f" ({reason})" if reason else ""
             super().__init__(f"{where}, {field} = {value:.6g}{detail}")
+
+    def __reduce__(self):
+        # pickled without its signals: a study's worker sends the error, not the run's log
+        state = (self.time, self.joint, self.field, self.value)
+        return _rebuild, (type(self), state, {"reason": self.reason})
 
 
 class PlantStalled(SimulationDiverged):
@@ -104,6 +116,9 @@ class RunTimeLimitExceeded(VdcpinError, TimeoutError):
             f"{duration:.6g} s simulated (key 'wall_time_limit')"
         )
 
+    def __reduce__(self):
+        return _rebuild, (type(self), (self.limit, self.time, self.duration), {})
+
 
 class ViewerError(VdcpinError, RuntimeError):
     """The meshcat viewer's server could not be started."""
@@ -113,3 +128,8 @@ class DefaultElasticityWarning(UserWarning):
     """A robot was loaded without an elasticity sidecar: vdcpin's default springs, motors and
     friction stand in for the real ones (silence it with
     ``warnings.simplefilter("ignore", vdcpin.DefaultElasticityWarning)``)."""
+
+
+def _rebuild(cls: type, args: tuple, keywords: dict) -> Exception:
+    """An error of class ``cls`` made anew from its arguments (what unpickling calls)."""
+    return cls(*args, **keywords)

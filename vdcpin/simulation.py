@@ -222,7 +222,7 @@ def simulate(
             half-period delay of a zero-order hold (Åström & Wittenmark, *Computer-Controlled
             Systems*, 3rd ed., 1997, sec. 8.2); ``u`` logs what the motors were given.
         progress: Show a progress bar; by default when stderr is a terminal and the run is long.
-        wall_time_limit: Largest wall time the run may take, s (checked every 64 ticks);
+        wall_time_limit: Largest wall time the run may take, s (checked every tick);
             unbounded by default.
 
     Returns:
@@ -391,7 +391,10 @@ def simulate(
                 plant_steps += plant.advance(delivered, control_dt, u_d)
             else:
                 plant.step(delivered, plant_dt, u_d, steps=substeps)
-            spent_plant += clock() - start
+            now = clock()
+            spent_plant += now - start
+            if now > deadline:  # the plant's own clock reading: the check costs nothing
+                raise RunTimeLimitExceeded(wall_time_limit, plant.t, duration)
             u_last = u
             if sink is not None and r == rows - 1:  # a full block: out of memory
                 sink.append(_signals(model, times, references, logs, rows, parents), base)
@@ -402,8 +405,6 @@ def simulate(
                     instants = times.tolist()
             if (k + 1) % every == 0:
                 bar.update(every)
-            if not k & 63 and clock() > deadline:
-                raise RunTimeLimitExceeded(wall_time_limit, plant.t, duration)
     except ConfigError as error:
         if logged == 0:  # at the first tick: the blocks do not fit the run (a set-up error)
             raise
