@@ -33,7 +33,7 @@ import numpy as np
 import pinocchio as pin
 
 from ..baselines import BASELINE_CLASSES
-from ..comparison import desired_motion
+from ..comparison import FADE_IN, desired_motion
 from ..config_file import positive_time
 from ..controllers import make_controller
 from ..exceptions import ConfigError, SimulationDiverged
@@ -104,10 +104,10 @@ def training_motion(robot: Robot, duration: float) -> tuple[Trajectory, np.ndarr
 
 def held_out_motion(robot: Robot, duration: float) -> tuple[Trajectory, np.ndarray]:
     """The held-out run's: an excitation at 0.27 Hz with four components (the training
-    excitation's is 0.2 Hz with three), inside the joint limits, from rest."""
-    ramp = min(2.0, duration / 4)
+    excitation's is 0.2 Hz with three), inside the joint limits, from rest, faded in as
+    the training run's."""
     trajectory = default_excitation(
-        robot, duration=duration, ramp=ramp, frequency=0.27, components=4
+        robot, duration=duration, ramp=FADE_IN, frequency=0.27, components=4
     )
     return trajectory, pin.integrate(robot.model, pin.neutral(robot.model), trajectory.start)
 
