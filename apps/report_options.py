@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import argparse
 
+from vdcpin.failures import not_shown
+from vdcpin.report.page import NotShown
 from vdcpin.result import Result
 from vdcpin.robot import Robot
 
@@ -32,9 +34,17 @@ def replay_page(
     args: argparse.Namespace, robot: Robot, results: dict[str, Result], *, wanted: bool = False
 ) -> str | None:
     """The replay's page (:func:`vdcpin.visualization.playback.replay_html`), unless
-    ``--no-replay`` was given and nothing else (``wanted``) needs it."""
+    ``--no-replay`` was given and nothing else (``wanted``) needs it.
+
+    A replay that cannot be built (every run diverged at its start, no meshcat server, ...)
+    is a :class:`~vdcpin.report.page.NotShown` page saying why, and a warning: the report
+    is written all the same.
+    """
     if args.no_replay and not wanted:
         return None
-    from vdcpin.visualization.playback import replay_html  # meshcat only when asked
+    try:
+        from vdcpin.visualization.playback import replay_html  # meshcat only when asked
 
-    return replay_html(robot, results)
+        return replay_html(robot, results)
+    except Exception as error:  # any: the runs are done, their report must not be lost
+        return NotShown(not_shown("replay", error))

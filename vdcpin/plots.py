@@ -13,7 +13,12 @@ matplotlib.use("Agg")  # files only: no display is needed, none may exist
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from .failures import not_shown  # noqa: E402
 from .result import Result  # noqa: E402
+
+MAX_PANELS = 12
+"""Largest number of panels of one figure: the first joints (or links), the others only in
+the report's per-joint table (a 200-link chain drawn whole took over 6 min)."""
 
 
 @dataclass(frozen=True)
@@ -50,6 +55,18 @@ TOPICS = {
 }
 
 
+def value_range(curves: Sequence[np.ndarray]) -> tuple[float, float] | None:
+    """A vertical range that holds the finite values of ``curves``, with a 10 % margin (1 if
+    they are all equal); ``None`` without any finite value."""
+    values = np.concatenate([np.ravel(curve) for curve in curves] or [[]])
+    values = values[np.isfinite(values)]
+    if len(values) == 0:
+        return None
+    low, high = float(values.min()), float(values.max())
+    margin = 0.1 * (high - low) or 1.0
+    return low - margin, high + margin
+
+
 def _draw(axes, results: Mapping[str, Result], topic: Topic, column: int, range_from: float):
     kept = []
     for name, result in results.items():
@@ -62,10 +79,9 @@ def _draw(axes, results: Mapping[str, Result], topic: Topic, column: int, range_
             kept.append(values[result["t"] >= range_from])
     drawn = sum(topic.signal in r.signals for r in results.values())
     if kept and (range_from > 0.0 or len(kept) < drawn):  # a diverged run flattens all others
-        values = np.concatenate(kept)
-        low, high = values.min(), values.max()
-        margin = 0.1 * (high - low) or 1.0
-        axes.set_ylim(low - margin, high + margin)
+        limits = value_range(kept)
+        if limits is not None:
+            axes.set_ylim(*limits)
     axes.set_ylabel(topic.ylabel)
     axes.grid(True, alpha=0.3)
 
@@ -145,18 +161,40 @@ def plot_topic(
     topic = TOPICS[signal]
     if not any(signal in r.signals for r in results.values()):
         return []
-    rows = len(panel_names)
+    try:
+        figure = _topic_figure(results, topic, panel_names, range_from)
+    except Exception as error:  # any: the figure is left out, the report still written
+        plt.close("all")
+        figure = _message_figure(not_shown(f"figure '{Path(path).name}'", error))
+    return _save(figure, path, formats)
+
+
+def _topic_figure(
+    results: Mapping[str, Result], topic: Topic, panel_names: Sequence[str], range_from: float
+):
+    """The figure of :func:`plot_topic`, at most :data:`MAX_PANELS` panels."""
+    rows = min(len(panel_names), MAX_PANELS)
     figure, panels = plt.subplots(
         rows, 1, figsize=(7.0, 1.2 + 1.8 * rows), sharex=True, layout="constrained"
     )
-    for column, (axes, name) in enumerate(zip(np.atleast_1d(panels), panel_names, strict=True)):
+    panels = np.atleast_1d(panels)
+    for column, (axes, name) in enumerate(zip(panels, panel_names[:rows], strict=True)):
         _draw(axes, results, topic, column, range_from)
         axes.set_title(name, fontsize="medium")
         axes.ticklabel_format(axis="y", useOffset=False)  # "1e-5 + 8.393" reads badly
-    np.atleast_1d(panels)[-1].set_xlabel("time [s]")
-    np.atleast_1d(panels)[0].legend(fontsize="small")
-    figure.suptitle(topic.title + _off_scale(range_from))
-    return _save(figure, path, formats)
+    panels[-1].set_xlabel("time [s]")
+    panels[0].legend(fontsize="small")
+    left_out = len(panel_names) - rows
+    more = f"\nthe first {rows} of {len(panel_names)}; every one in the tables" if left_out else ""
+    figure.suptitle(topic.title + _off_scale(range_from) + more)
+    return figure
+
+
+def _message_figure(text: str):
+    """A small figure that says ``text``: what stands for a figure that could not be drawn."""
+    figure = plt.figure(figsize=(7.0, 1.0))
+    figure.text(0.5, 0.5, text, ha="center", va="center", wrap=True, color="#a00")
+    return figure
 
 
 def plot_sweep(table, robot: str, path: str | Path, formats: Sequence[str] = ("png",)):

@@ -2,7 +2,10 @@
 and a controller shown or hidden from the legend on every panel at once.
 
 Each curve keeps at most :data:`MAX_POINTS` samples (every k-th tick, as float32): the PNG and
-SVG figures beside them keep every tick. plotly's script (4.8 MB) is written into the page once,
+SVG figures beside them keep every tick. A figure has at most :data:`vdcpin.plots.MAX_PANELS`
+panels, the first joints, as the PNG figures. The runs that diverged are drawn but left out of
+each panel's vertical range (their last values would flatten every other curve). plotly's
+script (4.8 MB) is written into the page once,
 so that the page still opens without a server or a network.
 """
 
@@ -15,7 +18,10 @@ import plotly.graph_objects as go
 import plotly.offline
 from plotly.subplots import make_subplots
 
+from ..failures import not_shown
+from ..plots import MAX_PANELS, value_range
 from ..result import Result
+from .page import not_shown_html
 
 MAX_POINTS = 1500
 """Largest number of samples of one curve."""
@@ -38,7 +44,9 @@ def _samples(result: Result, signal: str, joint: int) -> tuple[np.ndarray, np.nd
 def joint_figure(
     results: Mapping[str, Result], signal: str, title: str, ylabel: str, scale: float = 1.0
 ) -> go.Figure:
-    """One panel per joint, one curve per controller (a legend group: toggled on every panel).
+    """One panel per joint (at most :data:`~vdcpin.plots.MAX_PANELS`, the first), one curve
+    per controller (a legend group: toggled on every panel); a panel's vertical range leaves
+    out the runs that diverged.
 
     Args:
         results: Controller name to its run; runs without ``signal`` are left out.
@@ -49,15 +57,21 @@ def joint_figure(
     """
     shown = {name: result for name, result in results.items() if signal in result.signals}
     joints = next(iter(shown.values()))[signal].shape[1] if shown else 0
-    figure = make_subplots(rows=max(joints, 1), cols=1, shared_xaxes=True, vertical_spacing=0.02)
+    panels = min(joints, MAX_PANELS)
+    figure = make_subplots(rows=max(panels, 1), cols=1, shared_xaxes=True, vertical_spacing=0.02)
+    ranged: list[list[np.ndarray]] = [[] for _ in range(panels)]  # the runs that stayed
     for number, (name, result) in enumerate(shown.items()):
-        for joint in range(joints):
+        label = f"{name} (diverged)" if result.diverged else name
+        for joint in range(panels):
             t, values = _samples(result, signal, joint)
+            values = values * np.float32(scale)
+            if not result.diverged:
+                ranged[joint].append(values)
             figure.add_trace(
                 go.Scatter(
                     x=t,
-                    y=values * np.float32(scale),
-                    name=name,
+                    y=values,
+                    name=label,
                     legendgroup=name,
                     showlegend=joint == 0,
                     line={"width": 1.2, "color": _COLORS[number % len(_COLORS)]},
@@ -67,16 +81,27 @@ def joint_figure(
                 row=joint + 1,
                 col=1,
             )
-    for joint in range(joints):
-        figure.update_yaxes(title_text=f"joint {joint + 1}", row=joint + 1, col=1)
-    figure.update_xaxes(title_text="t [s]", row=max(joints, 1), col=1)
+    for joint in range(panels):
+        y_range = value_range(ranged[joint]) if len(ranged[joint]) < len(shown) else None
+        figure.update_yaxes(title_text=f"joint {joint + 1}", range=y_range, row=joint + 1, col=1)
+    figure.update_xaxes(title_text="t [s]", row=max(panels, 1), col=1)
+    more = f" (the first {panels} of {joints} joints)" if panels < joints else ""
     figure.update_layout(
-        title=f"{title}: {ylabel}",
-        height=160 * max(joints, 1) + 120,
+        title=f"{title}: {ylabel}{more}",
+        height=160 * max(panels, 1) + 120,
         margin={"l": 60, "r": 20, "t": 60, "b": 40},
         template="plotly_white",
     )
     return figure
+
+
+def _figure_html(results: Mapping[str, Result], entry: tuple[str, str, str, float]) -> str:
+    """:func:`joint_figure` of one entry of :data:`SIGNALS` as HTML, or why it is missing."""
+    try:
+        figure = joint_figure(results, *entry)
+        return figure.to_html(full_html=False, include_plotlyjs=False)
+    except Exception as error:  # any: the page is written without this figure
+        return not_shown_html(not_shown(f"interactive figure of {entry[0]}", error))
 
 
 _COLORS = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f")
@@ -92,7 +117,7 @@ def interactive(
     if not results:
         return []
     divs = [
-        joint_figure(results, *entry).to_html(full_html=False, include_plotlyjs=False)
+        _figure_html(results, entry)
         for entry in signals
         if any(entry[0] in result.signals for result in results.values())
     ]

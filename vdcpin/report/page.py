@@ -21,6 +21,7 @@ td.diverged { color: #a00; }
 td.paper { background: #eef2fa; }
 figure { margin: 1.5em 0; } img { max-width: 100%; }
 iframe.replay { width: 100%; aspect-ratio: 16 / 9; box-sizing: border-box; }
+p.not-shown { color: #a00; }
 """
 """The pages' stylesheet (the replay's frame keeps the 16:9 its camera framing assumes)."""
 
@@ -68,11 +69,36 @@ def figures(paths: Sequence[Path]) -> str:
     return "".join(parts)
 
 
+class NotShown(str):
+    """A part of a report that could not be built: a page that says why (written as is where
+    the part would be a file of its own), and :attr:`text`, the why."""
+
+    text: str
+
+    def __new__(cls, text: str) -> NotShown:
+        """The page saying ``text`` (one line: ``"<what> not shown: <reason>"``)."""
+        escaped = html.escape(text)
+        page = super().__new__(
+            cls,
+            "<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'>"
+            f"<title>{escaped}</title></head><body>{not_shown_html(text)}</body></html>",
+        )
+        page.text = text
+        return page
+
+
+def not_shown_html(text: str) -> str:
+    """``text``, why a part of the page is missing, as a paragraph in red."""
+    return f"<p class='not-shown'>{html.escape(text)}</p>"
+
+
 def replay(page: str | None) -> list[tuple[str, str]]:
     """The section of the 3-D replay's own page, framed in this one (``srcdoc``: no second
-    file); none without a page."""
+    file); why it is missing if it is :class:`NotShown`; none without a page."""
     if page is None:
         return []
+    if isinstance(page, NotShown):
+        return [("3-D replay", not_shown_html(page.text))]
     return [
         (
             "3-D replay",

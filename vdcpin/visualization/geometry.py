@@ -2,12 +2,15 @@
 
 from __future__ import annotations
 
+import warnings
+
 import coal
 import numpy as np
 import pinocchio as pin
 
 from ..exceptions import ConfigError
 from ..robot import Robot
+from .mesh_files import mesh_problem
 
 CAPSULE_COLOR = (0.95, 0.5, 0.1, 1.0)
 """RGBA of the capsules drawn for a URDF without meshes (orange)."""
@@ -86,6 +89,19 @@ def capsule_model(robot: Robot) -> pin.GeometryModel:
 
 
 def robot_geometry(robot: Robot) -> pin.GeometryModel:
-    """The robot's visual meshes, or :func:`capsule_model` if its URDF has none."""
-    visual = robot.visual_model
+    """The robot's visual meshes, or :func:`capsule_model` if its URDF has none.
+
+    Where a mesh cannot be read (not on disk, as when a URDF is copied out of its ROS
+    package, or outside the URDF's package: :mod:`.mesh_files`), the capsules stand in for the
+    whole robot, with one warning that names the mesh.
+    """
+    problem = mesh_problem(robot)
+    if problem is None:
+        try:
+            visual = robot.visual_model
+        except ConfigError as error:
+            problem = str(error)
+    if problem is not None:
+        warnings.warn(f"{problem}; the robot is drawn as capsules", stacklevel=2)
+        return capsule_model(robot)
     return visual if visual.ngeoms > 0 else capsule_model(robot)

@@ -361,13 +361,20 @@ def write_html(
     return save_page(replay_html(robot, results, fps=fps), path)
 
 
+REPLAY_FILE = "replay.html"
+"""Name of the file written when the path given is a directory."""
+
+
 def save_page(page: str, path: str | Path) -> Path:
-    """Write ``page`` (HTML) to ``path``, whose directory must exist.
+    """Write ``page`` (HTML) to ``path``, whose directory must exist; a ``path`` that is a
+    directory gets :data:`REPLAY_FILE` in it (as ``cp`` does).
 
     Raises:
         ConfigError: The file cannot be written; the error names it.
     """
     path = Path(path)
+    if path.is_dir():
+        path = path / REPLAY_FILE
     if not path.parent.is_dir():
         raise ConfigError(
             f"cannot write the HTML file: no directory {path.parent}", file=str(path)
