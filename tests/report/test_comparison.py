@@ -6,10 +6,16 @@ import json
 from pathlib import Path
 
 import pytest
-from page_reading import Page
+from chain_urdf import chain_urdf
+from page_reading import Page, read_page
 from replay_reading import ROBOTS, animation_clips, robots_object
 
+import vdcpin.apps.compare
+import vdcpin.visualization.playback
 from vdcpin.apps.cli import main
+from vdcpin.comparison import compare
+from vdcpin.visualization.geometry import CAPSULE_COLOR
+from vdcpin.visualization.meshes import rgb_int
 
 
 @pytest.fixture(scope="module", params=["paper_2dof", "ur5"])
@@ -75,3 +81,62 @@ def test_an_html_file_in_no_directory_is_refused_before_the_runs(tmp_path, capsy
         f"vdcpin compare: error: key 'html': no directory {html.parent}"
     )
     assert not (tmp_path / "out").exists()  # nothing ran
+
+
+ONE_RUN = ["compare", "--robot", "paper_2dof", "--controllers", "ct", "--duration", "0.05"]
+"""A compare of one short run."""
+
+
+def test_a_urdf_without_its_meshes_gets_its_report_with_capsules(tmp_path, capsys):
+    urdf = chain_urdf(tmp_path / "copied" / "arm.urdf", 2, mesh="package://arm/meshes/l.stl")
+    argv = ["compare", "--robot", str(urdf), "--controllers", "ct", "--duration", "0.05"]
+    with pytest.warns(UserWarning, match="'package://arm/meshes/l.stl' not found"):
+        assert main([*argv, "--out", str(tmp_path / "out")]) == 0
+    (replay,) = read_page(tmp_path / "out" / "report.html").frames
+    colors = {material["color"] for material in robots_object(replay)["materials"]}
+    assert rgb_int(CAPSULE_COLOR) in colors
+
+
+def test_an_html_path_that_is_a_directory_gets_the_replay_in_it(tmp_path, capsys):
+    (tmp_path / "views").mkdir()
+    assert main([*ONE_RUN, "--out", str(tmp_path), "--html", str(tmp_path / "views")]) == 0
+    assert f"wrote {tmp_path / 'views' / 'replay.html'}" in capsys.readouterr().out
+    assert animation_clips((tmp_path / "views" / "replay.html").read_text(encoding="utf-8"))
+    assert len(read_page(tmp_path / "report.html").frames) == 1
+
+
+def test_a_replay_that_fails_leaves_the_page_saying_why(tmp_path, monkeypatch):
+    def fail(*args, **kwargs):
+        raise RuntimeError("no WebGL")
+
+    monkeypatch.setattr(vdcpin.visualization.playback, "build_scene", fail)
+    with pytest.warns(UserWarning, match="replay not shown: RuntimeError: no WebGL"):
+        assert main([*ONE_RUN, "--out", str(tmp_path)]) == 0
+    text = (tmp_path / "report.html").read_text(encoding="utf-8")
+    assert "<p class='not-shown'>replay not shown: RuntimeError: no WebGL</p>" in text
+    page = read_page(tmp_path / "report.html")
+    assert page.frames == [] and len(page.images) == 2 and "ct" in page.cells  # the rest
+
+
+def _diverged_at_start(compare):
+    """``compare`` whose every run diverged before its first tick (no row logged)."""
+
+    def diverged(*args, **kwargs):
+        comparison = compare(*args, **kwargs)
+        for name, result in comparison.results.items():
+            result.signals.update({k: v[:0] for k, v in result.signals.items()})
+            result.info.update(diverged=True, diverged_at=0.0)
+            comparison.report["controllers"][name].update(diverged=True, diverged_at=0.0)
+        return comparison
+
+    return diverged
+
+
+def test_every_run_diverged_at_the_start_still_gets_its_report(tmp_path, monkeypatch):
+    monkeypatch.setattr(vdcpin.apps.compare, "compare", _diverged_at_start(compare))
+    argv = [*ONE_RUN, "--controllers", "ct,torque-pd", "--out", str(tmp_path)]
+    with pytest.warns(UserWarning, match="replay not shown"):
+        assert main(argv) == 0
+    text = (tmp_path / "report.html").read_text(encoding="utf-8")
+    assert "replay not shown: no run to show: every run diverged before its first tick" in text
+    assert "diverged at 0 s" in read_page(tmp_path / "report.html").cells
