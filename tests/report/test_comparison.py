@@ -11,9 +11,11 @@ from page_reading import Page, read_page
 from replay_reading import ROBOTS, animation_clips, robots_object
 
 import vdcpin.apps.compare
+import vdcpin.report.comparison
 import vdcpin.visualization.playback
 from vdcpin.apps.cli import main
-from vdcpin.comparison import compare
+from vdcpin.comparison import COLUMNS, compare
+from vdcpin.report.comparison import metrics_table
 from vdcpin.visualization.geometry import CAPSULE_COLOR
 from vdcpin.visualization.meshes import rgb_int
 
@@ -140,3 +142,16 @@ def test_every_run_diverged_at_the_start_still_gets_its_report(tmp_path, monkeyp
     text = (tmp_path / "report.html").read_text(encoding="utf-8")
     assert "replay not shown: no run to show: every run diverged before its first tick" in text
     assert "diverged at 0 s" in read_page(tmp_path / "report.html").cells
+
+
+def test_a_metric_that_is_none_shows_as_a_dash_never_best(monkeypatch):
+    figures = {"ct": [0.1] * len(COLUMNS), "vdc": [0.2] * len(COLUMNS)}
+    figures["ct"][2] = None  # settling of a run that starts on the reference
+    best = [0.1] * len(COLUMNS)
+    best[2] = 0.2
+    monkeypatch.setattr(vdcpin.report.comparison, "table_figures", lambda report: (figures, best))
+    page = Page()
+    page.feed(metrics_table({"controllers": {}}))
+    row = page.cells.index("ct")
+    assert page.cells[row + 3] == "–" and page.classes[row + 3] == ""
+    assert page.classes[page.cells.index("vdc") + 3] == "best"

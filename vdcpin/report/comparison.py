@@ -24,8 +24,11 @@ def metrics_table(report: dict) -> str:
             rows.append([html.escape(name), f"diverged at {at:.3g} s"] + [""] * (len(COLUMNS) - 1))
             classes.append(["", "diverged"] + [""] * (len(COLUMNS) - 1))
             continue
-        rows.append([html.escape(name)] + [number(float(v)) for v in row])
-        classes.append([""] + ["best" if v == b else "" for v, b in zip(row, best, strict=True)])
+        rows.append([html.escape(name)] + [number(None if v is None else float(v)) for v in row])
+        marks = [
+            "best" if v is not None and v == b else "" for v, b in zip(row, best, strict=True)
+        ]
+        classes.append(["", *marks])
     headers = ["controller"] + [header for header, _ in COLUMNS]
     return (
         table(headers, rows, classes)

@@ -27,9 +27,9 @@ p.not-shown { color: #a00; }
 
 
 def number(value: object) -> str:
-    """A cell's text: 4 significant digits, ``—`` for none, ``never`` for infinity."""
+    """A cell's text: 4 significant digits, ``–`` for none, ``never`` for infinity."""
     if value is None:
-        return "—"
+        return "–"
     if isinstance(value, float):
         return "never" if math.isinf(value) else f"{value:.4g}"
     if isinstance(value, list | tuple):
