@@ -16,6 +16,7 @@ import pytest
 from PIL import Image
 
 from vdcpin.apps.cli import main
+from vdcpin.visualization import joint_sweep, serve
 
 WINDOW = (1024, 768)
 """Browser window, px."""
@@ -33,8 +34,9 @@ def chromium() -> str:
     return path
 
 
-def _chromium(chromium: str, html: Path, tmp_path: Path, *output: str) -> str:
-    """Run headless Chromium on ``html`` for 15 s of virtual time; its standard output."""
+def _chromium(chromium: str, html: Path | str, tmp_path: Path, *output: str) -> str:
+    """Run headless Chromium on ``html`` (a file, or a URL) for 15 s of virtual time; its
+    standard output."""
     profile = tmp_path / "profile"
     profile.mkdir(exist_ok=True)
     command = [
@@ -51,20 +53,21 @@ def _chromium(chromium: str, html: Path, tmp_path: Path, *output: str) -> str:
         "--virtual-time-budget=15000",
         f"--window-size={WINDOW[0]},{WINDOW[1]}",
         *output,
-        html.resolve().as_uri(),
+        html if isinstance(html, str) else html.resolve().as_uri(),
     ]
     return subprocess.run(command, check=True, capture_output=True, timeout=180, text=True).stdout
 
 
-def screenshot(chromium: str, html: Path, tmp_path: Path) -> np.ndarray:
-    """What headless Chromium shows of ``html`` after 15 s of virtual time, RGB (rows, cols, 3)."""
-    png = tmp_path / f"{html.stem}.png"
+def screenshot(chromium: str, html: Path | str, tmp_path: Path) -> np.ndarray:
+    """What headless Chromium shows of ``html`` (a file, or a URL) after 15 s of virtual time,
+    RGB (rows, cols, 3)."""
+    png = tmp_path / f"{html.stem if isinstance(html, Path) else 'served'}.png"
     _chromium(chromium, html, tmp_path, f"--screenshot={png}")
     return np.asarray(Image.open(png).convert("RGB")).astype(int)
 
 
-def shown_time(chromium: str, html: Path, tmp_path: Path) -> float:
-    """The time the replay's page shows after 15 s of virtual time, s."""
+def shown_time(chromium: str, html: Path | str, tmp_path: Path) -> float:
+    """The time the replay's page (a file, or a URL) shows after 15 s of virtual time, s."""
     dom = _chromium(chromium, html, tmp_path, "--dump-dom")
     return float(re.search(r'<div id="vdcpin-time">t = ([-0-9.]+) s</div>', dom).group(1))
 
@@ -141,6 +144,21 @@ def test_browser_shows_the_ur5_meshes_of_vdcpin_view(chromium, tmp_path, capsys)
     # UR5's grey and black links: about 2000 px; the blue background, the green marker and the
     # orange traces are not neutral, and its label adds under 300 px.
     assert solid(neutral).sum() > 1000
+
+
+def test_browser_shows_the_ur5_meshes_of_the_served_view_framed(chromium, ur5, tmp_path):
+    url = serve(ur5, {"ur5": joint_sweep(ur5, 3.0)})
+    image = screenshot(chromium, url, tmp_path)
+    assert_meshcat_drew_its_scene(image)
+    neutral = image.max(axis=2) - image.min(axis=2) < 40  # UR5's grey and black links
+    neutral[HUD] = False
+    neutral[:CONTROLS_BAR_ROWS] = False
+    links = solid(neutral)
+    assert links.sum() > 1000  # measured 3800 px (the old served view: none, or 3000)
+    rows = np.nonzero(links.any(axis=1))[0]
+    # Framed as the --html page: the arm spans 326 rows; meshcat's default camera gave 148.
+    assert rows.max() - rows.min() > 0.3 * WINDOW[1]
+    assert 0.0 <= shown_time(chromium, url, tmp_path) <= 3.0  # the time and legend shown too
 
 
 def test_the_checks_reject_a_blank_canvas_and_a_bare_background():

@@ -35,9 +35,10 @@ from ..result import Result
 from ..robot import Robot
 from .geometry import CAPSULE_COLOR, chain_length, end_effector_frame, robot_geometry
 from .labels import text_label
-from .local_server import local_visualizer, start_local_server, stop_local_server
+from .local_server import local_visualizer
 from .meshes import Copy, Keyframes, RobotCopies, rgb_int
 from .page import legend, replay_page
+from .page_server import serve_page
 
 GHOST_COLOR = (0.2, 0.45, 0.95, 0.3)
 """RGBA of the desired-motion ghost (translucent blue)."""
@@ -389,9 +390,8 @@ def save_page(page: str, path: str | Path) -> Path:
 
 
 def serve(robot: Robot, results: dict[str, Result], *, fps: float = 30.0) -> str:
-    """Start a meshcat server on 127.0.0.1 showing :func:`build_scene`.
-
-    The server keeps running, in a subprocess, until this Python process ends.
+    """Serve :func:`replay_html` on 127.0.0.1 (:mod:`.page_server`: the scene is in the page,
+    so the robot shows as soon as the page has loaded), until this Python process ends.
 
     Args:
         robot: The robot of every run.
@@ -401,10 +401,4 @@ def serve(robot: Robot, results: dict[str, Result], *, fps: float = 30.0) -> str
     Returns:
         The viewer's URL, on 127.0.0.1.
     """
-    vis = start_local_server()
-    try:
-        build_scene(vis, robot, results, fps=fps)
-    except BaseException:
-        stop_local_server(vis)
-        raise
-    return vis.url()
+    return serve_page(replay_html(robot, results, fps=fps))
