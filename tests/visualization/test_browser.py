@@ -16,7 +16,8 @@ import pytest
 from PIL import Image
 
 from vdcpin.apps.cli import main
-from vdcpin.visualization import joint_sweep, serve
+from vdcpin.result import Result
+from vdcpin.visualization import joint_sweep, serve, write_html
 
 WINDOW = (1024, 768)
 """Browser window, px."""
@@ -187,3 +188,17 @@ def test_browser_renders_the_comparison_report(chromium, tmp_path, robot):
     assert best > 500  # the best cells' background
     sky = (image[..., 2] > 200) & (image[..., 0] < 160) & (image[..., 0] > 100)
     assert sky.sum() > 50_000  # the replay's frame below the metrics: measured 99 000 (ur5)
+
+
+def test_browser_gives_each_of_six_paper_arms_its_share(chromium, paper_2dof, tmp_path):
+    t = np.linspace(0.0, 2.0, 201)
+    q_d = np.outer(0.6 * np.sin(np.pi * t), [1.0, -1.0])
+    runs = {f"run{k}": Result({"t": t, "q": q_d}) for k in range(6)}  # six of the same
+    image = screenshot(chromium, write_html(paper_2dof, runs, tmp_path / "six.html"), tmp_path)
+    hsv = np.asarray(Image.fromarray(image.astype(np.uint8)).convert("HSV")).astype(int)
+    hue, saturation, value = 360.0 * hsv[..., 0] / 256.0, hsv[..., 1], hsv[..., 2]
+    orange = solid((10.0 < hue) & (hue < 45.0) & (saturation > 90) & (value > 80))
+    shares = [part.sum() for part in np.array_split(orange, 6, axis=1)]
+    # One arm in each sixth of the window, all of a size: measured 1960 to 2640 px each. The
+    # diagonal row drew them in 150 to 520 px, two sixths empty (the nearest cut off).
+    assert min(shares) > 1300 and max(shares) < 1.5 * min(shares)

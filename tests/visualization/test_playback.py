@@ -251,3 +251,16 @@ def test_a_diverged_run_says_so_over_its_robot():
     )
     assert run_label("vdc-ekf", calm) == "vdc-ekf"
     assert run_label("ct-pd", diverged) == "ct-pd (diverged at 0.571 s)"
+
+
+def test_each_label_is_square_to_the_camera_and_reads_upright(paper_html):
+    commands = replay_commands(paper_html.read_text(encoding="utf-8"))
+    (camera,) = [c for c in commands if c["path"] == "/Cameras/default/rotated/<object>"]
+    x, z, minus_y = camera["value"]  # meshcat's camera: y up
+    towards_camera = np.array([x, -minus_y, z]) / np.linalg.norm([x, minus_y, z])
+    labels = [c for c in commands if c["type"] == "set_transform" and c["path"].endswith("label")]
+    assert len(labels) == 2
+    for label in labels:
+        rotation = np.array(label["matrix"]).reshape(4, 4).T[:3, :3]  # column-major
+        np.testing.assert_allclose(rotation[:, 2], towards_camera, atol=1e-9)  # not skewed
+        assert rotation[2, 0] == pytest.approx(0.0, abs=1e-12) and rotation[2, 1] > 0.5

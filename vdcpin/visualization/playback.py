@@ -47,22 +47,26 @@ TIP_COLOR = (0.1, 0.75, 0.2, 1.0)
 """RGBA of the end-effector marker (green)."""
 
 TIP_RADIUS = 0.05
-"""Radius of the end-effector marker, in chain lengths."""
+"""Radius of the end-effector marker, in widths of the motion (:func:`motion_box`)."""
 
 TRACE_POINTS = 1000
 """Largest number of points of an end-effector trace."""
 
-LABEL_HEIGHT = 0.2
-"""Height of a run's name, in chain lengths."""
+LABEL_HEIGHT = 0.12
+"""Height of a run's name, in widths of the motion (:func:`motion_box`)."""
 
-SPACING_PER_REACH = 2.2
-"""Distance between the bases of neighbouring runs, in chain lengths."""
+GAP_PER_REACH = 0.3
+"""Free space between the boxes of neighbouring runs (:func:`motion_box`), in chain lengths."""
+
+BOX_SAMPLES = 200
+"""Largest number of configurations of a run that :func:`motion_box` poses."""
 
 CAMERA_ELEVATION = np.radians(40.0)
 """Angle of the camera above the horizon, rad."""
 
-CAMERA_AZIMUTH = np.radians(-35.0)
-"""Angle of the camera about z from the +x axis, rad (negative: on the side of -y)."""
+CAMERA_AZIMUTH = 0.0
+"""Angle of the camera about z from the +x axis, rad: square to the row of runs (along y),
+which a diagonal view made recede, the nearest cut off."""
 
 CAMERA_FOV = 75.0
 """meshcat's default camera: its vertical field of view, degrees."""
@@ -173,15 +177,34 @@ def _set_camera(vis: meshcat.Visualizer, target: np.ndarray, distance: float) ->
     vis["/Cameras/default/rotated/<object>"].set_property("position", [x, z, -y])  # y up
 
 
-def _label_pose(reach: float) -> np.ndarray:
-    """Upright, behind the base (away from the camera), facing the camera, 4x4."""
-    facing = _camera_direction() * [1.0, 1.0, 0.0]
-    facing /= np.linalg.norm(facing)
+def _label_pose(position: np.ndarray) -> np.ndarray:
+    """At ``position`` (m), square to the camera's line of sight (an upright plane seen from
+    above reads skewed), its text upright on screen, 4x4."""
+    facing = _camera_direction()
     right = np.cross([0.0, 0.0, 1.0], facing)
+    right /= np.linalg.norm(right)
     pose = np.eye(4)
-    pose[:3, :3] = np.column_stack([right, [0.0, 0.0, 1.0], facing])
-    pose[:3, 3] = -1.1 * reach * facing + [0.0, 0.0, LABEL_HEIGHT * reach]
+    pose[:3, :3] = np.column_stack([right, np.cross(facing, right), facing])
+    pose[:3, 3] = position
     return pose
+
+
+def motion_box(robot: Robot, configurations: np.ndarray) -> np.ndarray:
+    """Smallest box that holds every joint origin and the tip along ``configurations`` (at
+    most :data:`BOX_SAMPLES` of them), in the run's base frame.
+
+    Returns:
+        Its lower and upper corner, shape (2, 3), m.
+    """
+    model, data = robot.model, robot.model.createData()
+    tip = end_effector_frame(robot)
+    points = []
+    for row in np.unique(np.linspace(0, len(configurations) - 1, BOX_SAMPLES).astype(int)):
+        pin.forwardKinematics(model, data, configurations[row])
+        points += [placement.translation.copy() for placement in data.oMi]
+        points.append(pin.updateFramePlacement(model, data, tip).translation.copy())
+    points = np.array(points)
+    return np.array([points.min(axis=0), points.max(axis=0)])
 
 
 _BODIES = (("q", "actual", None), ("q_d", "desired", GHOST_COLOR))
@@ -202,19 +225,19 @@ def _draw_run(
     vis: meshcat.Visualizer,
     robot: Robot,
     name: str,
-    label: str,
+    label: tuple[mg.Mesh, np.ndarray],
     motion: dict[str, np.ndarray],
     data: pin.Data,
+    size: float,
 ) -> None:
-    """Label, traces and tip marker of run ``name``, the marker at its start (``data``: the
-    robot's, for the kinematics)."""
+    """Label (its mesh and pose), traces and tip marker of run ``name``, the marker at its
+    start (``data``: the robot's, for the kinematics), sized for a motion ``size`` m wide."""
     base = f"runs/{_node_name(name)}"
-    reach = chain_length(robot)
     tip = end_effector_frame(robot)
-    vis[f"{base}/label"].set_object(text_label(label, LABEL_HEIGHT * reach))
-    vis[f"{base}/label"].set_transform(_label_pose(reach))
+    vis[f"{base}/label"].set_object(label[0])
+    vis[f"{base}/label"].set_transform(label[1])
     vis[f"{base}/tip"].set_object(
-        mg.Sphere(TIP_RADIUS * reach), mg.MeshLambertMaterial(color=rgb_int(TIP_COLOR))
+        mg.Sphere(TIP_RADIUS * size), mg.MeshLambertMaterial(color=rgb_int(TIP_COLOR))
     )
     vis[f"{base}/tip"].set_transform(translation_matrix(_tip(robot, data, tip, motion["q"][0])))
     for key, part, _ in _BODIES:
@@ -264,7 +287,18 @@ def build_scene(
     motions = {name: _checked_motion(robot, name, result) for name, result in results.items()}
     tip = end_effector_frame(robot)
     reach = chain_length(robot)
-    spacing = SPACING_PER_REACH * reach
+    # Each run gets the width its motion and its label take, no more: it fills its share.
+    boxes = [motion_box(robot, m[key]) for m in motions.values() for key in m if key != "t"]
+    box = np.array([np.min(boxes, axis=(0, 1)), np.max(boxes, axis=(0, 1))])
+    size = box[1] - box[0]
+    reach = max(float(size.max()), 0.1 * reach)  # what the runs span, labels and tips sized to it
+    labels = {
+        name: text_label(run_label(name, results[name]), LABEL_HEIGHT * reach) for name in motions
+    }
+    # Over the far side of the box: the camera sees it above the robot, never across it.
+    label_at = np.array([box[0, 0], box.mean(axis=0)[1], box[1, 2] + LABEL_HEIGHT * reach])
+    share = max(size[1], *(label.geometry.width for label in labels.values()))
+    spacing = share + GAP_PER_REACH * reach
     copies, posed = [], []  # posed: (copy, configurations, frame rows)
     keyframes = Keyframes(fps)
     data = robot.model.createData()
@@ -272,7 +306,7 @@ def build_scene(
         base = f"runs/{_node_name(name)}"
         offset = translation_matrix([0.0, (position - (len(motions) - 1) / 2.0) * spacing, 0.0])
         vis[base].set_transform(offset)
-        _draw_run(vis, robot, name, run_label(name, results[name]), motion, data)
+        _draw_run(vis, robot, name, (labels[name], _label_pose(label_at)), motion, data, reach)
         rows = _frame_indices(motion["t"], fps)
         for key, part, color in _BODIES:
             if key in motion:
@@ -289,8 +323,13 @@ def build_scene(
         for row in rows:
             for index, pose in robots.placements(configurations[row]).items():
                 keyframes.add(robots_path, robots.node(name, index), pose)
-    width = (len(motions) - 1) * spacing + 2.0 * reach
-    _set_camera(vis, np.array([0.0, 0.0, 0.3 * reach]), framing_distance(width, 2.0 * reach))
+    width = (len(motions) - 1) * spacing + share
+    elevation = CAMERA_ELEVATION
+    height = (size[2] + 1.5 * LABEL_HEIGHT * reach) * np.cos(elevation) + size[0] * np.sin(
+        elevation
+    )
+    target = np.array([box.mean(axis=0)[0], 0.0, (box[0, 2] + label_at[2]) / 2.0])
+    _set_camera(vis, target, framing_distance(width, height))
     # Stored at the robots' node, meshcat's server replays the animation after them.
     animation = SetAnimation(keyframes, play=True, repetitions=math.inf)  # a loop: module doc
     vis.window.send(_AtPath(animation, robots_path))
