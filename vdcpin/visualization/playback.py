@@ -9,7 +9,8 @@ Each run (controller name -> :class:`vdcpin.result.Result`) gets the nodes, unde
   position ``i`` is the copy ``run<i>_actual`` (``run<i>_desired``), over the run's base;
 - ``runs/<name>/traces/actual`` and ``traces/desired``: end-effector paths, lines;
 - ``runs/<name>/tip``: a marker on the actual end effector;
-- ``runs/<name>/label``: the name (and when the run diverged), upright behind the robot.
+- ``runs/<name>/label``: the name (and when the run diverged), over the far side of its motion,
+  square to the camera.
 
 One meshcat animation covers every run, so meshcat's controls (Open Controls, Animations) play,
 pause and scrub them together. It plays in a loop from the moment the page receives it: meshcat
