@@ -56,8 +56,9 @@ TRACE_POINTS = 1000
 LABEL_HEIGHT = 0.12
 """Height of a run's name, in widths of the motion (:func:`motion_box`)."""
 
-GAP_PER_REACH = 0.3
-"""Free space between the boxes of neighbouring runs (:func:`motion_box`), in chain lengths."""
+GAP = 0.3
+"""Free space between the boxes of neighbouring runs, in widths of the motion
+(:func:`motion_box`)."""
 
 BOX_SAMPLES = 200
 """Largest number of configurations of a run that :func:`motion_box` poses."""
@@ -287,19 +288,22 @@ def build_scene(
         raise ConfigError(f"fps must be a positive number of frames per second, got {fps!r}")
     motions = {name: _checked_motion(robot, name, result) for name, result in results.items()}
     tip = end_effector_frame(robot)
-    reach = chain_length(robot)
     # Each run gets the width its motion and its label take, no more: it fills its share.
-    boxes = [motion_box(robot, m[key]) for m in motions.values() for key in m if key != "t"]
+    # A diverged run's wild motion is left out: it would shrink every other run.
+    stayed = [n for n in motions if not results[n].diverged] or list(motions)
+    boxes = [
+        motion_box(robot, motions[n][key]) for n in stayed for key in motions[n] if key != "t"
+    ]
     box = np.array([np.min(boxes, axis=(0, 1)), np.max(boxes, axis=(0, 1))])
     size = box[1] - box[0]
-    reach = max(float(size.max()), 0.1 * reach)  # what the runs span, labels and tips sized to it
+    scale = max(float(size.max()), 0.1 * chain_length(robot))  # labels and tips sized to it
     labels = {
-        name: text_label(run_label(name, results[name]), LABEL_HEIGHT * reach) for name in motions
+        name: text_label(run_label(name, results[name]), LABEL_HEIGHT * scale) for name in motions
     }
     # Over the far side of the box: the camera sees it above the robot, never across it.
-    label_at = np.array([box[0, 0], box.mean(axis=0)[1], box[1, 2] + LABEL_HEIGHT * reach])
+    label_at = np.array([box[0, 0], box.mean(axis=0)[1], box[1, 2] + LABEL_HEIGHT * scale])
     share = max(size[1], *(label.geometry.width for label in labels.values()))
-    spacing = share + GAP_PER_REACH * reach
+    spacing = share + GAP * scale
     copies, posed = [], []  # posed: (copy, configurations, frame rows)
     keyframes = Keyframes(fps)
     data = robot.model.createData()
@@ -307,7 +311,7 @@ def build_scene(
         base = f"runs/{_node_name(name)}"
         offset = translation_matrix([0.0, (position - (len(motions) - 1) / 2.0) * spacing, 0.0])
         vis[base].set_transform(offset)
-        _draw_run(vis, robot, name, (labels[name], _label_pose(label_at)), motion, data, reach)
+        _draw_run(vis, robot, name, (labels[name], _label_pose(label_at)), motion, data, scale)
         rows = _frame_indices(motion["t"], fps)
         for key, part, color in _BODIES:
             if key in motion:
@@ -325,10 +329,8 @@ def build_scene(
             for index, pose in robots.placements(configurations[row]).items():
                 keyframes.add(robots_path, robots.node(name, index), pose)
     width = (len(motions) - 1) * spacing + share
-    elevation = CAMERA_ELEVATION
-    height = (size[2] + 1.5 * LABEL_HEIGHT * reach) * np.cos(elevation) + size[0] * np.sin(
-        elevation
-    )
+    seen = np.array([np.sin(CAMERA_ELEVATION), 0.0, np.cos(CAMERA_ELEVATION)])  # on screen
+    height = float(seen @ (size + [0.0, 0.0, 1.5 * LABEL_HEIGHT * scale]))
     target = np.array([box.mean(axis=0)[0], 0.0, (box[0, 2] + label_at[2]) / 2.0])
     _set_camera(vis, target, framing_distance(width, height))
     # Stored at the robots' node, meshcat's server replays the animation after them.
