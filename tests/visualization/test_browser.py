@@ -16,6 +16,8 @@ import pytest
 from PIL import Image
 
 from vdcpin.apps.cli import main
+from vdcpin.result import Result
+from vdcpin.visualization import joint_sweep, serve, write_html
 
 WINDOW = (1024, 768)
 """Browser window, px."""
@@ -33,8 +35,9 @@ def chromium() -> str:
     return path
 
 
-def _chromium(chromium: str, html: Path, tmp_path: Path, *output: str) -> str:
-    """Run headless Chromium on ``html`` for 15 s of virtual time; its standard output."""
+def _chromium(chromium: str, html: Path | str, tmp_path: Path, *output: str) -> str:
+    """Run headless Chromium on ``html`` (a file, or a URL) for 15 s of virtual time; its
+    standard output."""
     profile = tmp_path / "profile"
     profile.mkdir(exist_ok=True)
     command = [
@@ -51,20 +54,21 @@ def _chromium(chromium: str, html: Path, tmp_path: Path, *output: str) -> str:
         "--virtual-time-budget=15000",
         f"--window-size={WINDOW[0]},{WINDOW[1]}",
         *output,
-        html.resolve().as_uri(),
+        html if isinstance(html, str) else html.resolve().as_uri(),
     ]
     return subprocess.run(command, check=True, capture_output=True, timeout=180, text=True).stdout
 
 
-def screenshot(chromium: str, html: Path, tmp_path: Path) -> np.ndarray:
-    """What headless Chromium shows of ``html`` after 15 s of virtual time, RGB (rows, cols, 3)."""
-    png = tmp_path / f"{html.stem}.png"
+def screenshot(chromium: str, html: Path | str, tmp_path: Path) -> np.ndarray:
+    """What headless Chromium shows of ``html`` (a file, or a URL) after 15 s of virtual time,
+    RGB (rows, cols, 3)."""
+    png = tmp_path / f"{html.stem if isinstance(html, Path) else 'served'}.png"
     _chromium(chromium, html, tmp_path, f"--screenshot={png}")
     return np.asarray(Image.open(png).convert("RGB")).astype(int)
 
 
-def shown_time(chromium: str, html: Path, tmp_path: Path) -> float:
-    """The time the replay's page shows after 15 s of virtual time, s."""
+def shown_time(chromium: str, html: Path | str, tmp_path: Path) -> float:
+    """The time the replay's page (a file, or a URL) shows after 15 s of virtual time, s."""
     dom = _chromium(chromium, html, tmp_path, "--dump-dom")
     return float(re.search(r'<div id="vdcpin-time">t = ([-0-9.]+) s</div>', dom).group(1))
 
@@ -124,10 +128,11 @@ def test_browser_frames_the_three_kinova_arms_and_plays_them(chromium, kinova_ht
     drawn[HUD] = False
     drawn[:CONTROLS_BAR_ROWS] = False
     rows, columns = np.nonzero(drawn.any(axis=1))[0], np.nonzero(drawn.any(axis=0))[0]
-    # Measured 0.70 of the width (the three arms side by side) and 0.55 of the height.
+    # Measured 0.96 of the width (the three arms side by side, seen square to their row) and
+    # 0.47 of the height (0.70 and 0.55 from the diagonal).
     assert (columns.max() - columns.min()) / WINDOW[0] > 0.6
     assert (rows.max() - rows.min()) / WINDOW[1] > 0.4
-    assert drawn.sum() > 5000  # dark grey links, not only thin lines: measured 6345 px
+    assert drawn.sum() > 5000  # dark grey links, not only thin lines: measured 96 700 px
     assert 0.0 < shown_time(chromium, kinova_html, tmp_path) < 2.0  # it plays, in run time
 
 
@@ -141,6 +146,21 @@ def test_browser_shows_the_ur5_meshes_of_vdcpin_view(chromium, tmp_path, capsys)
     # UR5's grey and black links: about 2000 px; the blue background, the green marker and the
     # orange traces are not neutral, and its label adds under 300 px.
     assert solid(neutral).sum() > 1000
+
+
+def test_browser_shows_the_ur5_meshes_of_the_served_view_framed(chromium, ur5, tmp_path):
+    url = serve(ur5, {"ur5": joint_sweep(ur5, 3.0)})
+    image = screenshot(chromium, url, tmp_path)
+    assert_meshcat_drew_its_scene(image)
+    neutral = image.max(axis=2) - image.min(axis=2) < 40  # UR5's grey and black links
+    neutral[HUD] = False
+    neutral[:CONTROLS_BAR_ROWS] = False
+    links = solid(neutral)
+    assert links.sum() > 1000  # measured 3800 px (the old served view: none, or 3000)
+    rows = np.nonzero(links.any(axis=1))[0]
+    # Framed as the --html page: the arm spans 326 rows; meshcat's default camera gave 148.
+    assert rows.max() - rows.min() > 0.3 * WINDOW[1]
+    assert 0.0 <= shown_time(chromium, url, tmp_path) <= 3.0  # the time and legend shown too
 
 
 def test_the_checks_reject_a_blank_canvas_and_a_bare_background():
@@ -169,3 +189,18 @@ def test_browser_renders_the_comparison_report(chromium, tmp_path, robot):
     assert best > 500  # the best cells' background
     sky = (image[..., 2] > 200) & (image[..., 0] < 160) & (image[..., 0] > 100)
     assert sky.sum() > 50_000  # the replay's frame below the metrics: measured 99 000 (ur5)
+
+
+def test_browser_gives_each_of_six_paper_arms_its_share(chromium, paper_2dof, tmp_path):
+    t = np.linspace(0.0, 2.0, 201)
+    q_d = np.outer(0.6 * np.sin(np.pi * t), [1.0, -1.0])
+    runs = {f"run{k}": Result({"t": t, "q": q_d}) for k in range(6)}  # six of the same
+    image = screenshot(chromium, write_html(paper_2dof, runs, tmp_path / "six.html"), tmp_path)
+    hsv = np.asarray(Image.fromarray(image.astype(np.uint8)).convert("HSV")).astype(int)
+    hue, saturation, value = 360.0 * hsv[..., 0] / 256.0, hsv[..., 1], hsv[..., 2]
+    orange = solid((10.0 < hue) & (hue < 45.0) & (saturation > 90) & (value > 80))
+    shares = [part.sum() for part in np.array_split(orange, 6, axis=1)]
+    # One arm in each sixth of the window, of a size: measured 1740 to 3030 px each (the
+    # pose and the perspective vary), the smallest at least 0.57 of the largest. The diagonal
+    # row drew them in 150 to 520 px, two sixths empty (the nearest cut off).
+    assert min(shares) > 1200 and min(shares) > 0.4 * max(shares)

@@ -9,7 +9,8 @@ Each run (controller name -> :class:`vdcpin.result.Result`) gets the nodes, unde
   position ``i`` is the copy ``run<i>_actual`` (``run<i>_desired``), over the run's base;
 - ``runs/<name>/traces/actual`` and ``traces/desired``: end-effector paths, lines;
 - ``runs/<name>/tip``: a marker on the actual end effector;
-- ``runs/<name>/label``: the name (and when the run diverged), upright behind the robot.
+- ``runs/<name>/label``: the name (and when the run diverged), over the far side of its motion,
+  square to the camera.
 
 One meshcat animation covers every run, so meshcat's controls (Open Controls, Animations) play,
 pause and scrub them together. It plays in a loop from the moment the page receives it: meshcat
@@ -35,9 +36,10 @@ from ..result import Result
 from ..robot import Robot
 from .geometry import CAPSULE_COLOR, chain_length, end_effector_frame, robot_geometry
 from .labels import text_label
-from .local_server import local_visualizer, start_local_server, stop_local_server
+from .local_server import local_visualizer
 from .meshes import Copy, Keyframes, RobotCopies, rgb_int
 from .page import legend, replay_page
+from .page_server import serve_page
 
 GHOST_COLOR = (0.2, 0.45, 0.95, 0.3)
 """RGBA of the desired-motion ghost (translucent blue)."""
@@ -46,22 +48,27 @@ TIP_COLOR = (0.1, 0.75, 0.2, 1.0)
 """RGBA of the end-effector marker (green)."""
 
 TIP_RADIUS = 0.05
-"""Radius of the end-effector marker, in chain lengths."""
+"""Radius of the end-effector marker, in widths of the motion (:func:`motion_box`)."""
 
 TRACE_POINTS = 1000
 """Largest number of points of an end-effector trace."""
 
-LABEL_HEIGHT = 0.2
-"""Height of a run's name, in chain lengths."""
+LABEL_HEIGHT = 0.12
+"""Height of a run's name, in widths of the motion (:func:`motion_box`)."""
 
-SPACING_PER_REACH = 2.2
-"""Distance between the bases of neighbouring runs, in chain lengths."""
+GAP = 0.3
+"""Free space between the boxes of neighbouring runs, in widths of the motion
+(:func:`motion_box`)."""
+
+BOX_SAMPLES = 200
+"""Largest number of configurations of a run that :func:`motion_box` poses."""
 
 CAMERA_ELEVATION = np.radians(40.0)
 """Angle of the camera above the horizon, rad."""
 
-CAMERA_AZIMUTH = np.radians(-35.0)
-"""Angle of the camera about z from the +x axis, rad (negative: on the side of -y)."""
+CAMERA_AZIMUTH = 0.0
+"""Angle of the camera about z from the +x axis, rad: square to the row of runs (along y),
+which a diagonal view made recede, the nearest cut off."""
 
 CAMERA_FOV = 75.0
 """meshcat's default camera: its vertical field of view, degrees."""
@@ -172,15 +179,34 @@ def _set_camera(vis: meshcat.Visualizer, target: np.ndarray, distance: float) ->
     vis["/Cameras/default/rotated/<object>"].set_property("position", [x, z, -y])  # y up
 
 
-def _label_pose(reach: float) -> np.ndarray:
-    """Upright, behind the base (away from the camera), facing the camera, 4x4."""
-    facing = _camera_direction() * [1.0, 1.0, 0.0]
-    facing /= np.linalg.norm(facing)
+def _label_pose(position: np.ndarray) -> np.ndarray:
+    """At ``position`` (m), square to the camera's line of sight (an upright plane seen from
+    above reads skewed), its text upright on screen, 4x4."""
+    facing = _camera_direction()
     right = np.cross([0.0, 0.0, 1.0], facing)
+    right /= np.linalg.norm(right)
     pose = np.eye(4)
-    pose[:3, :3] = np.column_stack([right, [0.0, 0.0, 1.0], facing])
-    pose[:3, 3] = -1.1 * reach * facing + [0.0, 0.0, LABEL_HEIGHT * reach]
+    pose[:3, :3] = np.column_stack([right, np.cross(facing, right), facing])
+    pose[:3, 3] = position
     return pose
+
+
+def motion_box(robot: Robot, configurations: np.ndarray) -> np.ndarray:
+    """Smallest box that holds every joint origin and the tip along ``configurations`` (at
+    most :data:`BOX_SAMPLES` of them), in the run's base frame.
+
+    Returns:
+        Its lower and upper corner, shape (2, 3), m.
+    """
+    model, data = robot.model, robot.model.createData()
+    tip = end_effector_frame(robot)
+    points = []
+    for row in np.unique(np.linspace(0, len(configurations) - 1, BOX_SAMPLES).astype(int)):
+        pin.forwardKinematics(model, data, configurations[row])
+        points += [placement.translation.copy() for placement in data.oMi]
+        points.append(pin.updateFramePlacement(model, data, tip).translation.copy())
+    points = np.array(points)
+    return np.array([points.min(axis=0), points.max(axis=0)])
 
 
 _BODIES = (("q", "actual", None), ("q_d", "desired", GHOST_COLOR))
@@ -201,19 +227,19 @@ def _draw_run(
     vis: meshcat.Visualizer,
     robot: Robot,
     name: str,
-    label: str,
+    label: tuple[mg.Mesh, np.ndarray],
     motion: dict[str, np.ndarray],
     data: pin.Data,
+    size: float,
 ) -> None:
-    """Label, traces and tip marker of run ``name``, the marker at its start (``data``: the
-    robot's, for the kinematics)."""
+    """Label (its mesh and pose), traces and tip marker of run ``name``, the marker at its
+    start (``data``: the robot's, for the kinematics), sized for a motion ``size`` m wide."""
     base = f"runs/{_node_name(name)}"
-    reach = chain_length(robot)
     tip = end_effector_frame(robot)
-    vis[f"{base}/label"].set_object(text_label(label, LABEL_HEIGHT * reach))
-    vis[f"{base}/label"].set_transform(_label_pose(reach))
+    vis[f"{base}/label"].set_object(label[0])
+    vis[f"{base}/label"].set_transform(label[1])
     vis[f"{base}/tip"].set_object(
-        mg.Sphere(TIP_RADIUS * reach), mg.MeshLambertMaterial(color=rgb_int(TIP_COLOR))
+        mg.Sphere(TIP_RADIUS * size), mg.MeshLambertMaterial(color=rgb_int(TIP_COLOR))
     )
     vis[f"{base}/tip"].set_transform(translation_matrix(_tip(robot, data, tip, motion["q"][0])))
     for key, part, _ in _BODIES:
@@ -262,8 +288,22 @@ def build_scene(
         raise ConfigError(f"fps must be a positive number of frames per second, got {fps!r}")
     motions = {name: _checked_motion(robot, name, result) for name, result in results.items()}
     tip = end_effector_frame(robot)
-    reach = chain_length(robot)
-    spacing = SPACING_PER_REACH * reach
+    # Each run gets the width its motion and its label take, no more: it fills its share.
+    # A diverged run's wild motion is left out: it would shrink every other run.
+    stayed = [n for n in motions if not results[n].diverged] or list(motions)
+    boxes = [
+        motion_box(robot, motions[n][key]) for n in stayed for key in motions[n] if key != "t"
+    ]
+    box = np.array([np.min(boxes, axis=(0, 1)), np.max(boxes, axis=(0, 1))])
+    size = box[1] - box[0]
+    scale = max(float(size.max()), 0.1 * chain_length(robot))  # labels and tips sized to it
+    labels = {
+        name: text_label(run_label(name, results[name]), LABEL_HEIGHT * scale) for name in motions
+    }
+    # Over the far side of the box: the camera sees it above the robot, never across it.
+    label_at = np.array([box[0, 0], box.mean(axis=0)[1], box[1, 2] + LABEL_HEIGHT * scale])
+    share = max(size[1], *(label.geometry.width for label in labels.values()))
+    spacing = share + GAP * scale
     copies, posed = [], []  # posed: (copy, configurations, frame rows)
     keyframes = Keyframes(fps)
     data = robot.model.createData()
@@ -271,7 +311,7 @@ def build_scene(
         base = f"runs/{_node_name(name)}"
         offset = translation_matrix([0.0, (position - (len(motions) - 1) / 2.0) * spacing, 0.0])
         vis[base].set_transform(offset)
-        _draw_run(vis, robot, name, run_label(name, results[name]), motion, data)
+        _draw_run(vis, robot, name, (labels[name], _label_pose(label_at)), motion, data, scale)
         rows = _frame_indices(motion["t"], fps)
         for key, part, color in _BODIES:
             if key in motion:
@@ -288,8 +328,11 @@ def build_scene(
         for row in rows:
             for index, pose in robots.placements(configurations[row]).items():
                 keyframes.add(robots_path, robots.node(name, index), pose)
-    width = (len(motions) - 1) * spacing + 2.0 * reach
-    _set_camera(vis, np.array([0.0, 0.0, 0.3 * reach]), framing_distance(width, 2.0 * reach))
+    width = (len(motions) - 1) * spacing + share
+    seen = np.array([np.sin(CAMERA_ELEVATION), 0.0, np.cos(CAMERA_ELEVATION)])  # on screen
+    height = float(seen @ (size + [0.0, 0.0, 1.5 * LABEL_HEIGHT * scale]))
+    target = np.array([box.mean(axis=0)[0], 0.0, (box[0, 2] + label_at[2]) / 2.0])
+    _set_camera(vis, target, framing_distance(width, height))
     # Stored at the robots' node, meshcat's server replays the animation after them.
     animation = SetAnimation(keyframes, play=True, repetitions=math.inf)  # a loop: module doc
     vis.window.send(_AtPath(animation, robots_path))
@@ -361,13 +404,20 @@ def write_html(
     return save_page(replay_html(robot, results, fps=fps), path)
 
 
+REPLAY_FILE = "replay.html"
+"""Name of the file written when the path given is a directory."""
+
+
 def save_page(page: str, path: str | Path) -> Path:
-    """Write ``page`` (HTML) to ``path``, whose directory must exist.
+    """Write ``page`` (HTML) to ``path``, whose directory must exist; a ``path`` that is a
+    directory gets :data:`REPLAY_FILE` in it (as ``cp`` does).
 
     Raises:
         ConfigError: The file cannot be written; the error names it.
     """
     path = Path(path)
+    if path.is_dir():
+        path = path / REPLAY_FILE
     if not path.parent.is_dir():
         raise ConfigError(
             f"cannot write the HTML file: no directory {path.parent}", file=str(path)
@@ -382,9 +432,8 @@ def save_page(page: str, path: str | Path) -> Path:
 
 
 def serve(robot: Robot, results: dict[str, Result], *, fps: float = 30.0) -> str:
-    """Start a meshcat server on 127.0.0.1 showing :func:`build_scene`.
-
-    The server keeps running, in a subprocess, until this Python process ends.
+    """Serve :func:`replay_html` on 127.0.0.1 (:mod:`.page_server`: the scene is in the page,
+    so the robot shows as soon as the page has loaded), until this Python process ends.
 
     Args:
         robot: The robot of every run.
@@ -394,10 +443,4 @@ def serve(robot: Robot, results: dict[str, Result], *, fps: float = 30.0) -> str
     Returns:
         The viewer's URL, on 127.0.0.1.
     """
-    vis = start_local_server()
-    try:
-        build_scene(vis, robot, results, fps=fps)
-    except BaseException:
-        stop_local_server(vis)
-        raise
-    return vis.url()
+    return serve_page(replay_html(robot, results, fps=fps))
