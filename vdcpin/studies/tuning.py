@@ -23,6 +23,7 @@ history).
 
 from __future__ import annotations
 
+import contextlib
 import json
 import sys
 from dataclasses import asdict, dataclass
@@ -219,48 +220,50 @@ def _run_trials(study, space, spec, controller, objective, remaining, client, ba
     """Ask, run and tell ``remaining`` trials: as many in flight as the client has workers.
     A trial whose run raises is told failed (its error kept), and the study goes on;
     interrupted, the trials in flight are told failed (error ``interrupted``)."""
-    in_flight = {}  # the trials asked and not told, by their task's key
+    in_flight = {}  # the trials asked and not told, by their run's number
 
-    def ask():
-        trial = study.ask()
+    def ask(number: int) -> tuple:
+        trial = in_flight[number] = study.ask()  # in flight before its factors are drawn
         gains = space.gains(_factors(space, trial))
-        return trial, (spec, controller, gains, objective, "training")
+        return spec, controller, gains, objective, "training"
+
+    def tell(number: int, result: Score | str) -> None:
+        _tell(study, in_flight[number], result, bar)
+        del in_flight[number]  # after the tell: an interrupted tell is told again, failed
 
     try:
         if client is None:
             for number in range(max(remaining, 0)):
-                trial, arguments = ask()
-                in_flight[number] = trial
-                result = try_score_gains(*arguments)
-                _tell(study, in_flight.pop(number), result, bar)
+                tell(number, try_score_gains(*ask(number)))
             return
         from distributed import as_completed
 
         slots = max(1, len(client.scheduler_info()["workers"]))
         running = as_completed()
+        numbers = {}  # each future's run
 
-        def submit() -> None:
-            trial, arguments = ask()
-            future = client.submit(try_score_gains, *arguments, pure=False)
-            in_flight[future.key] = trial
+        def submit(number: int) -> None:
+            future = client.submit(try_score_gains, *ask(number), pure=False)
+            numbers[future.key] = number
             running.add(future)
 
         asked = min(slots, max(remaining, 0))
-        for _ in range(asked):
-            submit()
+        for number in range(asked):
+            submit(number)
         for future in running:
             try:
                 result = future.result()
             except Exception as error:  # noqa: BLE001 - a lost worker: a failed trial
                 result = error_text(error)
-            _tell(study, in_flight.pop(future.key), result, bar)
+            tell(numbers.pop(future.key), result)
             if asked < remaining:
-                submit()
+                submit(asked)
                 asked += 1
     except KeyboardInterrupt:
         for trial in in_flight.values():
-            trial.set_user_attr("error", "interrupted")
-            study.tell(trial, state=optuna.trial.TrialState.FAIL)
+            with contextlib.suppress(optuna.exceptions.UpdateFinishedTrialError):
+                trial.set_user_attr("error", "interrupted")
+            study.tell(trial, state=optuna.trial.TrialState.FAIL, skip_if_finished=True)
         raise
 
 
