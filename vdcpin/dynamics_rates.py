@@ -22,6 +22,10 @@ import numba as nb
 import numpy as np
 import pinocchio as pin
 
+from .compilation import cache_by_content
+
+cache_by_content(__file__)  # before the first kernel: numba picks its cache when decorating
+
 
 def motion_subspaces(model: pin.Model) -> list[np.ndarray]:
     """Each joint's motion subspace :math:`S_i` in its own frame, a 6-vector (1-DoF joints)."""

@@ -45,6 +45,9 @@ import numba as nb
 import numpy as np
 
 from .addresses import address
+from .compilation import cache_by_content
+
+cache_by_content(__file__)  # before the first kernel: numba picks its cache when decorating
 
 K_, D_, F_, J_INV, LIMIT = 0, 1, 2, 3, 4  # rows of params
 V, PHI, DPHI = 0, 1, 2  # rows of y

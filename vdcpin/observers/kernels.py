@@ -40,6 +40,9 @@ import numba as nb
 import numpy as np
 
 from ..addresses import address
+from ..compilation import cache_by_content
+
+cache_by_content(__file__)  # before the first kernel: numba picks its cache when decorating
 
 DIRECT, INDIRECT = 0, 1
 

@@ -113,7 +113,7 @@ class VDCController:
         derivative_model: str = "nominal",
         theta_init: np.ndarray | None = None,
     ) -> None:
-        kernels.declare_input_types()
+        kernels.declare_tick_types()
         if gains is None:
             gains = find_gains(robot)
         elif not isinstance(gains, VDCGains):

@@ -89,7 +89,10 @@ import numpy as np
 from numba import njit, vectorize
 
 from ..addresses import address
+from ..compilation import cache_by_content
 from ..state import as_vectors, input_error
+
+cache_by_content(__file__)  # before the first kernel: numba picks its cache when decorating
 
 #: Joint kinds of ``table[:, TABLE_KIND]``.
 REVOLUTE, CONTINUOUS, PRISMATIC = 0, 1, 2
@@ -1602,19 +1605,26 @@ def fast_tick(refs, q, v, phi, dphi, tau, dtau, q_d, dq_d, ddq_d, dddq_d, ddddq_
 _INPUT_TYPES = ", ".join(["float64[::1]"] * N_INPUTS)  # C-ordered float vectors
 
 
+def _declare(kernel, signature: str) -> None:
+    kernel.compile(signature)
+    kernel.disable_compile()
+
+
 @functools.cache
 def declare_input_types() -> None:
-    """Compile (or load from the disk cache) :func:`check_inputs` and :func:`fast_tick` for
-    C-ordered float vectors, and no other version: other inputs raise a quick ``TypeError``
-    (the controllers then convert them with :func:`vdcpin.state.as_vectors`) instead of
-    compiling the whole tick anew, or failing to after as long. The controllers call it when
-    they are built, so that importing vdcpin compiles nothing."""
-    for kernel, signature in (
-        (check_inputs, f"int64(int64, int64, {_INPUT_TYPES})"),
-        (fast_tick, f"int64(int64[::1], {_INPUT_TYPES}, float64)"),
-    ):
-        kernel.compile(signature)
-        kernel.disable_compile()
+    """Compile (or load from the disk cache) :func:`check_inputs` for C-ordered float vectors,
+    and no other version: other inputs raise a quick ``TypeError`` (the controllers then
+    convert them with :func:`vdcpin.state.as_vectors`) instead of compiling anew. Every
+    controller calls it when it is built, so that importing vdcpin compiles nothing."""
+    _declare(check_inputs, f"int64(int64, int64, {_INPUT_TYPES})")
+
+
+@functools.cache
+def declare_tick_types() -> None:
+    """:func:`declare_input_types`, and the same for :func:`fast_tick` (the longest compile of
+    vdcpin, about half of it: only the VDC controller calls it, not the baselines)."""
+    declare_input_types()
+    _declare(fast_tick, f"int64(int64[::1], {_INPUT_TYPES}, float64)")
 
 
 def _inputs_status_of(model, state, reference) -> int:
