@@ -91,6 +91,12 @@ SIN, CHOL, RD, CY = 35, 37, 39, 41  # S, its Cholesky factor C, R_d, D P D^T
 MAT_UNITS = 43
 
 FAST = {"reassoc", "contract", "nsz", "arcp"}  # vectorised sums; no finite-math assumptions
+#: Options of the kernels of one update's chain (fast_update, update, advance, step) and of the
+#: address helpers: inlined into their caller in numba's IR, so that LLVM optimises the chain
+#: once instead of once a level (a caller's module holds its callees' code: 31 s of CPU to
+#: compile the EKF instead of 23 s), and a helper called with constant arguments is not
+#: compiled anew for each constant.
+_INLINED = {"cache": True, "error_model": "numpy", "inline": "always"}
 # status of an update: done, a measurement not finite, S not positive definite, a torque not
 # finite
 OK, NOT_FINITE, NOT_POSITIVE, TORQUE_NOT_FINITE = 0, 1, 2, 3
@@ -230,7 +236,7 @@ def multiply_add(A, B, out, rows, cols) -> None:
                 out[i, col] += a * B[k, col]
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(**_INLINED)
 def step(kind, h, u, vec, mat, dq1, dv1, minv1, a2, dq2, dv2, minv2) -> None:
     """The step's next state ``XN``, its Jacobian in factored form (``S``, ``E``, ``DC``) and
     its input Jacobian ``GS``, from ABA's derivatives at the state (1) and stage point (2).
@@ -481,7 +487,7 @@ def add_noise(vec, mat, torque_noise) -> None:
                 P[b, a] = P[a, b]
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(**_INLINED)
 def advance(kind, h, first, u, vec, mat, qs, layout, dq1, dv1, minv1, a2, dq2, dv2, minv2):
     """One Nyström step of state and covariance (no noise), ``G`` accumulated over substeps,
     then ABA's inputs at the new state."""
@@ -556,7 +562,7 @@ def correct(kind, y, vec, mat, qs, layout) -> int:
     return OK
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(**_INLINED)
 def update(
     kind, h, first, torque_noise, u, y, vec, mat, qs, layout, dq1, dv1, minv1, a2, dq2, dv2, minv2
 ) -> int:
@@ -573,17 +579,17 @@ def update(
     return correct(kind, y, vec, mat, qs, layout)
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(**_INLINED)
 def _matrix(refs, entry, rows, cols):
     return nb.carray(address(refs[entry]), (rows, cols), np.float64)
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(**_INLINED)
 def _vector(refs, entry, size):
     return nb.carray(address(refs[entry]), size, np.float64)
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(**_INLINED)
 def _work(refs):
     """``vec``, ``qs`` and ``layout`` of ``refs``."""
     nv = refs[NV]

@@ -41,9 +41,11 @@ about 4x ``pinocchio.rnea``; each measured on the tick):
 - ``fastmath={"contract"}``: only the fusion of a product and a sum into one FMA instruction,
   which rounds once instead of twice; no reassociation, NaN and infinity semantics are kept
   (about 15 % of the tick).
-- Every helper is inlined into its caller in numba's IR (``inline="always"``): no call and no
-  reference counting of the arrays passed remain inside a loop (about 15 %; compiling the
-  kernels the first time on a machine takes about 25 s instead of 10 s).
+- Every helper is compiled once and inlined into its callers by LLVM (``forceinline=True``):
+  no call and no reference counting of the arrays passed remain inside a loop (a call left
+  costs 15 % on ur5, 60 % on a 32-link chain). Inlining them in numba's IR instead
+  (``inline="always"``) runs as fast but types and lowers a copy of a helper at each of its
+  call sites: the tick took 58 s of CPU to compile instead of 28 s.
 - The calls out (``sin``, ``cos``, ``atan2``) run in a loop of their own (:func:`joint_transforms`,
   the first loop of :func:`tick`): the compiler keeps a loop body's values in memory across a
   call, which slows the whole body even where the call is not taken (about 15 %).
@@ -180,9 +182,9 @@ N_INPUTS = 11
 
 #: Compiler options of every kernel: see the module docstring.
 _JIT = {"cache": True, "fastmath": {"contract"}}
-#: Options of the helpers: inlined into their callers in numba's IR, so that no call (and no
+#: Options of the helpers: inlined into their callers by LLVM, so that no call (and no
 #: reference counting of the arrays passed) remains inside a kernel's loops.
-_INLINE = {**_JIT, "inline": "always"}
+_INLINE = {**_JIT, "forceinline": True}
 
 
 # --- small vectors ------------------------------------------------------------------------
