@@ -185,17 +185,21 @@ _JIT = {"cache": True, "fastmath": {"contract"}}
 #: Options of the helpers: inlined into their callers by LLVM, so that no call (and no
 #: reference counting of the arrays passed) remains inside a kernel's loops.
 _INLINE = {**_JIT, "forceinline": True}
+#: Options of the array accessors, called with constant columns: inlined in numba's IR, as
+#: LLVM would compile one version of each for every constant (numba types a constant
+#: argument as its literal value: 90 versions).
+_ACCESS = {**_JIT, "inline": "always"}
 
 
 # --- small vectors ------------------------------------------------------------------------
 
 
-@njit(**_INLINE)
+@njit(**_ACCESS)
 def _load6(a, i, o):
     return (a[i, o], a[i, o + 1], a[i, o + 2], a[i, o + 3], a[i, o + 4], a[i, o + 5])
 
 
-@njit(**_INLINE)
+@njit(**_ACCESS)
 def _store6(a, i, o, x):
     a[i, o] = x[0]
     a[i, o + 1] = x[1]
@@ -205,7 +209,7 @@ def _store6(a, i, o, x):
     a[i, o + 5] = x[5]
 
 
-@njit(**_INLINE)
+@njit(**_ACCESS)
 def _add6(a, i, o, x):
     a[i, o] += x[0]
     a[i, o + 1] += x[1]
@@ -215,7 +219,7 @@ def _add6(a, i, o, x):
     a[i, o + 5] += x[5]
 
 
-@njit(**_INLINE)
+@njit(**_ACCESS)
 def _load10(a, i, o):
     return (
         a[i, o],
@@ -231,7 +235,7 @@ def _load10(a, i, o):
     )
 
 
-@njit(**_INLINE)
+@njit(**_ACCESS)
 def _store10(a, i, o, x):
     for m in range(10):
         a[i, o + m] = x[m]
@@ -400,7 +404,7 @@ def _scale6(a, x):
 # [[A, B], [Bᵀ, C]] as a 21-tuple: A (6: a00 a01 a02 a11 a12 a22), B (9, row-major), C (6, as A).
 
 
-@njit(**_INLINE)
+@njit(**_ACCESS)
 def _load21(a, i, o):
     return (
         a[i, o],
@@ -427,13 +431,13 @@ def _load21(a, i, o):
     )
 
 
-@njit(**_INLINE)
+@njit(**_ACCESS)
 def _store21(a, i, o, x):
     for m in range(21):
         a[i, o + m] = x[m]
 
 
-@njit(**_INLINE)
+@njit(**_ACCESS)
 def _add21(a, i, o, x):
     for m in range(21):
         a[i, o + m] += x[m]
@@ -972,7 +976,7 @@ def projected_step_ufunc(value, s, rate, lower, upper, dt):
 # --- the rigid links (eq. 7-15) -----------------------------------------------------------
 
 
-@njit(**_INLINE)
+@njit(**_ACCESS)
 def _store_jet(links, k, col, y0, y1, y2, order):
     _store6(links, k, col, y0)
     if order >= 1:
@@ -1207,7 +1211,7 @@ def power_flows(table, kin, links, F, parent_side, link_side):
 # --- the flexible joints (eq. 18-23) and the controller tick ------------------------------
 
 
-@njit(**_INLINE)
+@njit(**_ACCESS)
 def _input_status(x, size, field):
     """0 if ``x`` holds ``size`` finite numbers; else ``-(1 + field)`` for a wrong size, or
     ``1 + field + N_INPUTS * i`` for its first entry ``i`` that is not finite."""
@@ -1567,7 +1571,7 @@ def tick(
     return 0
 
 
-@njit(**_INLINE)
+@njit(**_ACCESS)
 def _matrix(refs, entry, rows, cols):
     return nb.carray(address(refs[entry]), (rows, cols), np.float64)
 
