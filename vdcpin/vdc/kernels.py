@@ -1,9 +1,10 @@
 r"""Numba kernels of :mod:`vdcpin.vdc`: every per-link and per-joint loop of a control tick.
 
 All compiled code of :mod:`vdcpin.vdc` lives in this one module on purpose (the only outside
-piece is the address cast of :mod:`vdcpin.addresses`): numba's on-disk cache (``cache=True``)
-is invalidated by the source file of each function only, so a kernel compiled from a callee in
-another file would survive an edit of that callee. The Python classes
+piece is the address cast of :mod:`vdcpin.addresses`): numba's on-disk cache (``cache=True``,
+kept per user by :mod:`vdcpin.compilation`) is invalidated by the source file of each function
+only, so a kernel compiled from a callee in another file would survive an edit of that callee.
+The Python classes
 (:class:`~vdcpin.vdc.RigidLinkChain`, :class:`~vdcpin.vdc.kinematics.ChainKinematics`,
 :class:`~vdcpin.vdc.joints.FlexibleJoints`, :class:`~vdcpin.vdc.derivatives.ModelDerivatives`,
 :class:`~vdcpin.vdc.controller.VDCController`) allocate the arrays once, fill the constant parts
