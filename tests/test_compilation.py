@@ -9,6 +9,7 @@ import subprocess
 import sys
 
 import pytest
+from numba.core import event
 
 from vdcpin.compilation import cache_by_content, cache_dir
 
@@ -97,3 +98,13 @@ def test_a_baseline_leaves_the_vdc_tick_uncompiled():
         [sys.executable, "-c", code], capture_output=True, text=True, timeout=600, check=True
     )
     assert done.stdout.split() == ["1", "0"]
+
+
+def test_a_compile_of_something_else_passes_quietly(capsys):
+    """The notice hears every compile in the process (numba's own, other libraries'): one it
+    cannot place must neither raise nor print."""
+    cache_by_content(__file__)  # the notice installed
+    for data in ({}, {"dispatcher": object()}):
+        with event.trigger_event("numba:compile", data=data):
+            pass
+    assert capsys.readouterr().err == ""

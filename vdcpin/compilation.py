@@ -86,9 +86,11 @@ class _CompileNotice(event.Listener):
         self._told: set[str] = set()
 
     def on_start(self, ev: event.Event) -> None:
-        func = ev.data["dispatcher"].py_func
-        module = func.__module__
-        if module in self._told or _registered(func.__code__.co_filename) is None:
+        # every compile in the process comes here, other libraries' too: never raise
+        func = getattr(ev.data.get("dispatcher"), "py_func", None)
+        code = getattr(func, "__code__", None)
+        module = getattr(func, "__module__", None)
+        if code is None or module in self._told or _registered(code.co_filename) is None:
             return
         self._told.add(module)
         print(
