@@ -82,6 +82,18 @@ def test_the_cache_is_per_user_unless_numba_is_told_where(monkeypatch, tmp_path)
     assert cache_dir().parent == tmp_path / "numba" / "vdcpin"
 
 
+def _run(code: str, env: dict[str, str] | None = None) -> list[str]:
+    done = subprocess.run(
+        [sys.executable, "-c", code],
+        capture_output=True,
+        text=True,
+        timeout=600,
+        check=True,
+        env=None if env is None else {**os.environ, **env},
+    )
+    return done.stdout.split()
+
+
 def test_a_baseline_leaves_the_vdc_tick_uncompiled():
     """A baseline checks its inputs with a kernel of the VDC module, but never runs its tick
     (more than half of vdcpin's compile time): building one must not declare it."""
@@ -94,10 +106,23 @@ def test_a_baseline_leaves_the_vdc_tick_uncompiled():
         "    cls(robot, dt=1e-3)\n"
         "print(len(kernels.check_inputs.signatures), len(kernels.fast_tick.signatures))\n"
     )
-    done = subprocess.run(
-        [sys.executable, "-c", code], capture_output=True, text=True, timeout=600, check=True
+    assert _run(code) == ["1", "0"]
+
+
+def test_a_plant_step_compiles_one_version_of_each_stage_kernel(tmp_path):
+    """numba compiles a function anew for each constant argument (typed as its literal value):
+    the stages of a step share one version. (From an empty cache: a kernel loaded from it
+    brings its callees' code, not their signatures.)"""
+    code = (
+        "import numpy as np, vdcpin\n"
+        "from vdcpin import plant_kernels as k\n"
+        "from vdcpin.plant import FlexibleJointPlant\n"
+        "plant = FlexibleJointPlant(vdcpin.load_robot('paper_2dof'))\n"
+        "for _ in range(3):\n"
+        "    plant.step(np.ones(2), 1e-3)\n"
+        "print(len(k._pair_stage.signatures), len(k.stage_slopes.signatures))\n"
     )
-    assert done.stdout.split() == ["1", "0"]
+    assert _run(code, {"NUMBA_CACHE_DIR": str(tmp_path)}) == ["1", "1"]
 
 
 def test_a_compile_of_something_else_passes_quietly(capsys):

@@ -229,7 +229,8 @@ def pair_begin(u, u_d, h, refs) -> int:
         return bad
     w[W_STEP, 0] = h
     torques(qs[Q], w[W_Y : W_Y + 3], layout, params, torque)
-    _pair_stage(0, w[W_ACC], qs, w, layout)
+    # int64, not the literal 0: numba would compile _pair_stage anew for a constant stage
+    _pair_stage(np.int64(0), w[W_ACC], qs, w, layout)
     return -1
 
 
