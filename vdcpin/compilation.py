@@ -1,7 +1,7 @@
 r"""Where numba caches vdcpin's kernels, and a line on stderr while it compiles them.
 
 numba's default on-disk cache (``cache=True``) sits beside the code, in ``__pycache__``: a
-second clone, a reinstall or a new venv compiles every kernel again (about 1-2 minutes). The
+second clone, a reinstall or a new venv compiles every kernel again (about a minute of CPU). The
 kernels of the files given to :func:`cache_by_content` are cached instead in one directory per
 user (:func:`cache_dir`), under the SHA-256 of their source file's content, not its path: any
 copy of the same file, in another clone or another ``site-packages``, loads what a first one
