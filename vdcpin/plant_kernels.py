@@ -45,6 +45,9 @@ import numba as nb
 import numpy as np
 
 from .addresses import address
+from .compilation import cache_by_content
+
+cache_by_content(__file__)  # before the first kernel: numba picks its cache when decorating
 
 K_, D_, F_, J_INV, LIMIT = 0, 1, 2, 3, 4  # rows of params
 V, PHI, DPHI = 0, 1, 2  # rows of y
@@ -226,7 +229,8 @@ def pair_begin(u, u_d, h, refs) -> int:
         return bad
     w[W_STEP, 0] = h
     torques(qs[Q], w[W_Y : W_Y + 3], layout, params, torque)
-    _pair_stage(0, w[W_ACC], qs, w, layout)
+    # int64, not the literal 0: numba would compile _pair_stage anew for a constant stage
+    _pair_stage(np.int64(0), w[W_ACC], qs, w, layout)
     return -1
 
 

@@ -1,9 +1,10 @@
 r"""Numba kernels of :mod:`vdcpin.vdc`: every per-link and per-joint loop of a control tick.
 
 All compiled code of :mod:`vdcpin.vdc` lives in this one module on purpose (the only outside
-piece is the address cast of :mod:`vdcpin.addresses`): numba's on-disk cache (``cache=True``)
-is invalidated by the source file of each function only, so a kernel compiled from a callee in
-another file would survive an edit of that callee. The Python classes
+piece is the address cast of :mod:`vdcpin.addresses`): numba's on-disk cache (``cache=True``,
+kept per user by :mod:`vdcpin.compilation`) is invalidated by the source file of each function
+only, so a kernel compiled from a callee in another file would survive an edit of that callee.
+The Python classes
 (:class:`~vdcpin.vdc.RigidLinkChain`, :class:`~vdcpin.vdc.kinematics.ChainKinematics`,
 :class:`~vdcpin.vdc.joints.FlexibleJoints`, :class:`~vdcpin.vdc.derivatives.ModelDerivatives`,
 :class:`~vdcpin.vdc.controller.VDCController`) allocate the arrays once, fill the constant parts
@@ -41,9 +42,11 @@ about 4x ``pinocchio.rnea``; each measured on the tick):
 - ``fastmath={"contract"}``: only the fusion of a product and a sum into one FMA instruction,
   which rounds once instead of twice; no reassociation, NaN and infinity semantics are kept
   (about 15 % of the tick).
-- Every helper is inlined into its caller in numba's IR (``inline="always"``): no call and no
-  reference counting of the arrays passed remain inside a loop (about 15 %; compiling the
-  kernels the first time on a machine takes about 25 s instead of 10 s).
+- Every helper is compiled once and inlined into its callers by LLVM (``forceinline=True``):
+  no call and no reference counting of the arrays passed remain inside a loop (a call left
+  costs 15 % on ur5, 60 % on a 32-link chain). Inlining them in numba's IR instead
+  (``inline="always"``) runs as fast but types and lowers a copy of a helper at each of its
+  call sites: the tick took 58 s of CPU to compile instead of 28 s.
 - The calls out (``sin``, ``cos``, ``atan2``) run in a loop of their own (:func:`joint_transforms`,
   the first loop of :func:`tick`): the compiler keeps a loop body's values in memory across a
   call, which slows the whole body even where the call is not taken (about 15 %).
@@ -89,7 +92,10 @@ import numpy as np
 from numba import njit, vectorize
 
 from ..addresses import address
+from ..compilation import cache_by_content
 from ..state import as_vectors, input_error
+
+cache_by_content(__file__)  # before the first kernel: numba picks its cache when decorating
 
 #: Joint kinds of ``table[:, TABLE_KIND]``.
 REVOLUTE, CONTINUOUS, PRISMATIC = 0, 1, 2
@@ -177,20 +183,24 @@ N_INPUTS = 11
 
 #: Compiler options of every kernel: see the module docstring.
 _JIT = {"cache": True, "fastmath": {"contract"}}
-#: Options of the helpers: inlined into their callers in numba's IR, so that no call (and no
+#: Options of the helpers: inlined into their callers by LLVM, so that no call (and no
 #: reference counting of the arrays passed) remains inside a kernel's loops.
-_INLINE = {**_JIT, "inline": "always"}
+_INLINE = {**_JIT, "forceinline": True}
+#: Options of the array accessors, called with constant columns: inlined in numba's IR, as
+#: LLVM would compile one version of each for every constant (numba types a constant
+#: argument as its literal value: 90 versions).
+_ACCESS = {**_JIT, "inline": "always"}
 
 
 # --- small vectors ------------------------------------------------------------------------
 
 
-@njit(**_INLINE)
+@njit(**_ACCESS)
 def _load6(a, i, o):
     return (a[i, o], a[i, o + 1], a[i, o + 2], a[i, o + 3], a[i, o + 4], a[i, o + 5])
 
 
-@njit(**_INLINE)
+@njit(**_ACCESS)
 def _store6(a, i, o, x):
     a[i, o] = x[0]
     a[i, o + 1] = x[1]
@@ -200,7 +210,7 @@ def _store6(a, i, o, x):
     a[i, o + 5] = x[5]
 
 
-@njit(**_INLINE)
+@njit(**_ACCESS)
 def _add6(a, i, o, x):
     a[i, o] += x[0]
     a[i, o + 1] += x[1]
@@ -210,7 +220,7 @@ def _add6(a, i, o, x):
     a[i, o + 5] += x[5]
 
 
-@njit(**_INLINE)
+@njit(**_ACCESS)
 def _load10(a, i, o):
     return (
         a[i, o],
@@ -226,7 +236,7 @@ def _load10(a, i, o):
     )
 
 
-@njit(**_INLINE)
+@njit(**_ACCESS)
 def _store10(a, i, o, x):
     for m in range(10):
         a[i, o + m] = x[m]
@@ -395,7 +405,7 @@ def _scale6(a, x):
 # [[A, B], [Bᵀ, C]] as a 21-tuple: A (6: a00 a01 a02 a11 a12 a22), B (9, row-major), C (6, as A).
 
 
-@njit(**_INLINE)
+@njit(**_ACCESS)
 def _load21(a, i, o):
     return (
         a[i, o],
@@ -422,13 +432,13 @@ def _load21(a, i, o):
     )
 
 
-@njit(**_INLINE)
+@njit(**_ACCESS)
 def _store21(a, i, o, x):
     for m in range(21):
         a[i, o + m] = x[m]
 
 
-@njit(**_INLINE)
+@njit(**_ACCESS)
 def _add21(a, i, o, x):
     for m in range(21):
         a[i, o + m] += x[m]
@@ -967,7 +977,7 @@ def projected_step_ufunc(value, s, rate, lower, upper, dt):
 # --- the rigid links (eq. 7-15) -----------------------------------------------------------
 
 
-@njit(**_INLINE)
+@njit(**_ACCESS)
 def _store_jet(links, k, col, y0, y1, y2, order):
     _store6(links, k, col, y0)
     if order >= 1:
@@ -1202,7 +1212,7 @@ def power_flows(table, kin, links, F, parent_side, link_side):
 # --- the flexible joints (eq. 18-23) and the controller tick ------------------------------
 
 
-@njit(**_INLINE)
+@njit(**_ACCESS)
 def _input_status(x, size, field):
     """0 if ``x`` holds ``size`` finite numbers; else ``-(1 + field)`` for a wrong size, or
     ``1 + field + N_INPUTS * i`` for its first entry ``i`` that is not finite."""
@@ -1562,7 +1572,7 @@ def tick(
     return 0
 
 
-@njit(**_INLINE)
+@njit(**_ACCESS)
 def _matrix(refs, entry, rows, cols):
     return nb.carray(address(refs[entry]), (rows, cols), np.float64)
 
@@ -1602,19 +1612,26 @@ def fast_tick(refs, q, v, phi, dphi, tau, dtau, q_d, dq_d, ddq_d, dddq_d, ddddq_
 _INPUT_TYPES = ", ".join(["float64[::1]"] * N_INPUTS)  # C-ordered float vectors
 
 
+def _declare(kernel, signature: str) -> None:
+    kernel.compile(signature)
+    kernel.disable_compile()
+
+
 @functools.cache
 def declare_input_types() -> None:
-    """Compile (or load from the disk cache) :func:`check_inputs` and :func:`fast_tick` for
-    C-ordered float vectors, and no other version: other inputs raise a quick ``TypeError``
-    (the controllers then convert them with :func:`vdcpin.state.as_vectors`) instead of
-    compiling the whole tick anew, or failing to after as long. The controllers call it when
-    they are built, so that importing vdcpin compiles nothing."""
-    for kernel, signature in (
-        (check_inputs, f"int64(int64, int64, {_INPUT_TYPES})"),
-        (fast_tick, f"int64(int64[::1], {_INPUT_TYPES}, float64)"),
-    ):
-        kernel.compile(signature)
-        kernel.disable_compile()
+    """Compile (or load from the disk cache) :func:`check_inputs` for C-ordered float vectors,
+    and no other version: other inputs raise a quick ``TypeError`` (the controllers then
+    convert them with :func:`vdcpin.state.as_vectors`) instead of compiling anew. Every
+    controller calls it when it is built, so that importing vdcpin compiles nothing."""
+    _declare(check_inputs, f"int64(int64, int64, {_INPUT_TYPES})")
+
+
+@functools.cache
+def declare_tick_types() -> None:
+    """:func:`declare_input_types`, and the same for :func:`fast_tick` (the longest compile of
+    vdcpin, about half of it: only the VDC controller calls it, not the baselines)."""
+    declare_input_types()
+    _declare(fast_tick, f"int64(int64[::1], {_INPUT_TYPES}, float64)")
 
 
 def _inputs_status_of(model, state, reference) -> int:
