@@ -4,11 +4,13 @@ from __future__ import annotations
 
 import argparse
 import sys
+import warnings
 from importlib.metadata import version
 
 from vdcpin.exceptions import VdcpinError
 
 from . import bench, compare, demo, init_elastic, init_gains, reproduce, sweep, tune, view
+from .help import OneLineErrors
 
 DESCRIPTION = (
     "Virtual Decomposition Control of flexible-joint robot arms, on Pinocchio: reproduce the "
@@ -16,29 +18,46 @@ DESCRIPTION = (
     "error, watch them in the browser. 'vdcpin COMMAND --help' tells each command's options."
 )
 
+INTERRUPTED = 130
+"""Exit status of a command ended by Ctrl-C (128 + SIGINT, as shells report it)."""
+
 
 def build_parser() -> argparse.ArgumentParser:
-    """The ``vdcpin`` parser, every sub-command registered."""
-    parser = argparse.ArgumentParser(prog="vdcpin", description=DESCRIPTION)
+    """The ``vdcpin`` parser, every sub-command registered; no option is read from a prefix of
+    its name (``--plant`` is not ``--plant-dt``)."""
+    parser = OneLineErrors(prog="vdcpin", description=DESCRIPTION, allow_abbrev=False)
     parser.add_argument("--version", action="version", version=f"vdcpin {version('vdcpin')}")
     commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     for module in (reproduce, compare, tune, sweep, demo, init_elastic, init_gains, bench, view):
         module.register(commands)
+    for sub in commands.choices.values():  # read at parse time: one place for every command
+        sub.allow_abbrev = False
     return parser
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Run ``vdcpin COMMAND ...``; a user error prints one line and exits with status 2."""
+    """Run ``vdcpin COMMAND ...``: a user error prints one line and exits with status 2, Ctrl-C
+    one line and status 130, a warning one line."""
     args = build_parser().parse_args(argv)
-    try:
-        return int(args.run(args) or 0)
-    except VdcpinError as error:
-        print(f"vdcpin {args.command}: error: {error}", file=sys.stderr)
-        return 2
-    except OSError as error:  # an output directory or file that cannot be written
-        where = f"{error.filename}: " if error.filename else ""
-        print(f"vdcpin {args.command}: error: {where}{error.strerror or error}", file=sys.stderr)
-        return 2
+    prefix = f"vdcpin {args.command}"
+    with warnings.catch_warnings():  # restored on return: main may run inside a process
+
+        def one_line(message, category, filename, lineno, file=None, line=None) -> None:
+            print(f"{prefix}: warning: {message}", file=sys.stderr)
+
+        warnings.showwarning = one_line
+        try:
+            return int(args.run(args) or 0)
+        except VdcpinError as error:
+            print(f"{prefix}: error: {error}", file=sys.stderr)
+            return 2
+        except OSError as error:  # an output directory or file that cannot be written
+            where = f"{error.filename}: " if error.filename else ""
+            print(f"{prefix}: error: {where}{error.strerror or error}", file=sys.stderr)
+            return 2
+        except KeyboardInterrupt:
+            print(f"{prefix}: interrupted", file=sys.stderr)
+            return INTERRUPTED
 
 
 if __name__ == "__main__":

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import json
 from pathlib import Path
 
 from vdcpin.comparison import (
@@ -19,7 +20,8 @@ from vdcpin.report import write_comparison_report
 from vdcpin.robot import load_robot
 from vdcpin.simulation import HOLDS
 
-from .help import DefaultsShown
+from .help import DefaultsShown, count, counted, non_negative, positive
+from .log_size import check_log_size
 from .report_options import add_report_options, interactive_runs, replay_page
 
 
@@ -51,35 +53,40 @@ def register(commands: argparse._SubParsersAction) -> None:
         "limits; auto: the paper's on paper_2dof, the excitation elsewhere (default: auto)",
     )
     parser.add_argument(
-        "--duration", type=float, default=defaults.duration, help="simulated time of each run, s"
+        "--duration",
+        type=positive,
+        default=defaults.duration,
+        help="simulated time of each run, s",
     )
     parser.add_argument(
         "--control-dt",
-        type=float,
+        type=positive,
         default=defaults.control_dt,
         help="control and observer period, s",
     )
     parser.add_argument(
         "--plant-dt",
-        type=float,
+        type=positive,
         default=defaults.plant_dt,
         help="fixed plant step, s (default: the plant chooses its steps to its tolerance)",
     )
     parser.add_argument(
         "--after",
-        type=float,
+        type=non_negative,
         default=defaults.after,
         help="start of the after-transient window, s (default: 1, or half a run of 2 s or less)",
     )
-    parser.add_argument("--phi-noise", type=float, default=0.0, help="encoder noise, rad")
-    parser.add_argument("--dphi-noise", type=float, default=0.0, help="velocity noise, rad/s")
+    parser.add_argument("--phi-noise", type=non_negative, default=0.0, help="encoder noise, rad")
+    parser.add_argument(
+        "--dphi-noise", type=non_negative, default=0.0, help="velocity noise, rad/s"
+    )
     parser.add_argument(
         "--torque-limit",
         help="motor torque limits, N·m: one number, or one per joint comma-separated "
         "(default: the robot's); applied by the drives and told to the controllers",
     )
     faults = parser.add_argument_group("faults (joints by index from 0, times in s)")
-    faults.add_argument("--delay", type=int, help="motor encoder readings TICKS ticks late")
+    faults.add_argument("--delay", type=count, help="motor encoder readings TICKS ticks late")
     faults.add_argument(
         "--dropout", metavar="START:TICKS[:PERIOD]", help="encoder readings held for TICKS ticks"
     )
@@ -100,7 +107,7 @@ def register(commands: argparse._SubParsersAction) -> None:
     )
     parser.add_argument(
         "--log-every",
-        type=int,
+        type=count,
         default=1,
         help="keep every k-th tick of each run (the metrics still take every tick)",
     )
@@ -151,8 +158,10 @@ def _sensor_faults(args: argparse.Namespace) -> tuple:
 
 def run(args: argparse.Namespace) -> int:
     """Run, print the table, write the files, optionally show the playback."""
-    if args.html and not Path(args.html).parent.is_dir():  # said before the runs, not after
-        raise ConfigError(f"no directory {Path(args.html).parent}", key="html")
+    out = Path(args.out)
+    html_dir = Path(args.html).parent if args.html else None
+    if html_dir is not None and not (html_dir.is_dir() or html_dir.resolve() == out.resolve()):
+        raise ConfigError(f"no directory {html_dir}", key="html")  # before the runs, not after
     robot = load_robot(args.robot, elastic=args.elastic, tip=args.tip)
     settings = ComparisonSettings(
         controllers=tuple(name.strip() for name in args.controllers.split(",")),
@@ -172,20 +181,38 @@ def run(args: argparse.Namespace) -> int:
         sensor_faults=_sensor_faults(args),
         motor_faults=_faults(MotorFault, "motor_fault", args.motor_fault, (int, float, float)),
     )
-    comparison = compare(robot, settings, out=Path(args.out))  # each run kept as it ends
-    print(f"{robot.name}: {len(settings.controllers)} controllers, {settings.duration:g} s")
+    runs = len(settings.controllers)
+    stream = out if settings.stream else None
+    check_log_size(
+        robot.nv,
+        runs,
+        settings.duration,
+        settings.control_dt,
+        log_every=settings.log_every,
+        stream=stream,
+    )
+    finished = {}  # each run's report entry as it ends, for an interruption to keep
+    try:
+        comparison = compare(
+            robot, settings, out=out, on_run=lambda name, _, entry: finished.update({name: entry})
+        )
+    except KeyboardInterrupt:
+        _keep_finished(finished, out)
+        raise
+    controllers = counted(runs, "controller")
+    print(f"{robot.name}: {controllers}, {settings.duration:g} s")
     print(format_comparison_table(comparison.report))
-    written = write_comparison(comparison, Path(args.out))
+    written = write_comparison(comparison, out)
     for path in written:
         print(f"wrote {path}")
     pngs = [path for path in written if path.suffix == ".png"]
-    title = f"vdcpin compare: {robot.name}, {len(settings.controllers)} controllers"
+    title = f"vdcpin compare: {robot.name}, {controllers}"
     replay = replay_page(args, robot, comparison.results, wanted=bool(args.html))
     if args.html:
         from vdcpin.visualization.playback import save_page
 
         print(f"wrote {save_page(replay, args.html)}")
-    report_path = Path(args.out) / "report.html"
+    report_path = out / "report.html"
     report = write_comparison_report(
         comparison.report,
         pngs,
@@ -200,3 +227,13 @@ def run(args: argparse.Namespace) -> int:
 
         serve(robot, comparison.results)
     return 0
+
+
+def _keep_finished(entries: dict[str, dict], out: Path) -> None:
+    """Write the table and ``metrics.json`` of the runs that finished (their logs are saved as
+    each ends), and say so."""
+    report = {"controllers": entries, "interrupted": True}
+    out.mkdir(parents=True, exist_ok=True)  # interrupted before the first run began
+    (out / "metrics.json").write_text(json.dumps(report, indent=2))
+    (out / "table.txt").write_text(format_comparison_table(report) + "\n")
+    print(f"interrupted: kept {counted(len(entries), 'finished run')} in {out}", flush=True)

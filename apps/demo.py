@@ -7,12 +7,11 @@ import time
 
 import numpy as np
 
-from vdcpin.config_file import positive_time
 from vdcpin.plant import FlexibleJointPlant
 from vdcpin.robot import load_robot
 from vdcpin.simulation import control_ticks
 
-from .help import DefaultsShown
+from .help import DefaultsShown, counted, finite, positive
 
 
 def register(commands: argparse._SubParsersAction) -> None:
@@ -21,10 +20,10 @@ def register(commands: argparse._SubParsersAction) -> None:
         "demo", formatter_class=DefaultsShown, help="simulate the paper's arm open loop"
     )
     parser.add_argument("--robot", default="paper_2dof", help="robot name or .urdf path")
-    parser.add_argument("--duration", type=float, default=1.0, help="simulated time, s")
-    parser.add_argument("--dt", type=float, default=1e-4, help="plant step, s")
+    parser.add_argument("--duration", type=positive, default=1.0, help="simulated time, s")
+    parser.add_argument("--dt", type=positive, default=1e-4, help="plant step, s")
     parser.add_argument(
-        "--torque", type=float, default=5.0, help="constant motor torque on every joint, N·m"
+        "--torque", type=finite, default=5.0, help="constant motor torque on every joint, N·m"
     )
     parser.set_defaults(run=run)
 
@@ -34,14 +33,14 @@ def run(args: argparse.Namespace) -> int:
     robot = load_robot(args.robot)
     plant = FlexibleJointPlant(robot)
     u = np.full(robot.nv, args.torque)
-    print(f"robot {robot.name}: {robot.nv} elastic joints, gravity {robot.gravity} m/s²")
+    joints = counted(robot.nv, "elastic joint")
+    print(f"robot {robot.name}: {joints}, gravity {robot.gravity} m/s²")
     print(f"  elasticity from {robot.elasticity.source}")
     for i, name in enumerate(robot.joint_names):
         print(
             f"  {name:<20} K = {robot.stiffness[i]:10.4g} N·m/rad  J = "
             f"{robot.motor_inertia[i]:8.4g} kg·m²  f = {robot.motor_friction[i]:8.4g} N·m·s/rad"
         )
-    positive_time(args.dt, "dt")  # named as the option, before the duration's check
     steps, _ = control_ticks(args.duration, args.dt, args.dt)  # one plant step a tick
     start = time.perf_counter()
     for _ in range(steps):

@@ -19,31 +19,38 @@ from vdcpin.reproduction import (
 )
 from vdcpin.simulation import HOLDS
 
-from .help import DefaultsShown
+from .help import DefaultsShown, non_negative, positive
+from .log_size import check_log_size
 from .report_options import add_report_options, interactive_runs, replay_page
 
-#: Each setting's option: what it does, with its unit, and its choices (``None``: any value).
+PAPER_JOINTS = 2
+"""Joints of the paper's arm, the robot of every run."""
+
+#: Each setting's option: what it does, with its unit, and its choices or (a number) its type.
 #: The default is shown by the formatter; a setting whose default is ``None`` says what it is.
 OPTIONS = {
-    "duration": ("simulated time T, s", None),
-    "control_dt": ("control and observer period, s", None),
-    "plant_dt": ("fixed RK4 plant step, s", None),
+    "duration": ("simulated time T, s", positive),
+    "control_dt": ("control and observer period, s", positive),
+    "plant_dt": ("fixed RK4 plant step, s", positive),
     "plane": ("plane the arm moves in (gravity along the joint axes: horizontal)", PLANES),
-    "band": ("settling band, rad", None),
+    "band": ("settling band, rad", positive),
     "after": (
         "start of the after-transient window, s (default: 1, or half a run of 2 s or less)",
-        None,
+        non_negative,
     ),
     "derivatives": ("how VDC gets the derivatives it cannot measure", ("model", "filtered")),
-    "cutoff_hz": ("cut-off of the paper's filters (--derivatives filtered), Hz", None),
+    "cutoff_hz": ("cut-off of the paper's filters (--derivatives filtered), Hz", positive),
     "derivative_model": (
         "the link parameters the model-based derivatives use",
         ("nominal", "estimate"),
     ),
-    "initial_estimates": ("VDC's initial estimates, as a multiple of Table 1's values", None),
+    "initial_estimates": (
+        "VDC's initial estimates, as a multiple of Table 1's values",
+        non_negative,
+    ),
     "adaptation_rate": (
         "adaptation rate rho of every parameter (default: Table 3's, 50 on every one)",
-        None,
+        non_negative,
     ),
     "motor_side": ("what VDC reads of the EKF's motor side", ("filtered", "measured")),
     "ct_pd_reading": ("accelerations of eq. (60)", ("actual", "desired")),
@@ -69,12 +76,13 @@ def register(commands: argparse._SubParsersAction) -> None:
         if item.name in ("controllers", "choices_fixed_elsewhere"):
             continue
         value = getattr(defaults, item.name)
-        text, choices = OPTIONS[item.name]
+        text, kind = OPTIONS[item.name]
+        choices = not callable(kind)  # the names, else a number's type
         parser.add_argument(
             f"--{item.name.replace('_', '-')}",
-            type=float if value is None else type(value),
+            type=str if choices else kind,
             default=value,
-            choices=list(choices) if choices is not None else None,
+            choices=list(kind) if choices else None,
             help=text if value is None else f"{text} (default: %(default)s)",
         )
     parser.add_argument(
@@ -99,6 +107,8 @@ def run(args: argparse.Namespace) -> int:
         if item.name not in ("controllers", "choices_fixed_elsewhere")
     }
     settings = ReproductionSettings(**options, controllers=tuple(args.controllers.split(",")))
+    runs = 1 if args.choices else len(settings.controllers)  # the choices' runs one at a time
+    check_log_size(PAPER_JOINTS, runs, settings.duration, settings.control_dt, streamable=False)
     if args.choices:
         print(format_choice_effects(choice_effects(settings)))
         return 0

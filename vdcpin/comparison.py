@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 import math
+from collections.abc import Callable
 from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 
@@ -120,7 +121,11 @@ def desired_motion(robot: Robot, kind: str, duration: float) -> tuple[str, Traje
 
 
 def compare(
-    robot: Robot, settings: ComparisonSettings | None = None, *, out: Path | None = None
+    robot: Robot,
+    settings: ComparisonSettings | None = None,
+    *,
+    out: Path | None = None,
+    on_run: Callable[[str, Result, dict], None] | None = None,
 ) -> Comparison:
     """Run every controller of ``settings`` on ``robot``; diverged runs are reported as such.
 
@@ -130,6 +135,8 @@ def compare(
         out: A directory where each run is saved (``run_<name>.npz``, or ``run_<name>/``
             when streamed) as soon as it ends, so that an interrupted comparison keeps the
             runs that finished.
+        on_run: Called as each run ends (saved), with its controller's name, its result and
+            its entry of the report: what an interrupted caller keeps.
     """
     settings = settings or ComparisonSettings()
     if settings.stream and out is None:
@@ -177,6 +184,8 @@ def compare(
             result.save(out / f"run_{name}.npz")
         results[name] = result
         entries[name] = report_entry(result, band=settings.band, after=settings.after)
+        if on_run is not None:
+            on_run(name, result, entries[name])
     report = {
         "controllers": entries,
         "settings": {
