@@ -20,7 +20,7 @@ from vdcpin.exceptions import DefaultElasticityWarning
 from vdcpin.loop_bench import bench_loop, format_loop_table
 from vdcpin.robot import Robot, load_robot
 
-from .help import DefaultsShown
+from .help import DefaultsShown, count, positive
 
 #: The closed-loop runs of ``vdcpin bench loop`` by default: robot (``chainN``: the benchmarks'
 #: chain of N links) and controller.
@@ -53,7 +53,7 @@ def register(commands: argparse._SubParsersAction) -> None:
         help="closed-loop runs, comma-separated ROBOT:CONTROLLER (chainN: a chain of N links)",
     )
     parser.add_argument(
-        "--loop-duration", type=float, default=3.0, help="simulated seconds of each loop run"
+        "--loop-duration", type=positive, default=3.0, help="simulated seconds of each loop run"
     )
     parser.add_argument(
         "--robots", default="paper_2dof,ur5,panda", help="comma-separated robot names"
@@ -62,11 +62,11 @@ def register(commands: argparse._SubParsersAction) -> None:
         "--chains", default="2,4,8,16,32,64", help="comma-separated chain lengths (links)"
     )
     parser.add_argument(
-        "--sweep-runs", type=int, default=40, help="runs of the sweep benchmark (default 40)"
+        "--sweep-runs", type=count, default=40, help="runs of the sweep benchmark (default 40)"
     )
-    parser.add_argument("--budget", type=float, default=0.1, help="seconds per repeat")
+    parser.add_argument("--budget", type=positive, default=0.1, help="seconds per repeat")
     parser.add_argument(
-        "--rtf-duration", type=float, default=10.0, help="simulated seconds of the paper's case"
+        "--rtf-duration", type=positive, default=10.0, help="simulated seconds of the paper's case"
     )
     parser.add_argument("--json", type=Path, help="also write the figures to this JSON file")
     parser.set_defaults(run=run)

@@ -4,6 +4,9 @@
 from __future__ import annotations
 
 import argparse
+from dataclasses import fields, is_dataclass, replace
+
+import numpy as np
 
 from vdcpin.baselines import BASELINE_CLASSES, baselines_template
 from vdcpin.robot import load_robot
@@ -11,6 +14,10 @@ from vdcpin.vdc.gains import default_gains, gains_template
 
 from .help import DefaultsShown
 from .init_elastic import add_template_arguments, write_template
+
+SIGNIFICANT_DIGITS = 6
+"""Digits each written gain keeps: the defaults are rules of thumb (vdcpin/vdc/gains.py), and
+6.027 reads better than the 6.026999999999999 of its arithmetic (a change of 5e-7 at most)."""
 
 
 def register(commands: argparse._SubParsersAction) -> None:
@@ -30,11 +37,22 @@ def register(commands: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Write :func:`~vdcpin.vdc.gains.default_gains` of the robot with its springs and motors
-    (they set ``lambda_tau`` and ``k_phi``)."""
+    (they set ``lambda_tau`` and ``k_phi``), :func:`rounded`."""
     robot = load_robot(args.source, elastic=args.elastic, tip=args.tip)
     if args.baselines:
-        defaults = {name: cls.default_gains(robot) for name, cls in BASELINE_CLASSES.items()}
+        defaults = {
+            name: rounded(cls.default_gains(robot)) for name, cls in BASELINE_CLASSES.items()
+        }
         text = baselines_template(robot, defaults)
         return write_template(text, args.output, f"{robot.name}.baselines.yaml", args.force)
-    text = gains_template(robot, default_gains(robot))
+    text = gains_template(robot, rounded(default_gains(robot)))
     return write_template(text, args.output, f"{robot.name}.gains.yaml", args.force)
+
+
+def rounded(gains: object) -> object:
+    """``gains`` (a dataclass of arrays and numbers, nested or not) with every number rounded to
+    :data:`SIGNIFICANT_DIGITS`."""
+    if is_dataclass(gains):
+        return replace(gains, **{f.name: rounded(getattr(gains, f.name)) for f in fields(gains)})
+    round_one = np.vectorize(lambda x: float(f"{x:.{SIGNIFICANT_DIGITS}g}"), otypes=[float])
+    return float(round_one(gains)) if np.ndim(gains) == 0 else round_one(gains)

@@ -60,6 +60,7 @@ def check_log_size(
     if need > free:
         raise ConfigError(
             f"{duration:g} s of {counted(runs, 'run')} would stream {need / 1e9:.3g} GB, and "
-            f"{disk} has {free / 1e9:.3g} GB free; pass a shorter --duration or a larger --log-every",
+            f"{disk} has {free / 1e9:.3g} GB free; pass a shorter --duration or a larger "
+            "--log-every",
             key="duration",
         )

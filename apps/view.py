@@ -9,7 +9,7 @@ from vdcpin.robot import load_robot
 from vdcpin.visualization import joint_sweep, serve, write_html
 from vdcpin.visualization.geometry import end_effector_frame
 
-from .help import DefaultsShown
+from .help import DefaultsShown, frame_rate
 
 SECONDS_PER_JOINT = 2.0
 """Default length of one joint's sweep, s."""
@@ -33,7 +33,7 @@ def register(commands: argparse._SubParsersAction) -> None:
         type=float,
         help=f"length of the whole sweep, s (default: {SECONDS_PER_JOINT:g} s per joint)",
     )
-    parser.add_argument("--fps", type=float, default=30.0, help="animation frames per second")
+    parser.add_argument("--fps", type=frame_rate, default=30.0, help="animation frames per second")
     parser.set_defaults(run=run)
 
 

@@ -28,12 +28,14 @@ def test_demo_prints_the_step_response_of_the_paper_arm(capsys):
 @pytest.mark.parametrize(
     ("arguments", "message"),
     [
-        (["--dt", "0"], "key 'dt': must be a positive number of seconds, got 0.0"),
-        (["--duration", "-1"], "key 'duration': must be a positive number of seconds"),
-        (["--duration", "nan"], "key 'duration': must be a positive number of seconds"),
+        (["--dt", "0"], "argument --dt: must be more than 0, got 0"),
+        (["--duration", "-1"], "argument --duration: must be more than 0, got -1"),
+        (["--duration", "nan"], "argument --duration: must be a finite number, got nan"),
     ],
 )
 def test_demo_rejects_times_that_are_not_positive(capsys, arguments, message):
-    assert main(["demo", *arguments]) == 2
+    with pytest.raises(SystemExit) as info:
+        main(["demo", *arguments])
+    assert info.value.code == 2
     err = capsys.readouterr().err
     assert message in err and len(err.strip().splitlines()) == 1

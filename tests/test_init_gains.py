@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 from dataclasses import fields
 
 import numpy as np
@@ -13,24 +14,37 @@ from vdcpin.apps.cli import main
 from vdcpin.baselines import BASELINE_CLASSES, read_baseline_gains
 from vdcpin.vdc.gains import default_gains, load_gains
 
+#: A written gain is the default to this relative error: rounded to 6 significant digits.
+ROUNDING = 5e-6
+
 
 @pytest.mark.parametrize("name", ["paper_2dof", "ur5", "kinova"])
-def test_the_written_gains_read_back_as_the_defaults_exactly(tmp_path, capsys, name):
+def test_the_written_gains_read_back_as_the_defaults(tmp_path, capsys, name):
     output = tmp_path / "gains.yaml"
     assert main(["init-gains", name, "-o", str(output)]) == 0
     assert f"wrote {output}" in capsys.readouterr().out
     robot = vdcpin.load_robot(name)
     written, expected = load_gains(output, robot), default_gains(robot)
-    np.testing.assert_array_equal(written.k_B, expected.k_B)
-    np.testing.assert_array_equal(written.rho, expected.rho)
+    np.testing.assert_allclose(written.k_B, expected.k_B, rtol=ROUNDING)
+    np.testing.assert_allclose(written.rho, expected.rho, rtol=ROUNDING)
     assert written.bounds == expected.bounds
     for item in fields(expected.joints):
-        np.testing.assert_array_equal(
-            getattr(written.joints, item.name), getattr(expected.joints, item.name)
+        np.testing.assert_allclose(
+            getattr(written.joints, item.name), getattr(expected.joints, item.name), rtol=ROUNDING
         )
     document = yaml.safe_load(output.read_text())  # every gain written out, to be tuned
     assert set(document["joints"]) == set(robot.joint_names)
     assert all(len(entry) == 10 for entry in document["joints"].values())
+
+
+@pytest.mark.parametrize("baselines", [[], ["--baselines"]])
+def test_the_written_gains_are_short_decimals(tmp_path, baselines):
+    """Not the 6.026999999999999 of the defaults' arithmetic (ur5's k_p)."""
+    output = tmp_path / "gains.yaml"
+    assert main(["init-gains", "ur5", *baselines, "-o", str(output)]) == 0
+    mantissas = re.findall(r"(\d+\.\d+)(?:e[-+]?\d+)?", output.read_text())
+    assert len(mantissas) > 50
+    assert max(len(m.replace(".", "").lstrip("0")) for m in mantissas) <= 6
 
 
 def test_a_tree_needs_its_tip_and_a_file_is_not_overwritten(tmp_path, capsys):
@@ -54,6 +68,6 @@ def test_the_written_baselines_file_reads_back_as_every_baselines_defaults(tmp_p
         written = read_baseline_gains(robot, baseline, output)
         expected = baseline.default_gains(robot)
         for item in fields(expected):
-            np.testing.assert_array_equal(
-                getattr(written, item.name), getattr(expected, item.name)
+            np.testing.assert_allclose(
+                getattr(written, item.name), getattr(expected, item.name), rtol=ROUNDING
             )
