@@ -49,6 +49,7 @@ def register(commands: argparse._SubParsersAction) -> None:
     )
     parser.add_argument(
         "--loop",
+        type=_loop_runs,
         default=LOOP_RUNS,
         help="closed-loop runs, comma-separated ROBOT:CONTROLLER (chainN: a chain of N links)",
     )
@@ -59,7 +60,10 @@ def register(commands: argparse._SubParsersAction) -> None:
         "--robots", default="paper_2dof,ur5,panda", help="comma-separated robot names"
     )
     parser.add_argument(
-        "--chains", default="2,4,8,16,32,64", help="comma-separated chain lengths (links)"
+        "--chains",
+        type=_chain_lengths,
+        default="2,4,8,16,32,64",
+        help="comma-separated chain lengths (links)",
     )
     parser.add_argument(
         "--sweep-runs", type=count, default=40, help="runs of the sweep benchmark (default 40)"
@@ -84,7 +88,7 @@ def run(args: argparse.Namespace) -> int:
             warnings.simplefilter("ignore", DefaultElasticityWarning)
             rows = [
                 bench_loop(_robot(robot), controller, duration=args.loop_duration)
-                for robot, _, controller in (run.partition(":") for run in args.loop.split(","))
+                for robot, controller in args.loop
             ]
         print(format_loop_table(rows))
         report["loop"] = [row.to_dict() for row in rows]
@@ -100,6 +104,24 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
+def _chain_lengths(text: str) -> tuple[int, ...]:
+    """The ``--chains`` option's lengths, each a count of links."""
+    return tuple(count(item) for item in text.split(",") if item)
+
+
+def _loop_runs(text: str) -> list[tuple[str, str]]:
+    """The ``--loop`` option's runs, ``(robot, controller)``; a ``chainN``'s N a count."""
+    runs = []
+    for run in text.split(","):
+        robot, colon, controller = run.partition(":")
+        if not (robot and colon and controller):
+            raise argparse.ArgumentTypeError(f"expected ROBOT:CONTROLLER, got {run!r}")
+        if robot.startswith("chain"):
+            count(robot[5:])  # the number of links, or the option's error
+        runs.append((robot, controller))
+    return runs
+
+
 def _robot(name: str) -> Robot:
     return chain_robot(int(name[5:])) if name.startswith("chain") else load_robot(name)
 
@@ -111,7 +133,7 @@ def _bench_ticks(args: argparse.Namespace, parts: tuple[str, ...]) -> dict:
     with warnings.catch_warnings():
         # a robot without a sidecar is measured with the default elasticity: fine for speed
         warnings.simplefilter("ignore", DefaultElasticityWarning)
-        robots = [chain_robot(int(n)) for n in args.chains.split(",") if n]
+        robots = [chain_robot(n) for n in args.chains]
         robots += [load_robot(name) for name in args.robots.split(",") if name]
     rows = [bench_robot(robot, parts, budget=args.budget) for robot in robots]
     print(format_table(rows))

@@ -109,11 +109,16 @@ NONSENSE = [
         for value in ("0", "nan", "inf")
     ),
     (["bench", "--sweep-runs", "0"], "--sweep-runs"),
-    *((["view", "ur5", "--fps", value], "--fps") for value in ("1e9", "0", "nan", "inf")),
+    *((["bench", "--chains", value], "--chains") for value in ("x", "0", "2,-3")),
+    *((["bench", "--loop", value], "--loop") for value in ("ur5", "chainx:vdc", "chain0:vdc")),
+    *(
+        (["view", "ur5", "--html", "v.html", "--fps", v], "--fps")
+        for v in ("1e9", "0", "nan", "inf")
+    ),
 ]
 
 
-@pytest.mark.parametrize(("arguments", "option"), NONSENSE, ids=" ".join)
+@pytest.mark.parametrize(("arguments", "option"), NONSENSE, ids=[" ".join(a) for a, _ in NONSENSE])
 def test_a_nonsense_number_is_one_line_naming_its_option(capsys, arguments, option):
     with pytest.raises(SystemExit) as info:
         main(arguments)
