@@ -21,7 +21,7 @@ from vdcpin.robot import load_robot
 from vdcpin.simulation import HOLDS
 
 from .help import DefaultsShown, count, counted, non_negative, positive
-from .log_size import check_log_size
+from .log_size import MEMORY_LIMIT, check_log_size
 from .report_options import add_report_options, interactive_runs, replay_page
 
 
@@ -56,7 +56,8 @@ def register(commands: argparse._SubParsersAction) -> None:
         "--duration",
         type=positive,
         default=defaults.duration,
-        help="simulated time of each run, s",
+        help="simulated time of each run, s (the runs' logs held in memory at most "
+        f"{MEMORY_LIMIT / 1e9:g} GB, streamed at most the disk's free space)",
     )
     parser.add_argument(
         "--control-dt",

@@ -20,7 +20,7 @@ from vdcpin.reproduction import (
 from vdcpin.simulation import HOLDS
 
 from .help import DefaultsShown, non_negative, positive
-from .log_size import check_log_size
+from .log_size import MEMORY_LIMIT, check_log_size
 from .report_options import add_report_options, interactive_runs, replay_page
 
 PAPER_JOINTS = 2
@@ -29,7 +29,7 @@ PAPER_JOINTS = 2
 #: Each setting's option: what it does, with its unit, and its choices or (a number) its type.
 #: The default is shown by the formatter; a setting whose default is ``None`` says what it is.
 OPTIONS = {
-    "duration": ("simulated time T, s", positive),
+    "duration": (f"simulated time T, s (logs held at most {MEMORY_LIMIT / 1e9:g} GB)", positive),
     "control_dt": ("control and observer period, s", positive),
     "plant_dt": ("fixed RK4 plant step, s", positive),
     "plane": ("plane the arm moves in (gravity along the joint axes: horizontal)", PLANES),
