@@ -17,7 +17,8 @@ from .init_elastic import add_template_arguments, write_template
 
 SIGNIFICANT_DIGITS = 6
 """Digits each written gain keeps: the defaults are rules of thumb (vdcpin/vdc/gains.py), and
-6.027 reads better than the 6.026999999999999 of its arithmetic (a change of 5e-7 at most)."""
+6.027 reads better than the 6.026999999999999 of its arithmetic (a relative change of 5e-6 at
+most; 4.9e-6 measured on paper_2dof, ur5, kinova and panda)."""
 
 
 def register(commands: argparse._SubParsersAction) -> None:

@@ -14,7 +14,8 @@ from vdcpin.apps.cli import main
 from vdcpin.baselines import BASELINE_CLASSES, read_baseline_gains
 from vdcpin.vdc.gains import default_gains, load_gains
 
-#: A written gain is the default to this relative error: rounded to 6 significant digits.
+#: A written gain is the default to this relative error: rounded to 6 significant digits, it
+#: moves by half a unit of the 6th at most.
 ROUNDING = 5e-6
 
 
