@@ -23,6 +23,7 @@ from vdcpin.simulation import HOLDS
 from .help import DefaultsShown, count, counted, non_negative, positive
 from .log_size import MEMORY_LIMIT, check_log_size
 from .report_options import add_report_options, interactive_runs, replay_page
+from .view import serve_until_interrupted
 
 
 def register(commands: argparse._SubParsersAction) -> None:
@@ -224,9 +225,7 @@ def run(args: argparse.Namespace) -> int:
     )
     print(f"wrote {report}")
     if args.view:
-        from vdcpin.visualization.playback import serve
-
-        serve(robot, comparison.results)
+        return serve_until_interrupted(robot, comparison.results)
     return 0
 
 

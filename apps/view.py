@@ -5,7 +5,8 @@ from __future__ import annotations
 import argparse
 import time
 
-from vdcpin.robot import load_robot
+from vdcpin.result import Result
+from vdcpin.robot import Robot, load_robot
 from vdcpin.visualization import joint_sweep, serve, write_html
 from vdcpin.visualization.geometry import end_effector_frame
 
@@ -47,7 +48,13 @@ def run(args: argparse.Namespace) -> int:
     if args.html is not None:
         print(f"wrote {write_html(robot, results, args.html, fps=args.fps)}")
         return 0
-    print(f"meshcat viewer at {serve(robot, results, fps=args.fps)} (Ctrl-C to stop)", flush=True)
+    return serve_until_interrupted(robot, results, fps=args.fps)
+
+
+def serve_until_interrupted(robot: Robot, results: dict[str, Result], *, fps: float = 30.0) -> int:
+    """Serve the replay of ``results`` on 127.0.0.1 and keep it served until Ctrl-C (the
+    server lives in this process); returns the exit code, 0."""
+    print(f"meshcat viewer at {serve(robot, results, fps=fps)} (Ctrl-C to stop)", flush=True)
     try:
         while True:
             time.sleep(3600.0)

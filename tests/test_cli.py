@@ -9,6 +9,7 @@ import signal
 import subprocess
 import sys
 import time
+import urllib.request
 from pathlib import Path
 
 import pytest
@@ -225,3 +226,23 @@ def test_ctrl_c_in_compare_keeps_the_runs_that_finished_readable(tmp_path):
     assert Result.load(first)["t"][-1] == pytest.approx(3.0, abs=2e-3)
     assert "pd-gravity" in (out / "table.txt").read_text()
     assert not (out / "run_vdc-ekf.npz").exists()
+
+
+def test_compare_view_serves_the_replay_until_ctrl_c(tmp_path):
+    process = _vdcpin(
+        tmp_path,
+        *("compare", "--robot", "paper_2dof", "--controllers", "ct", "--duration", "0.1"),
+        *("--out", str(tmp_path / "out"), "--no-interactive", "--view"),
+    )
+    url = None
+    for line in process.stdout:
+        if "viewer at " in line:
+            url = line.split("viewer at ")[1].split()[0]
+            break
+    assert url is not None and url.startswith("http://127.0.0.1:"), process.communicate()
+    time.sleep(1.0)  # the command has had time to end, had it not kept serving
+    with urllib.request.urlopen(url, timeout=30) as page:
+        assert page.status == 200 and b"<html" in page.read(2000).lower()
+    process.send_signal(signal.SIGINT)
+    process.communicate(timeout=60)
+    assert process.returncode == 0
