@@ -1,7 +1,8 @@
 """Where vdcpin's packages are: every package below ``vdcpin/``, and beside it ``apps/`` (the
 command line) and ``robots/`` (the bundled robots) installed as ``vdcpin.apps`` and
 ``vdcpin.robots``, and ``docs/studies/`` (the robustness study's specs) as
-``vdcpin.studies.specs``; all found, none listed by hand. The rest is in pyproject.toml."""
+``vdcpin.studies.specs`` (a package, with an ``__init__.py``, so that an editable install finds
+it too); all found, none listed by hand. The rest is in pyproject.toml."""
 
 from setuptools import find_namespace_packages, find_packages, setup
 
