@@ -14,7 +14,7 @@ $(STAMP): pyproject.toml
 	touch $(STAMP)
 
 demo: $(STAMP)
-	@echo "vdcpin: a first run compiles the numba kernels (2-3 minutes, once; cached after)"
+	@echo "vdcpin: a first run compiles the numba kernels (about a minute, once; cached after)"
 	$(BIN)/vdcpin reproduce --out out/reproduce
 
 lint: $(STAMP)
