@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 import sys
 import warnings
+from collections.abc import Iterator
+from contextlib import contextmanager
 from importlib.metadata import version
 
 from vdcpin.exceptions import VdcpinError
@@ -35,17 +37,25 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+@contextmanager
+def _one_line_warnings(prefix: str) -> Iterator[None]:
+    """Warnings printed as ``PREFIX: warning: MESSAGE``, without their source line, until the
+    block ends (main may run inside a process that prints its own). Only the format changes:
+    whoever records warnings (``pytest.warns``, ``catch_warnings(record=True)``) still does."""
+    formatwarning = warnings.formatwarning
+    warnings.formatwarning = lambda message, *_, **__: f"{prefix}: warning: {message}\n"
+    try:
+        yield
+    finally:
+        warnings.formatwarning = formatwarning
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run ``vdcpin COMMAND ...``: a user error prints one line and exits with status 2, Ctrl-C
     one line and status 130, a warning one line."""
     args = build_parser().parse_args(argv)
     prefix = f"vdcpin {args.command}"
-    with warnings.catch_warnings():  # restored on return: main may run inside a process
-
-        def one_line(message, category, filename, lineno, file=None, line=None) -> None:
-            print(f"{prefix}: warning: {message}", file=sys.stderr)
-
-        warnings.showwarning = one_line
+    with _one_line_warnings(prefix):
         try:
             return int(args.run(args) or 0)
         except VdcpinError as error:

@@ -20,6 +20,7 @@ from vdcpin.reproduction import (
     choice_effects,
     format_choice_effects,
     reproduce,
+    write_outputs,
 )
 from vdcpin.vdc.parameters import nominal_parameters
 
@@ -161,13 +162,14 @@ def test_default_plant_step_loses_no_accuracy():
 
 
 def test_table4_json_is_strict_json_with_a_setting_at_infinity(tmp_path):
-    """--cutoff-hz inf (accepted: the model-based derivatives use no filter) is written null
-    in table4.json, never as Python's bare Infinity, which JSON has not."""
+    """A cut-off at infinity (the API takes it; the model-based derivatives use no filter) is
+    written null in table4.json, never as Python's bare Infinity, which JSON has not."""
 
     def refuse(constant):
         raise AssertionError(f"table4.json holds {constant}")
 
-    argv = ["reproduce", "--duration", "0.2", "--controllers", "vdc-ekf", "--no-replay"]
-    assert main([*argv, "--cutoff-hz", "inf", "--out", str(tmp_path)]) == 0
-    report = json.loads((tmp_path / "table4.json").read_text(), parse_constant=refuse)
+    settings = ReproductionSettings(duration=0.2, controllers=("vdc-ekf",), cutoff_hz=math.inf)
+    json_path = tmp_path / "table4.json"
+    write_outputs(reproduce(settings), tmp_path, json_path)
+    report = json.loads(json_path.read_text(), parse_constant=refuse)
     assert report["settings"]["cutoff_hz"] is None
