@@ -10,10 +10,14 @@ from vdcpin.robot import Robot, load_robot
 from vdcpin.visualization import joint_sweep, serve, write_html
 from vdcpin.visualization.geometry import end_effector_frame
 
-from .help import DefaultsShown, frame_rate
+from .help import DefaultsShown, frame_rate, number_in
 
 SECONDS_PER_JOINT = 2.0
 """Default length of one joint's sweep, s."""
+
+MAX_DURATION = 600.0
+"""Longest sweep, s: its frames are all in the page (600 s at 30 frames a second on ur5: a
+10 MB page, written in 9 s)."""
 
 
 def register(commands: argparse._SubParsersAction) -> None:
@@ -31,8 +35,9 @@ def register(commands: argparse._SubParsersAction) -> None:
     )
     parser.add_argument(
         "--duration",
-        type=float,
-        help=f"length of the whole sweep, s (default: {SECONDS_PER_JOINT:g} s per joint)",
+        type=number_in(0.0, MAX_DURATION, low_open=True),
+        help=f"length of the whole sweep, s, at most {MAX_DURATION:g} (default: "
+        f"{SECONDS_PER_JOINT:g} s per joint)",
     )
     parser.add_argument("--fps", type=frame_rate, default=30.0, help="animation frames per second")
     parser.set_defaults(run=run)

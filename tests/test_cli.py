@@ -116,6 +116,10 @@ NONSENSE = [
         (["view", "ur5", "--html", "v.html", "--fps", v], "--fps")
         for v in ("1e9", "0", "nan", "inf")
     ),
+    *(
+        (["view", "ur5", "--html", "v.html", "--duration", v], "--duration")
+        for v in ("1e9", "0", "-1", "nan", "inf")
+    ),
 ]
 
 
