@@ -10,11 +10,11 @@ from pathlib import Path
 import pandas as pd
 
 from vdcpin.config_file import positive_time
+from vdcpin.failures import error_text
 from vdcpin.plots import plot_sweep
 from vdcpin.report import write_sweep_report
 from vdcpin.studies.cluster import dask_client
 from vdcpin.studies.sweep import SweepSpec, read_table, summarise, sweep
-from vdcpin.studies.tasks import error_text
 
 from .help import DefaultsShown
 

@@ -140,7 +140,10 @@ def test_every_run_diverged_at_the_start_still_gets_its_report(tmp_path, monkeyp
     with pytest.warns(UserWarning, match="replay not shown"):
         assert main(argv) == 0
     text = (tmp_path / "report.html").read_text(encoding="utf-8")
-    assert "replay not shown: no run to show: every run diverged before its first tick" in text
+    assert (
+        "replay not shown: ConfigError: no run to show: every run diverged before its first tick"
+        in text
+    )
     assert "diverged at 0 s" in read_page(tmp_path / "report.html").cells
 
 

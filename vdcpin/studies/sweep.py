@@ -51,10 +51,11 @@ from ..baselines import BASELINE_CLASSES, read_baseline_gains
 from ..config_file import check_keys, number, read_yaml
 from ..controllers import require_known
 from ..exceptions import ConfigError, VdcpinError
+from ..failures import error_text, first_line
 from ..vdc.gains import load_gains
 from .objective import Objective, score_run, training_motion
 from .perturbation import Perturbation, draw_case, perturbed_robot
-from .tasks import RobotSpec, error_text, first_line
+from .tasks import RobotSpec
 
 TOP_KEYS = (
     "robots",

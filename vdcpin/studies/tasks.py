@@ -12,27 +12,12 @@ from dataclasses import dataclass
 from functools import lru_cache
 
 from ..exceptions import DefaultElasticityWarning
+from ..failures import error_text
 from ..robot import Robot, load_robot
 from .objective import Objective, Score, held_out_motion, score_run, training_motion
 
 #: The runs a tuning trial can be scored on.
 MOTIONS = {"training": training_motion, "held-out": held_out_motion}
-
-#: The longest error text a row or a trial keeps, characters: its first line, cut there.
-ERROR_CHARS = 300
-
-
-def first_line(text: str) -> str:
-    """The first line of ``text``, at most :data:`ERROR_CHARS` characters (never a whole
-    file's text, never a traceback)."""
-    line = text.strip().partition("\n")[0]
-    return line if len(line) <= ERROR_CHARS else line[: ERROR_CHARS - 1] + "…"
-
-
-def error_text(error: BaseException) -> str:
-    """``error`` as a row's or a trial's reason: its type and the :func:`first_line` of its
-    message."""
-    return first_line(f"{type(error).__name__}: {error}")
 
 
 @dataclass(frozen=True)

@@ -33,10 +33,11 @@ import optuna
 from tqdm.auto import tqdm
 
 from ..exceptions import ConfigError, VdcpinError
+from ..failures import error_text
 from ..plots import plot_tuning_history
 from .objective import Objective, Score
 from .space import SearchSpace, search_space
-from .tasks import RobotSpec, error_text, try_score_gains
+from .tasks import RobotSpec, try_score_gains
 
 
 @dataclass
