@@ -13,15 +13,13 @@ from vdcpin.exceptions import VdcpinError
 
 from . import bench, compare, demo, init_elastic, init_gains, reproduce, sweep, tune, view
 from .help import OneLineErrors
+from .launch import INTERRUPTED
 
 DESCRIPTION = (
     "Virtual Decomposition Control of flexible-joint robot arms, on Pinocchio: reproduce the "
     "paper's case, compare controllers on any serial URDF, tune them, sweep them over model "
     "error, watch them in the browser. 'vdcpin COMMAND --help' tells each command's options."
 )
-
-INTERRUPTED = 130
-"""Exit status of a command ended by Ctrl-C (128 + SIGINT, as shells report it)."""
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -250,3 +250,16 @@ def test_compare_view_serves_the_replay_until_ctrl_c(tmp_path):
     process.send_signal(signal.SIGINT)
     process.communicate(timeout=60)
     assert process.returncode == 0
+
+
+def test_ctrl_c_while_the_commands_load_is_one_line_with_status_130(tmp_path):
+    """The installed command, interrupted while Pinocchio and numba load (seconds)."""
+    command = Path(sys.executable).with_name("vdcpin")
+    process = subprocess.Popen(
+        [str(command), "--version"], cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE
+    )
+    time.sleep(0.5)
+    process.send_signal(signal.SIGINT)
+    _, err = process.communicate(timeout=60)
+    assert process.returncode == 130
+    assert err.decode().strip().splitlines() == ["vdcpin: interrupted"]
