@@ -129,9 +129,10 @@ def test_browser_frames_the_three_kinova_arms_and_plays_them(chromium, kinova_ht
     drawn[:CONTROLS_BAR_ROWS] = False
     rows, columns = np.nonzero(drawn.any(axis=1))[0], np.nonzero(drawn.any(axis=0))[0]
     # Measured 0.96 of the width (the three arms side by side, seen square to their row) and
-    # 0.47 of the height (0.70 and 0.55 from the diagonal).
+    # 0.385-0.47 of the height, with the pose of the frame captured (0.70 and 0.55 from the
+    # diagonal).
     assert (columns.max() - columns.min()) / WINDOW[0] > 0.6
-    assert (rows.max() - rows.min()) / WINDOW[1] > 0.4
+    assert (rows.max() - rows.min()) / WINDOW[1] > 0.3
     assert drawn.sum() > 5000  # dark grey links, not only thin lines: measured 96 700 px
     assert 0.0 < shown_time(chromium, kinova_html, tmp_path) < 2.0  # it plays, in run time
 
