@@ -25,13 +25,11 @@ DESCRIPTION = (
 def build_parser() -> argparse.ArgumentParser:
     """The ``vdcpin`` parser, every sub-command registered; no option is read from a prefix of
     its name (``--plant`` is not ``--plant-dt``)."""
-    parser = OneLineErrors(prog="vdcpin", description=DESCRIPTION, allow_abbrev=False)
+    parser = OneLineErrors(prog="vdcpin", description=DESCRIPTION)
     parser.add_argument("--version", action="version", version=f"vdcpin {version('vdcpin')}")
     commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     for module in (reproduce, compare, tune, sweep, demo, init_elastic, init_gains, bench, view):
         module.register(commands)
-    for sub in commands.choices.values():  # read at parse time: one place for every command
-        sub.allow_abbrev = False
     return parser
 
 

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
 
 from vdcpin.comparison import (
@@ -17,6 +16,7 @@ from vdcpin.comparison import (
 from vdcpin.exceptions import ConfigError
 from vdcpin.faults import Delay, Dropout, MotorFault, StuckEncoder
 from vdcpin.report import write_comparison_report
+from vdcpin.result import strict_json
 from vdcpin.robot import load_robot
 from vdcpin.simulation import HOLDS
 
@@ -234,6 +234,6 @@ def _keep_finished(entries: dict[str, dict], out: Path) -> None:
     each ends), and say so."""
     report = {"controllers": entries, "interrupted": True}
     out.mkdir(parents=True, exist_ok=True)  # interrupted before the first run began
-    (out / "metrics.json").write_text(json.dumps(report, indent=2))
+    (out / "metrics.json").write_text(strict_json(report, indent=2))
     (out / "table.txt").write_text(format_comparison_table(report) + "\n")
     print(f"interrupted: kept {counted(len(entries), 'finished run')} in {out}", flush=True)

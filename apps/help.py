@@ -15,7 +15,12 @@ FRAME_RATES = (1.0, 240.0)
 
 class OneLineErrors(argparse.ArgumentParser):
     """A parser whose errors are one line, naming the command (its sub-parsers too: they are
-    made of the parser's class), without the usage block."""
+    made of the parser's class), without the usage block, and that reads no option from a
+    prefix of its name (``--plant`` is not ``--plant-dt``)."""
+
+    def __init__(self, *args, **kwargs) -> None:
+        kwargs.setdefault("allow_abbrev", False)
+        super().__init__(*args, **kwargs)
 
     def error(self, message: str) -> None:
         """Print ``PROG: error: MESSAGE`` and exit with status 2."""

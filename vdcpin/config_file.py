@@ -69,12 +69,13 @@ SafeNumberLoader.add_implicit_resolver(
 )
 
 
-def positive_time(value: float, key: str) -> float:
-    """``value`` as a float of seconds, or a :class:`ConfigError` naming ``key`` if it is not a
-    positive finite number (a period, a step, a duration)."""
+def positive_time(value: float, key: str, file: str | None = None) -> float:
+    """``value`` as a float of seconds, or a :class:`ConfigError` naming ``key`` (and the
+    ``file`` it came from) if it is not a positive finite number (a period, a step, a
+    duration)."""
     seconds = float(value)
     if not 0.0 < seconds < math.inf:
-        raise ConfigError(f"must be a positive number of seconds, got {value}", key=key)
+        raise ConfigError(f"must be a positive number of seconds, got {value}", file=file, key=key)
     return seconds
 
 

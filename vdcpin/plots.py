@@ -161,10 +161,12 @@ def plot_topic(
     topic = TOPICS[signal]
     if not any(signal in r.signals for r in results.values()):
         return []
+    before = set(plt.get_fignums())
     try:
         figure = _topic_figure(results, topic, panel_names, range_from)
     except Exception as error:  # any: the figure is left out, the report still written
-        plt.close("all")
+        for number in set(plt.get_fignums()) - before:  # its own half-drawn figure only
+            plt.close(number)
         figure = _message_figure(not_shown(f"figure '{Path(path).name}'", error))
     return _save(figure, path, formats)
 

@@ -48,7 +48,7 @@ import pyarrow.parquet as pq
 from tqdm.auto import tqdm
 
 from ..baselines import BASELINE_CLASSES, read_baseline_gains
-from ..config_file import check_keys, number, read_yaml
+from ..config_file import check_keys, number, positive_time, read_yaml
 from ..controllers import require_known
 from ..exceptions import ConfigError, VdcpinError
 from ..failures import error_text, first_line
@@ -133,13 +133,9 @@ class SweepSpec:
         perturbation = Perturbation.parse(top.get("perturbation"), file)
         limit = top.get("wall_time_limit")
         if limit is not None:
-            limit = number(limit, file, None, "wall_time_limit")
-            if not 0.0 < limit < np.inf:
-                raise ConfigError(
-                    f"must be a positive number of seconds, got {limit}",
-                    file=file,
-                    key="wall_time_limit",
-                )
+            limit = positive_time(
+                number(limit, file, None, "wall_time_limit"), "wall_time_limit", file
+            )
         return cls(robots, controllers, cases, seed, duration, perturbation, limit, file)
 
     def check_inputs(self) -> None:

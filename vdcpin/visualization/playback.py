@@ -191,20 +191,18 @@ def _label_pose(position: np.ndarray) -> np.ndarray:
     return pose
 
 
-def motion_box(robot: Robot, configurations: np.ndarray) -> np.ndarray:
-    """Smallest box that holds every joint origin and the tip along ``configurations`` (at
-    most :data:`BOX_SAMPLES` of them), in the run's base frame.
+def motion_box(robot: Robot, configurations: np.ndarray, data: pin.Data, tip: int) -> np.ndarray:
+    """Smallest box that holds every joint origin and the tip (frame ``tip``) along
+    ``configurations`` (at most :data:`BOX_SAMPLES` of them), in the run's base frame
+    (``data``: the robot's, overwritten).
 
     Returns:
         Its lower and upper corner, shape (2, 3), m.
     """
-    model, data = robot.model, robot.model.createData()
-    tip = end_effector_frame(robot)
     points = []
     for row in np.unique(np.linspace(0, len(configurations) - 1, BOX_SAMPLES).astype(int)):
-        pin.forwardKinematics(model, data, configurations[row])
+        points.append(_tip(robot, data, tip, configurations[row]).copy())
         points += [placement.translation.copy() for placement in data.oMi]
-        points.append(pin.updateFramePlacement(model, data, tip).translation.copy())
     points = np.array(points)
     return np.array([points.min(axis=0), points.max(axis=0)])
 
@@ -288,11 +286,15 @@ def build_scene(
         raise ConfigError(f"fps must be a positive number of frames per second, got {fps!r}")
     motions = {name: _checked_motion(robot, name, result) for name, result in results.items()}
     tip = end_effector_frame(robot)
+    data = robot.model.createData()
     # Each run gets the width its motion and its label take, no more: it fills its share.
     # A diverged run's wild motion is left out: it would shrink every other run.
     stayed = [n for n in motions if not results[n].diverged] or list(motions)
     boxes = [
-        motion_box(robot, motions[n][key]) for n in stayed for key in motions[n] if key != "t"
+        motion_box(robot, motions[n][key], data, tip)
+        for n in stayed
+        for key in motions[n]
+        if key != "t"
     ]
     box = np.array([np.min(boxes, axis=(0, 1)), np.max(boxes, axis=(0, 1))])
     size = box[1] - box[0]
@@ -306,7 +308,6 @@ def build_scene(
     spacing = share + GAP * scale
     copies, posed = [], []  # posed: (copy, configurations, frame rows)
     keyframes = Keyframes(fps)
-    data = robot.model.createData()
     for position, (name, motion) in enumerate(motions.items()):
         base = f"runs/{_node_name(name)}"
         offset = translation_matrix([0.0, (position - (len(motions) - 1) / 2.0) * spacing, 0.0])
