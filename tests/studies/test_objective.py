@@ -72,3 +72,20 @@ def test_the_plant_is_the_perturbed_robot_and_the_controller_keeps_the_nominal(r
         robot, "vdc", None, training_motion(robot, 0.1), Objective(duration=0.1), plant=heavy
     )
     assert seen["plant"] is heavy and seen["controller"].robot is robot
+
+
+@pytest.mark.parametrize(("asked", "expected"), [(None, 60.0 + 10.0 * 0.5), (7.5, 7.5)])
+def test_each_scored_run_gets_the_documented_wall_time_limit(robot, monkeypatch, asked, expected):
+    """60 s + 10 s per simulated second by default (docs/studies.md), else the one asked:
+    what simulate receives, spied on."""
+    received = []
+
+    def spy(*args, **kwargs):
+        received.append(kwargs["wall_time_limit"])
+        return real(*args, **kwargs)
+
+    real = module.simulate
+    monkeypatch.setattr(module, "simulate", spy)
+    objective = Objective(duration=0.5, wall_time_limit=asked)
+    score_run(robot, "pd-gravity", None, training_motion(robot, 0.5), objective)
+    assert received == [expected]
