@@ -9,8 +9,11 @@ from pathlib import Path
 from vdcpin.comparison import controller_names
 from vdcpin.report import write_reproduction_report
 from vdcpin.reproduction import (
+    OBSERVER_STARTS,
     PLANES,
+    RUN_LENGTHS,
     ReproductionSettings,
+    choice_cases,
     choice_effects,
     explanations,
     format_choice_effects,
@@ -18,6 +21,7 @@ from vdcpin.reproduction import (
     write_outputs,
 )
 from vdcpin.simulation import HOLDS
+from vdcpin.starts import STARTS
 
 from .help import DefaultsShown, non_negative, positive
 from .log_size import MEMORY_LIMIT, check_log_size
@@ -25,11 +29,33 @@ from .report_options import add_report_options, interactive_runs, replay_page
 
 PAPER_JOINTS = 2
 """Joints of the paper's arm, the robot of every run."""
+#: The settings given as comma-separated names, not one option each.
+LISTS = ("controllers", "beside_controllers")
+
+
+def _lengths() -> str:
+    return ", ".join(f"{start} {length:g} s" for start, length in RUN_LENGTHS.items())
+
 
 #: Each setting's option: what it does, with its unit, and its choices or (a number) its type.
 #: The default is shown by the formatter; a setting whose default is ``None`` says what it is.
 OPTIONS = {
-    "duration": (f"simulated time T, s (logs held at most {MEMORY_LIMIT / 1e9:g} GB)", positive),
+    "start": (
+        "how the arm and the EKF start: paper (the arm at q = 0 moving at dq_d(0), the EKF told "
+        "it is on the trajectory), rest (both at rest at q = 0) or on-trajectory",
+        STARTS,
+    ),
+    "duration": (
+        f"simulated time T, s (default: the start's, {_lengths()}; logs held at most "
+        f"{MEMORY_LIMIT / 1e9:g} GB)",
+        positive,
+    ),
+    "observer_start": (
+        "the EKF's initial estimate: the start's, or from its first measurement",
+        OBSERVER_STARTS,
+    ),
+    "beside": ("a second start whose Table 4 is shown beside", (*STARTS, "none")),
+    "beside_duration": ("its simulated time, s (default: its start's)", positive),
     "control_dt": ("control and observer period, s", positive),
     "plant_dt": ("fixed RK4 plant step, s", positive),
     "plane": ("plane the arm moves in (gravity along the joint axes: horizontal)", PLANES),
@@ -73,7 +99,7 @@ def register(commands: argparse._SubParsersAction) -> None:
     parser.add_argument("--json", help="write the figures as JSON here (default OUT/table4.json)")
     defaults = ReproductionSettings()
     for item in fields(ReproductionSettings):
-        if item.name in ("controllers", "choices_fixed_elsewhere"):
+        if item.name in (*LISTS, "choices_fixed_elsewhere"):
             continue
         value = getattr(defaults, item.name)
         text, kind = OPTIONS[item.name]
@@ -85,11 +111,13 @@ def register(commands: argparse._SubParsersAction) -> None:
             choices=list(kind) if choices else None,
             help=text if value is None else f"{text} (default: %(default)s)",
         )
-    parser.add_argument(
-        "--controllers",
-        default=",".join(defaults.controllers),
-        help=f"comma-separated names: {controller_names()}",
-    )
+    for name in LISTS:
+        parser.add_argument(
+            f"--{name.replace('_', '-')}",
+            default=",".join(getattr(defaults, name)),
+            help=f"the runs of {name.split('_')[0] if '_' in name else 'start'}, "
+            f"comma-separated names: {controller_names()}",
+        )
     parser.add_argument(
         "--choices",
         action="store_true",
@@ -104,11 +132,21 @@ def run(args: argparse.Namespace) -> int:
     options = {
         item.name: getattr(args, item.name)
         for item in fields(ReproductionSettings)
-        if item.name not in ("controllers", "choices_fixed_elsewhere")
+        if item.name != "choices_fixed_elsewhere"
     }
-    settings = ReproductionSettings(**options, controllers=tuple(args.controllers.split(",")))
-    runs = 1 if args.choices else len(settings.controllers)  # the choices' runs one at a time
-    check_log_size(PAPER_JOINTS, runs, settings.duration, settings.control_dt, streamable=False)
+    options.update((name, tuple(options[name].split(","))) for name in LISTS)
+    options["beside"] = None if options["beside"] == "none" else options["beside"]
+    settings = ReproductionSettings(**options)
+    if args.choices:  # the choices' runs one at a time
+        cases = choice_cases(settings).values()
+        seconds = max(case.run_length for case in cases)
+        step = min(case.control_dt for case in cases)
+    else:  # every run of both readings held at once
+        seconds = len(settings.controllers) * settings.run_length
+        if settings.beside is not None:
+            seconds += len(settings.beside_controllers) * settings.beside_run_length
+        step = settings.control_dt
+    check_log_size(PAPER_JOINTS, 1, seconds, step, streamable=False)
     if args.choices:
         print(format_choice_effects(choice_effects(settings)))
         return 0

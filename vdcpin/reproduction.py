@@ -14,12 +14,13 @@ import numpy as np
 from .analysis import closed_loop_eigenvalues
 from .baselines import ComputedTorquePD
 from .controllers import make_controller, require_distinct
-from .exceptions import SimulationDiverged
+from .exceptions import ConfigError, SimulationDiverged
 from .metrics import report_entry
 from .plots import plot_joint_signal
 from .result import Result, strict_json
 from .robot import Robot, load_robot
 from .simulation import control_ticks, simulate
+from .starts import STARTS, initial_state
 from .trajectories import paper_trajectory
 from .vdc.controller import find_gains
 from .vdc.parameters import nominal_parameters
@@ -41,14 +42,40 @@ PAPER_TABLE_4 = {
 }
 
 PLANES = {"horizontal": [0.0, 0.0, -9.81], "vertical": [0.0, -9.81, 0.0]}
+#: The EKF's initial estimate (:attr:`ReproductionSettings.observer_start`).
+OBSERVER_STARTS = ("start", "measurement")
+
+
+#: The run length of each start, s (:attr:`ReproductionSettings.duration` ``None``). The paper
+#: reading's printed RMS needs :math:`T \\ge e(0)^2 / (2 \\lambda\\,\\mathrm{RMS}^2)`, about 12 s,
+#: and its RMS of joint 1 is met at about 50 s (docs/paper.md); 3 s from rest and on the
+#: trajectory (the transient is over by 1 s).
+RUN_LENGTHS = {"paper": 50.0, "rest": 3.0, "on-trajectory": 3.0}
+
+#: The controllers of each reading by default: the paper's two in the paper reading, and the
+#: standard flexible-joint laws beside them from rest.
+PAPER_CONTROLLERS = ("vdc-ekf", "ct-pd")
+AT_REST_CONTROLLERS = ("vdc-ekf", "ct-pd", "ct-pd-stable", "fl+ekf", "sp+ekf", "torque-pd+ekf")
 
 
 @dataclass(frozen=True)
 class ReproductionSettings:
     """The paper's case and the choices it leaves open.
 
+    Two readings of the paper's start are run, each at its run length: ``start`` (the paper
+    reading by default) and ``beside`` (from rest by default), Table 4 shown for each.
+
     Attributes:
-        duration: Simulated time :math:`T` of eq. (61)-(62), s (not stated by the paper).
+        start: How plant and observer start (:mod:`vdcpin.starts`): ``"paper"`` (the arm at
+            :math:`q = 0` moving at :math:`\\dot q_d(0)`, the EKF told the state on the
+            trajectory: the reading that reproduces Table 4), ``"rest"`` (both at rest at
+            :math:`q = 0`, the EKF from its first measurement) or ``"on-trajectory"``.
+        duration: Simulated time :math:`T` of eq. (61)-(62), s (not stated by the paper);
+            ``None``: the start's :data:`RUN_LENGTHS`.
+        observer_start: The EKF's initial estimate: ``"start"`` (the start's, as above) or
+            ``"measurement"`` (from its first measurement whatever the start).
+        beside: A second start whose Table 4 is shown beside (``None``: none).
+        beside_duration: Its run length, s; ``None``: its :data:`RUN_LENGTHS`.
         control_dt: Control and observer period, s (the paper simulates in continuous time).
         plant_dt: Plant integration step, s. 5×10⁻⁴ s keeps the plant's energy test (drift
             below 10⁻⁶ over 2 s) and Table 4 within 10⁻⁷ relative of the run at 10⁻⁴ s (RMS),
@@ -58,9 +85,10 @@ class ReproductionSettings:
         band: Settling band, rad (paper: 1.15e-3).
         after: Start of the window of the after-transient peak torques, s; ``None``: 1 s, or
             half a run of 2 s or less (:func:`vdcpin.metrics.transient_end`).
-        derivatives: How VDC gets the derivatives it cannot measure: ``"model"`` or
-            ``"filtered"`` (the paper's).
-        cutoff_hz: Cut-off of the paper's filters when ``derivatives="filtered"``, Hz.
+        derivatives: How VDC gets the derivatives it cannot measure: ``"model"``,
+            ``"paper"`` or ``"filtered"`` (:mod:`vdcpin.vdc.derivatives`).
+        cutoff_hz: Cut-off of the paper's filters (``derivatives`` ``"paper"`` or
+            ``"filtered"``), Hz.
         derivative_model: The parameters the model-based derivatives use: ``"nominal"``
             (the URDF's: Table 1) or ``"estimate"`` (VDC's current estimates).
         initial_estimates: :math:`\\hat\\theta(0)` as a multiple of Table 1's parameters (1:
@@ -72,11 +100,16 @@ class ReproductionSettings:
         ct_pd_reading: Accelerations of eq. (60): ``"actual"`` or ``"desired"``.
         hold: How the motors hold each command: ``"zoh"`` (a zero-order hold, as a digital
             controller's output is) or ``"extrapolated"`` (:func:`vdcpin.simulation.simulate`).
-        controllers: The runs.
+        controllers: The runs of ``start``.
+        beside_controllers: The runs of ``beside``.
         choices_fixed_elsewhere: Open choices settled in the robot's files, for the record.
     """
 
-    duration: float = 3.0
+    start: str = "paper"
+    duration: float | None = None
+    observer_start: str = "start"
+    beside: str | None = "rest"
+    beside_duration: float | None = None
     control_dt: float = 1e-3
     plant_dt: float = 5e-4
     plane: str = "horizontal"
@@ -90,23 +123,31 @@ class ReproductionSettings:
     motor_side: str = "filtered"
     ct_pd_reading: str = "actual"
     hold: str = "zoh"
-    controllers: tuple[str, ...] = (
-        "vdc-ekf",
-        "ct-pd",
-        "ct-pd-stable",
-        "fl+ekf",
-        "sp+ekf",
-        "torque-pd+ekf",
-    )
+    controllers: tuple[str, ...] = PAPER_CONTROLLERS
+    beside_controllers: tuple[str, ...] = AT_REST_CONTROLLERS
     choices_fixed_elsewhere: dict = field(
         default_factory=lambda: {
             "I_o": "about the centre of mass (robots/paper_2dof.urdf)",
-            "zero_posture": "both links along x at q = 0, start at rest there",
+            "zero_posture": "both links along x at q = 0, where every start but on-trajectory "
+            "begins",
             "t_s_upper": "+500 N·m (robots/paper_2dof.gains.yaml)",
             "k_tau": "0.5, the stray cell of Table 3 (robots/paper_2dof.gains.yaml)",
             "observer": "indirect EKF, Q = 4 I, R = 0.1 I, P(0) = I, discretised Q dt, R / dt",
         }
     )
+
+    @property
+    def run_length(self) -> float:
+        """:attr:`duration`, or the start's :data:`RUN_LENGTHS`, s."""
+        return RUN_LENGTHS[self.start] if self.duration is None else self.duration
+
+    @property
+    def beside_run_length(self) -> float | None:
+        """:attr:`beside_duration`, or its start's :data:`RUN_LENGTHS`, s (``None``: no
+        second reading)."""
+        if self.beside is None:
+            return None
+        return RUN_LENGTHS[self.beside] if self.beside_duration is None else self.beside_duration
 
 
 @dataclass
@@ -117,18 +158,71 @@ class Reproduction:
     robot: Robot
     results: dict[str, Result]
     report: dict  # the JSON document
+    beside: dict[str, Result] = field(default_factory=dict)  # the runs of the second reading
 
     def table(self) -> str:
-        """Table 4, the paper's figures beside ours."""
+        """Table 4 of each reading, the paper's figures beside ours, and the deviations."""
         return format_table(self.report)
 
 
 def reproduce(settings: ReproductionSettings | None = None) -> Reproduction:
     """Run the paper's case; a diverging controller is reported as such, the others go on."""
     settings = settings or ReproductionSettings()
-    control_ticks(settings.duration, settings.control_dt, settings.plant_dt, least=2)
-    require_distinct(settings.controllers)
+    for name, value in (("start", settings.start), ("beside", settings.beside)):
+        if value is not None and value not in STARTS:
+            raise ConfigError(f"must be one of {', '.join(STARTS)}, got {value!r}", key=name)
+    if settings.observer_start not in OBSERVER_STARTS:
+        raise ConfigError(
+            f"must be one of {', '.join(OBSERVER_STARTS)}, got {settings.observer_start!r}",
+            key="observer_start",
+        )
+    readings = [(settings.start, settings.run_length, settings.controllers)]
+    if settings.beside is not None:
+        readings.append((settings.beside, settings.beside_run_length, settings.beside_controllers))
+    for _, duration, names in readings:
+        control_ticks(duration, settings.control_dt, settings.plant_dt, least=2)
+        require_distinct(names)
     robot = load_robot("paper_2dof", gravity=PLANES[settings.plane])
+    runs = [_reading(robot, settings, *reading) for reading in readings]
+    (results, entries), *others = runs
+    explanation = {}
+    if any("ct-pd" in names for _, _, names in readings):
+        literal = ComputedTorquePD(robot, dt=settings.control_dt, reading=settings.ct_pd_reading)
+        eigenvalues = closed_loop_eigenvalues(robot, literal, np.zeros(robot.nv))
+        explanation["ct-pd"] = {
+            "linearisation_at_rest": "eigenvalues of the continuous closed loop at q = 0, 1/s",
+            "largest_real_part": float(eigenvalues[0].real),
+            "eigenvalues": [[float(z.real), float(z.imag)] for z in eigenvalues],
+        }
+    report = {
+        "reading": {"start": settings.start, "duration": settings.run_length},
+        "controllers": entries,
+        "deviation_percent": deviations(entries),
+        "beside": None,
+        "paper": PAPER_TABLE_4,
+        "explanation": explanation,
+        "settings": asdict(settings),
+    }
+    beside = {}
+    if others:
+        beside, beside_entries = others[0]
+        report["beside"] = {
+            "start": settings.beside,
+            "duration": settings.beside_run_length,
+            "controllers": beside_entries,
+            "deviation_percent": deviations(beside_entries),
+        }
+    return Reproduction(settings, robot, results, report, beside)
+
+
+def _reading(
+    robot: Robot,
+    settings: ReproductionSettings,
+    start: str,
+    duration: float,
+    controllers: tuple[str, ...],
+) -> tuple[dict[str, Result], dict[str, dict]]:
+    """The runs of one start and their report entries, by controller."""
     gains = find_gains(robot)
     if settings.adaptation_rate is not None:
         gains = replace(gains, rho=np.full_like(gains.rho, settings.adaptation_rate))
@@ -140,8 +234,12 @@ def reproduce(settings: ReproductionSettings | None = None) -> Reproduction:
         "theta_init": settings.initial_estimates * nominal_parameters(robot.model),
     }
     observer_options = {"motor_side": settings.motor_side}
+    trajectory = paper_trajectory()
+    initial = initial_state(robot, start, trajectory(0.0))
+    if settings.observer_start == "measurement":
+        initial = replace(initial, estimate=None)
     results, entries = {}, {}
-    for name in settings.controllers:
+    for name in controllers:
         setup = make_controller(
             name,
             robot,
@@ -155,37 +253,55 @@ def reproduce(settings: ReproductionSettings | None = None) -> Reproduction:
             result = simulate(
                 robot,
                 setup.controller,
-                paper_trajectory(),
-                duration=settings.duration,
+                trajectory,
+                duration=duration,
                 plant_dt=settings.plant_dt,
                 observer=setup.observer,
+                start=initial,
                 hold=settings.hold,
             )
         except SimulationDiverged as error:
             result = error.signals
         results[name] = result
         entries[name] = report_entry(result, band=settings.band, after=settings.after)
-    explanation = {}
-    if "ct-pd" in settings.controllers:
-        literal = ComputedTorquePD(robot, dt=settings.control_dt, reading=settings.ct_pd_reading)
-        eigenvalues = closed_loop_eigenvalues(robot, literal, np.zeros(robot.nv))
-        explanation["ct-pd"] = {
-            "linearisation_at_rest": "eigenvalues of the continuous closed loop at q = 0, 1/s",
-            "largest_real_part": float(eigenvalues[0].real),
-            "eigenvalues": [[float(z.real), float(z.imag)] for z in eigenvalues],
+    return results, entries
+
+
+#: The figures of Table 4 whose deviation from the print is reported (keys of the entries).
+PRINTED_FIGURES = ("rms", "rms_norm", "settling_time", "max_torque")
+
+
+def deviations(entries: dict[str, dict]) -> dict[str, dict]:
+    """Each printed figure's deviation from :data:`PAPER_TABLE_4`, per cent,
+    :math:`100\\,(x - x_{paper}) / x_{paper}`, for the controllers the paper prints (``None``
+    where ours is not measured: diverged, or never settled)."""
+    out = {}
+    for name, printed in PAPER_TABLE_4.items():
+        entry = entries.get(name)
+        if entry is None:
+            continue
+        out[name] = {
+            key: _percent(None if entry["diverged"] else entry[key], printed[key])
+            for key in PRINTED_FIGURES
         }
-    report = {
-        "controllers": entries,
-        "paper": PAPER_TABLE_4,
-        "explanation": explanation,
-        "settings": asdict(settings),
-    }
-    return Reproduction(settings, robot, results, report)
+    return out
+
+
+def _percent(ours, printed):
+    if isinstance(printed, list):
+        ours = [None] * len(printed) if ours is None else ours
+        return [_percent(x, p) for x, p in zip(ours, printed, strict=True)]
+    return None if ours is None else 100.0 * (ours - printed) / printed
 
 
 #: The open choices of the paper's case, each flipped alone from the defaults of
 #: :class:`ReproductionSettings`: label, the settings changed.
 OPEN_CHOICES = (
+    ("start from rest (T = 3 s)", {"start": "rest", "duration": 3.0}),
+    ("start on the trajectory (T = 3 s)", {"start": "on-trajectory", "duration": 3.0}),
+    ("the EKF starts from its first measurement", {"observer_start": "measurement"}),
+    ("T = 12 s", {"duration": 12.0}),
+    ("T = 100 s", {"duration": 100.0}),
     ("theta(0) = 60 % of Table 1", {"initial_estimates": 0.6}),
     ("theta(0) = 180 % of Table 1", {"initial_estimates": 1.8}),
     ("VDC reads the encoders, not the EKF's phi", {"motor_side": "measured"}),
@@ -200,34 +316,44 @@ OPEN_CHOICES = (
 def choice_effects(
     settings: ReproductionSettings | None = None, controller: str = "vdc-ekf"
 ) -> dict[str, dict]:
-    """``controller``'s report entry with the defaults (``"as chosen"``) and with each of
-    :data:`OPEN_CHOICES` flipped alone, by label."""
-    base = replace(settings or ReproductionSettings(), controllers=(controller,))
-    cases = {"as chosen": base}
-    cases.update((label, replace(base, **changes)) for label, changes in OPEN_CHOICES)
+    """``controller``'s report entry in each of :func:`choice_cases`, by label; each entry
+    holds its run length ``T`` (s)."""
     return {
-        label: reproduce(case).report["controllers"][controller] for label, case in cases.items()
+        label: {**reproduce(case).report["controllers"][controller], "T": case.run_length}
+        for label, case in choice_cases(settings, controller).items()
     }
 
 
+def choice_cases(
+    settings: ReproductionSettings | None = None, controller: str = "vdc-ekf"
+) -> dict[str, ReproductionSettings]:
+    """The settings (``"as chosen"``) and each of :data:`OPEN_CHOICES` flipped alone, by
+    label: ``controller`` alone, in ``start``'s reading only (no ``beside``)."""
+    base = replace(settings or ReproductionSettings(), controllers=(controller,), beside=None)
+    cases = {"as chosen": base}
+    cases.update((label, replace(base, **changes)) for label, changes in OPEN_CHOICES)
+    return cases
+
+
 def format_choice_effects(effects: dict[str, dict]) -> str:
-    """One row per choice: RMS (10⁻³ rad), settling (enters / stays, s), peak torques (N·m)."""
+    """One row per choice: run length (s), RMS (10⁻³ rad), settling (enters / stays, s), peak
+    torques (N·m)."""
     header = (
-        f"{'choice':<44}{'RMS e1':>8}{'RMS e2':>8}{'enter 1/2 [s]':>15}{'stay 1/2 [s]':>14}"
-        f"{'max u 1/2':>17}{'after':>15}"
+        f"{'choice':<44}{'T [s]':>7}{'RMS e1':>8}{'RMS e2':>8}{'enter 1/2 [s]':>15}"
+        f"{'stay 1/2 [s]':>14}{'max u 1/2':>17}{'after':>15}"
     )
     lines = [header]
     for label, entry in effects.items():
         if entry["diverged"]:
-            lines.append(f"{label:<44}diverged at {entry['diverged_at']:.3g} s")
+            lines.append(f"{label:<44}{entry['T']:>7g} diverged at {entry['diverged_at']:.3g} s")
             continue
         rms = [1e3 * x for x in entry["rms"]]
         enter, stay = entry["settling_time"], entry["settling_time_stay"]
         peak, after = entry["max_torque"], entry["max_torque_after"]
         lines.append(
-            f"{label:<44}{rms[0]:>8.3f}{rms[1]:>8.3f}"
+            f"{label:<44}{entry['T']:>7g}{rms[0]:>8.3f}{rms[1]:>8.3f}"
             f"{_pair(enter, '.2f'):>15}{_pair(stay, '.2f'):>14}"
-            f"{_pair(peak, '.0f'):>17}{_pair(after, '.2f'):>15}"
+            f"{_pair(peak, '.2f'):>17}{_pair(after, '.2f'):>15}"
         )
     return "\n".join(lines)
 
@@ -259,29 +385,46 @@ def explanations(report: dict) -> list[str]:
     ]
 
 
-def table4(report: dict) -> tuple[list[str], list[tuple[str, list[str]]]]:
-    """Table 4: the paper's columns beside ours (RMS in 10⁻³ rad).
+#: Table 4's rows: label, the entry's key, the joint (``None``: the norm), the scale.
+TABLE_4_ROWS = (
+    ("RMS e1 [1e-3 rad]", "rms", 0, 1e3),
+    ("RMS e2 [1e-3 rad]", "rms", 1, 1e3),
+    ("RMS |e| [1e-3 rad]", "rms_norm", None, 1e3),
+    ("settling 1 [s] (enters)", "settling_time", 0, 1.0),
+    ("settling 2 [s] (enters)", "settling_time", 1, 1.0),
+    ("settled 1 [s] (stays)", "settling_time_stay", 0, 1.0),
+    ("settled 2 [s] (stays)", "settling_time_stay", 1, 1.0),
+    ("max torque 1 [N·m]", "max_torque", 0, 1.0),
+    ("max torque 2 [N·m]", "max_torque", 1, 1.0),
+    ("max torque 1, t >= after", "max_torque_after", 0, 1.0),
+    ("max torque 2, t >= after", "max_torque_after", 1, 1.0),
+)
+
+
+def readings(report: dict) -> list[tuple[str, dict]]:
+    """The readings of a report: a title (the start and its run length) and the part of the
+    report with its ``controllers`` and ``deviation_percent``, the main reading first."""
+    parts = [(report["reading"], report)]
+    if report.get("beside"):
+        parts.append((report["beside"], report["beside"]))
+    return [(f"start {r['start']}, T = {r['duration']:g} s", part) for r, part in parts]
+
+
+#: A table: its column headers and, per row, its label and one cell per column.
+Table = tuple[list[str], list[tuple[str, list[str]]]]
+
+
+def table4(report: dict, part: dict | None = None) -> Table:
+    """Table 4 of one reading (``part``, by default the main one; :func:`readings`): the
+    paper's columns beside ours (RMS in 10⁻³ rad).
 
     Returns:
         The column headers and, per row, its label and one cell per column.
     """
-    ours = report["controllers"]
+    ours = (part or report)["controllers"]
     paper = report["paper"]
     columns = [(f"{n} paper", paper[n]) for n in ("vdc-ekf", "ct-pd") if n in paper]
     columns += [(f"{n} ours", entry) for n, entry in ours.items()]
-    rows = [
-        ("RMS e1 [1e-3 rad]", "rms", 0, 1e3),
-        ("RMS e2 [1e-3 rad]", "rms", 1, 1e3),
-        ("RMS |e| [1e-3 rad]", "rms_norm", None, 1e3),
-        ("settling 1 [s] (enters)", "settling_time", 0, 1.0),
-        ("settling 2 [s] (enters)", "settling_time", 1, 1.0),
-        ("settled 1 [s] (stays)", "settling_time_stay", 0, 1.0),
-        ("settled 2 [s] (stays)", "settling_time_stay", 1, 1.0),
-        ("max torque 1 [N·m]", "max_torque", 0, 1.0),
-        ("max torque 2 [N·m]", "max_torque", 1, 1.0),
-        ("max torque 1, t >= after", "max_torque_after", 0, 1.0),
-        ("max torque 2, t >= after", "max_torque_after", 1, 1.0),
-    ]
     cells = [
         (
             label,
@@ -290,26 +433,61 @@ def table4(report: dict) -> tuple[list[str], list[tuple[str, list[str]]]]:
                 for _, entry in columns
             ],
         )
-        for label, key, joint, scale in rows
+        for label, key, joint, scale in TABLE_4_ROWS
     ]
     return [header for header, _ in columns], cells
 
 
-def format_table(report: dict) -> str:
-    """Table 4 as text: the paper's columns beside ours (RMS in 10⁻³ rad)."""
-    headers, rows = table4(report)
+def deviation_table(part: dict) -> Table:
+    """The deviation of each printed figure from the print, per cent, one column per
+    controller the paper prints (``–``: not measured)."""
+    deviation = part["deviation_percent"]
+    rows = [row for row in TABLE_4_ROWS if row[1] in PRINTED_FIGURES]
+    cells = [
+        (
+            label.split(" [")[0] + " [%]",
+            [_signed(_at(figures[key], joint)) for figures in deviation.values()],
+        )
+        for label, key, joint, _ in rows
+    ]
+    return [f"{name} vs paper" for name in deviation], cells
+
+
+def _at(value, joint: int | None):
+    return value if joint is None else value[joint]
+
+
+def _signed(percent: float | None) -> str:
+    return "–" if percent is None else f"{percent:+.1f}"
+
+
+def _text_table(title: str, headers: list[str], rows: list[tuple[str, list[str]]]) -> str:
     width = max(18, *(len(c) + 2 for c in headers))
-    lines = [f"{'Table 4':<26}" + "".join(f"{c:>{width}}" for c in headers)]
+    lines = [f"{title:<26}" + "".join(f"{c:>{width}}" for c in headers)]
     for label, cells in rows:
         lines.append(f"{label:<26}" + "".join(f"{c:>{width}}" for c in cells))
     return "\n".join(lines)
 
 
+def format_table(report: dict) -> str:
+    """Table 4 of each reading as text, the paper's columns beside ours (RMS in 10⁻³ rad),
+    each followed by the deviations from the print."""
+    blocks = []
+    for title, part in readings(report):
+        blocks.append(f"Table 4, {title}")
+        blocks.append(_text_table("Table 4", *table4(report, part)))
+        if part["deviation_percent"]:
+            blocks.append(_text_table("deviation", *deviation_table(part)))
+    return "\n".join(blocks)
+
+
 def write_outputs(reproduction: Reproduction, out: Path, json_path: Path | None) -> list[Path]:
-    """Fig. 3-6 as PNG, each run's ``Result``, and the JSON report; returns the files."""
+    """Fig. 3-6 of the main reading as PNG, each run's ``Result`` (``run_<name>.npz``, and
+    ``run_<start>_<name>.npz`` for the second reading), and the JSON report; returns the
+    files."""
     out.mkdir(parents=True, exist_ok=True)
     results = reproduction.results
-    figures = [  # the torques start with a short, very large peak: clip it to show the rest
+    figures = [  # a start from rest opens with a short, very large peak: clip it to show the rest
         ("fig3_error_link1", "e", 0, 0.0),
         ("fig4_error_link2", "e", 1, 0.0),
         ("fig5_torque_joint1", "u", 0, 0.1),
@@ -320,6 +498,8 @@ def write_outputs(reproduction: Reproduction, out: Path, json_path: Path | None)
         written += plot_joint_signal(results, signal, joint, out / stem, range_from=start)
     for name, result in results.items():
         written.append(result.save(out / f"run_{name}.npz"))
+    for name, result in reproduction.beside.items():
+        written.append(result.save(out / f"run_{reproduction.settings.beside}_{name}.npz"))
     json_path = json_path or out / "table4.json"
     json_path.parent.mkdir(parents=True, exist_ok=True)
     json_path.write_text(strict_json(reproduction.report, indent=2))

@@ -37,6 +37,7 @@ from .plant import FlexibleJointPlant
 from .result import Result, ResultWriter
 from .robot import Robot
 from .sensors import Sensors
+from .starts import Start, initial_state
 from .state import JointState
 from .trajectories import Reference, Trajectory, sample_references
 from .vdc.links import VirtualPowerFlows
@@ -66,8 +67,9 @@ class Controller(Protocol):
 class Observer(Protocol):
     """What :func:`simulate` needs of an observer."""
 
-    def reset(self) -> None:
-        """Forget the estimate (the next measurement initialises it)."""
+    def reset(self, initial: JointState | None = None) -> None:
+        """Start afresh from the initial estimate ``initial`` (the start's,
+        :mod:`vdcpin.starts`), or from the first measurement when ``None``."""
 
     def update(self, u: np.ndarray | None, y: np.ndarray) -> JointState:
         """Estimate after the torque ``u`` of the last period and the measurement ``y``."""
@@ -159,6 +161,7 @@ def simulate(
     disturbance: Callable[[float], np.ndarray] | None = None,
     torque_limit: float | np.ndarray | None = None,
     initial_q: np.ndarray | None = None,
+    start: str | Start = "rest",
     plant: FlexibleJointPlant | None = None,
     stream: str | Path | None = None,
     block: int = 10_000,
@@ -190,10 +193,16 @@ def simulate(
         torque_limit: Largest ``|u|``, N·m (one number or one per joint), at most the robot's
             own limit, which is the default; ``u`` is clipped to it before it is logged and
             the controller is told it (``set_torque_limit``).
-        initial_q: Initial link configuration (at rest, springs holding gravity); neutral by
-            default.
-        plant: A plant to use as it is (its state is the initial state); overrides
-            ``initial_q``.
+        initial_q: Initial link configuration :math:`q_0` of the ``rest`` and ``paper``
+            starts; neutral by default.
+        start: How the plant and the observer start (:mod:`vdcpin.starts`): ``"rest"`` (at
+            rest at ``initial_q``, springs holding gravity; the observer from its first
+            measurement), ``"paper"`` (at ``initial_q`` moving at :math:`\\dot q_d(0)`; the
+            observer told the state on the trajectory), ``"on-trajectory"`` (plant and
+            observer on the trajectory), or a :class:`vdcpin.starts.Start`.
+        plant: A plant to use (another robot than ``robot``, or other settings): with the
+            ``"rest"`` start its state is the initial state (``initial_q`` unused); the
+            other starts set it.
         stream: A directory to write the log to as the run goes, ``block`` ticks at a time
             (:class:`vdcpin.result.ResultWriter`): memory then holds one block whatever the
             run's length, and the :class:`Result` returned (or carried by a
@@ -243,15 +252,8 @@ def simulate(
     if wall_time_limit is not None and not wall_time_limit > 0:
         raise ConfigError(f"must be > 0 s, got {wall_time_limit!r}", key="wall_time_limit")
     model = robot.model
-    start_q = None  # the start at rest on the springs, set up in the loop's try block
-    if plant is None:
-        plant = FlexibleJointPlant(robot)
-        start_q = pin.neutral(model) if initial_q is None else np.asarray(initial_q, dtype=float)
-        if start_q.shape != (model.nq,) or not np.all(np.isfinite(start_q)):
-            raise ConfigError(
-                f"must be {model.nq} finite numbers (a configuration), got {initial_q!r}",
-                key="initial_q",
-            )
+    keep = plant is not None and isinstance(start, str) and start == "rest"  # its own state
+    plant = plant if plant is not None else FlexibleJointPlant(robot)
     sensors = noise if noise is not None else Sensors()
     if observer is None and not sensors.link_sensors:
         sensors = sensors.with_link_sensors()
@@ -260,17 +262,19 @@ def simulate(
     set_limit = getattr(controller, "set_torque_limit", None)
     if set_limit is not None:  # the controller knows what the drives deliver
         set_limit(limit)
-    controller.reset()
-    if observer is not None:
-        observer.reset()
-    sensors.reset()
-    show = progress if progress is not None else (sys.stderr.isatty() and steps > 2000)
-    every = max(1, steps // 100) if show else steps + 1  # ticks between progress updates
-    bar = tqdm(total=steps, unit="tick", disable=not show, leave=False)
     # every signal preallocated for the run, or for a block of it (streamed, or decimated)
     rows = steps if stream is None and log_every == 1 else min(steps, int(block))
     schedule = _Clock(trajectory, plant.t, control_dt, steps, rows, list(model.names)[1:])
     times, references = schedule.block(0)  # sampled up front, a block at a time
+    first = Reference.of(*(column[0] for column in schedule.fields(references)))
+    initial = None if keep else initial_state(robot, start, first, initial_q)
+    controller.reset()
+    if observer is not None:
+        observer.reset(None if initial is None else initial.estimate)
+    sensors.reset()
+    show = progress if progress is not None else (sys.stderr.isatty() and steps > 2000)
+    every = max(1, steps // 100) if show else steps + 1  # ticks between progress updates
+    bar = tqdm(total=steps, unit="tick", disable=not show, leave=False)
     nq, nv = model.nq, model.nv
     sizes = {"q": nq, "u": nv}
     if motor_faults:
@@ -334,9 +338,9 @@ def simulate(
     y = np.empty(2 * nv)  # the motor encoders' readings, rewritten every tick
     limited = bool(np.isfinite(limit).any())
     try:
-        if start_q is not None:  # springs that cannot hold the start diverge at t = 0
-            g = pin.computeGeneralizedGravity(model, model.createData(), start_q)
-            plant.reset(q=start_q, phi=plant.joint_positions(start_q) + g / robot.stiffness)
+        if initial is not None:  # a state the plant cannot hold diverges at t = 0
+            x = initial.plant
+            plant.reset(q=x.q, v=x.v, phi=x.phi, dphi=x.dphi, t=float(times[0]))
         for k in range(steps):
             r = k - base  # the row of the block in memory
             t = instants[r]

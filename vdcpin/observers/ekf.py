@@ -213,37 +213,32 @@ class FlexibleJointEKF:
         measurement."""
         return self._discrete.x if self._initialised else None
 
-    def reset(
-        self,
-        q: np.ndarray | None = None,
-        v: np.ndarray | None = None,
-        phi: np.ndarray | None = None,
-        dphi: np.ndarray | None = None,
-    ) -> None:
-        """Set the initial estimate, or (all ``None``) take it from the first measurement.
+    def reset(self, initial: JointState | None = None) -> None:
+        """Start afresh from the initial estimate ``initial``, or (``None``) from the first
+        measurement; the covariance back at ``P0``.
 
         From the first measurement the links are taken at rest on the springs: :math:`q` with
         :math:`q + K^{-1} g(q) = \\phi` (the springs relaxed when no gravity acts on the
-        joints), :math:`\\dot q = \\dot\\phi`.
+        joints), :math:`\\dot q = \\dot\\phi`. From ``initial`` the filter takes its ``q``
+        (size ``nq``), ``v``, ``phi`` and ``dphi`` (rad, rad/s); its spring torque and rate
+        follow from them by the filter's own springs, eq. (17) (``initial.tau`` and
+        ``initial.dtau`` are not read).
 
-        Args:
-            q: Link configuration, size ``nq``.
-            v: Link velocity, rad/s.
-            phi: Motor position, rad.
-            dphi: Motor velocity, rad/s.
+        Raises:
+            ConfigError: A field of ``initial`` is misshapen or not finite (``key`` names it,
+                ``joint`` the joint); the filter is left as it was.
         """
-        self.P[:] = self.P0
-        if q is None and v is None and phi is None and dphi is None:
+        if initial is None:
+            self.P[:] = self.P0
             self._initialised = False
             return
-        if q is None or v is None or phi is None or dphi is None:
-            raise ConfigError("give all of q, v, phi, dphi, or none of them")
         model = self.model.model
-        q = joint_vector("q", q, model, configuration=True)
+        q = joint_vector("q", initial.q, model, configuration=True)
         v, phi, dphi = (
-            joint_vector(n, x, model) for n, x in (("v", v), ("phi", phi), ("dphi", dphi))
+            joint_vector(name, getattr(initial, name), model) for name in ("v", "phi", "dphi")
         )
         theta = self.model.joint_coordinates(q, near=phi)
+        self.P[:] = self.P0
         self._start(self.model.state(theta, v, phi, dphi))
 
     def _start(self, x: np.ndarray) -> None:
