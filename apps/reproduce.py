@@ -38,8 +38,12 @@ OPTIONS = {
         "start of the after-transient window, s (default: 1, or half a run of 2 s or less)",
         non_negative,
     ),
-    "derivatives": ("how VDC gets the derivatives it cannot measure", ("model", "filtered")),
-    "cutoff_hz": ("cut-off of the paper's filters (--derivatives filtered), Hz", positive),
+    "derivatives": (
+        "how VDC gets the derivatives it cannot measure: along the model's flow, the paper's"
+        " filtered differences with the jerk from the model, or every one a filtered difference",
+        ("model", "paper", "filtered"),
+    ),
+    "cutoff_hz": ("cut-off of the filters (--derivatives paper or filtered), Hz", positive),
     "derivative_model": (
         "the link parameters the model-based derivatives use",
         ("nominal", "estimate"),

@@ -58,9 +58,12 @@ class ReproductionSettings:
         band: Settling band, rad (paper: 1.15e-3).
         after: Start of the window of the after-transient peak torques, s; ``None``: 1 s, or
             half a run of 2 s or less (:func:`vdcpin.metrics.transient_end`).
-        derivatives: How VDC gets the derivatives it cannot measure: ``"model"`` or
-            ``"filtered"`` (the paper's).
-        cutoff_hz: Cut-off of the paper's filters when ``derivatives="filtered"``, Hz.
+        derivatives: How VDC gets the derivatives it cannot measure: ``"model"``,
+            ``"paper"`` (the paper's filtered differences, the jerk from the model) or
+            ``"filtered"`` (every one a filtered difference); see
+            :mod:`vdcpin.vdc.derivatives`.
+        cutoff_hz: Cut-off of the filters when ``derivatives`` is ``"paper"`` or
+            ``"filtered"``, Hz.
         derivative_model: The parameters the model-based derivatives use: ``"nominal"``
             (the URDF's: Table 1) or ``"estimate"`` (VDC's current estimates).
         initial_estimates: :math:`\\hat\\theta(0)` as a multiple of Table 1's parameters (1:

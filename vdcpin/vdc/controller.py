@@ -19,9 +19,11 @@ With the model's derivatives (the default) the whole tick is one compiled kernel
 algorithm (:func:`~vdcpin.vdc.kernels.link_motion`), then steps 1-4 over arrays allocated at
 construction, with the exact rates of :math:`\tau_{od}` from the forward-mode derivatives of the
 link recursion, the rigid-link recursion sharing the joint placements, twists and their rates of
-the dynamics' passes. With ``derivatives="filtered"`` the tick is cut after :math:`\tau_{od}`
-for the filters (:func:`~vdcpin.vdc.kernels.tick_links`,
-:func:`~vdcpin.vdc.kernels.tick_joints`).
+the dynamics' passes. With ``derivatives="paper"`` (:math:`\ddot q`, :math:`\dot\tau_{od}`,
+:math:`\ddot\tau_{od}` filtered differences, :math:`q^{(3)}` from the model, the paper's
+reading) or ``"filtered"`` (every derivative a filtered difference, the jerk too: it diverges
+at the paper's gains, kept for the record) the tick is cut after :math:`\tau_{od}` for the
+filters (:func:`~vdcpin.vdc.kernels.tick_links`, :func:`~vdcpin.vdc.kernels.tick_joints`).
 """
 
 from __future__ import annotations
@@ -38,7 +40,7 @@ from ..robot_sources import bundled_robots_dir
 from ..state import JointState, as_vectors, input_error
 from ..trajectories import Reference
 from . import kernels
-from .derivatives import FilteredDerivatives, ModelDerivatives
+from .derivatives import FilteredDerivatives, ModelDerivatives, PaperDerivatives
 from .gains import VDCGains, default_gains, load_gains
 from .joints import FlexibleJoints, JointSignals
 from .links import RigidLinkChain, VirtualPowerFlows
@@ -92,13 +94,15 @@ class VDCController:
         robot: The robot as the controller knows it (URDF inertias are the nominal parameters).
         gains: Gains, or a gains YAML file; by default :func:`find_gains`.
         dt: Control period, s: the estimates and the integral term advance by ``dt`` per tick.
-        derivatives: ``"model"`` (default: along the model's flow) or ``"filtered"`` (the
-            paper's low-pass-filtered differences); see :mod:`vdcpin.vdc.derivatives`.
-        cutoff_hz: Cut-off of the filters for ``derivatives="filtered"``, Hz.
-        derivative_model: The link parameters the model-based derivatives use:
-            ``"nominal"`` (default: the URDF's, a fixed model beside the adaptive one) or
-            ``"estimate"`` (the current estimates :math:`\\hat\\theta`, the adaptive
-            controller's own belief, at every tick).
+        derivatives: ``"model"`` (default: along the model's flow), ``"paper"`` (the
+            paper's low-pass-filtered differences for :math:`\\ddot q, \\dot\\tau_{od},
+            \\ddot\\tau_{od}`, the jerk from the model) or ``"filtered"`` (every derivative
+            a filtered difference); see :mod:`vdcpin.vdc.derivatives`.
+        cutoff_hz: Cut-off of the filters for ``derivatives="paper"`` or ``"filtered"``, Hz.
+        derivative_model: The link parameters the model-based derivatives (all of
+            ``"model"``, the jerk of ``"paper"``) use: ``"nominal"`` (default: the URDF's, a
+            fixed model beside the adaptive one) or ``"estimate"`` (the current estimates
+            :math:`\\hat\\theta`, the adaptive controller's own belief, at every tick).
         theta_init: Initial parameter estimates, shape ``(n, 10)``; nominal by default.
     """
 
@@ -145,11 +149,13 @@ class VDCController:
         )
         if derivatives == "model":
             self._derivatives = ModelDerivatives(model, robot.link_damping)
+        elif derivatives == "paper":
+            self._derivatives = PaperDerivatives(model, robot.link_damping, cutoff_hz, self.dt)
         elif derivatives == "filtered":
             self._derivatives = FilteredDerivatives(cutoff_hz, self.dt)
         else:
             raise ConfigError(
-                f"derivatives must be 'model' or 'filtered', got {derivatives!r}",
+                f"derivatives must be 'model', 'paper' or 'filtered', got {derivatives!r}",
                 key="derivatives",
             )
         if derivative_model not in ("nominal", "estimate"):
@@ -183,6 +189,12 @@ class VDCController:
         self._tick_args = (table, kin, links, law, ts, self._joint_out, self._rates)
         self._u = self._joint_out[kernels.OUT_U]
         self._theta = self.links.theta_hat  # a view of the buffer the tick updates in place
+        self._jerk_parameters = None
+        if derivatives == "paper" and derivative_model == "estimate":
+            dyn = self.derivatives.model_derivatives.buffer
+            self._jerk_parameters = dyn[
+                : len(self._theta), kernels.DYN_THETA : kernels.DYN_THETA + 10
+            ]
         self._last: float | None = None
 
     @property
@@ -197,7 +209,7 @@ class VDCController:
         return self._joints
 
     @property
-    def derivatives(self) -> ModelDerivatives | FilteredDerivatives:
+    def derivatives(self) -> ModelDerivatives | PaperDerivatives | FilteredDerivatives:
         """The source of the link acceleration and jerk (read-only: the tick holds its
         arrays)."""
         return self._derivatives
@@ -299,6 +311,8 @@ class VDCController:
         state, reference = kernels.require_inputs(self.robot.model, state, reference)
         table, kin, links, law, ts, out, rates = self._tick_args
         q, v = state.q, state.v
+        if self._jerk_parameters is not None:  # "paper"'s jerk from the current estimates
+            self._jerk_parameters[...] = self._theta
         rates[kernels.RATE_A], rates[kernels.RATE_J] = self.derivatives.link_motion(
             q, v, state.tau, state.dtau
         )

@@ -25,12 +25,19 @@ derivatives of the torque the links demand, :math:`\tau_{od}`. Two ways to get t
   link recursion (:meth:`vdcpin.vdc.RigidLinkChain.update` with the rates): forward-mode
   derivatives along the same flow, the estimates moving at their current rate; its tick runs
   the passes and the recursion in one compiled call (:func:`vdcpin.vdc.kernels.tick`).
-- :class:`FilteredDerivatives` (the paper's): backward differences of :math:`\dot q` and
-  :math:`\tau_{od}` at the control rate, each through a first-order low-pass filter of cut-off
-  ``cutoff_hz``; second derivatives by differentiating the filtered first derivatives again.
+- :class:`PaperDerivatives` (``derivatives="paper"``, the paper's "filtered differentiation"
+  as it describes it): :math:`\ddot q`, :math:`\dot\tau_{od}` and :math:`\ddot\tau_{od}`
+  from the filtered differences below, the jerk :math:`q^{(3)}` from the model, as
+  :class:`ModelDerivatives` gives it at the same state.
+- :class:`FilteredDerivatives` (``derivatives="filtered"``, kept for the record): every
+  derivative a filtered difference. Backward differences of :math:`\dot q` and
+  :math:`\tau_{od}` at the control rate, each through a first-order low-pass filter of
+  cut-off ``cutoff_hz``; second derivatives by differentiating the filtered first derivatives
+  again, the jerk included.
 
-An independent trial of the paper's case found the filtered differentiation destabilising the
-loop at the paper's gains and the model-based derivatives keeping it stable, hence the default.
+On the paper's case at Table 3's gains, "filtered" diverges within a quarter of a second (the
+second filtered difference, the jerk's, destabilises the loop: docs/vdc.md); "paper" and
+"model" track, to within 1 % of each other's RMS error.
 """
 
 from __future__ import annotations
@@ -139,10 +146,47 @@ class FilteredDerivatives:
         self, q: np.ndarray, v: np.ndarray, tau: np.ndarray, dtau: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray]:
         """Filtered :math:`\\ddot q` from :math:`\\dot q`, and :math:`q^{(3)}` from it."""
-        ddq = self._filters[0](np.asarray(v, dtype=float))
+        ddq = self.acceleration(v)
         return ddq, self._filters[1](ddq)
+
+    def acceleration(self, v: np.ndarray) -> np.ndarray:
+        """Filtered :math:`\\ddot q` from :math:`\\dot q` (rad/s in, rad/s² out)."""
+        return self._filters[0](np.asarray(v, dtype=float))
 
     def torque_rates(self, tau_od: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Filtered :math:`\\dot\\tau_{od}`, and :math:`\\ddot\\tau_{od}` from it."""
         dtau = self._filters[2](np.asarray(tau_od, dtype=float))
         return dtau, self._filters[3](dtau)
+
+
+class PaperDerivatives(FilteredDerivatives):
+    """The paper's derivatives: filtered differences, the jerk from the model.
+
+    :math:`\\ddot q`, :math:`\\dot\\tau_{od}` and :math:`\\ddot\\tau_{od}` as
+    :class:`FilteredDerivatives` makes them; :math:`q^{(3)}` as :class:`ModelDerivatives`
+    makes it from the state's :math:`q, \\dot q, \\tau, \\dot\\tau` (its own model
+    acceleration inside, not the filtered one).
+
+    Args:
+        model: The controller's model of the links, for the jerk.
+        link_damping: Viscous link-side friction :math:`D`, N·m·s/rad, size ``nv``.
+        cutoff_hz: Cut-off frequency :math:`f_c` of the filters, Hz.
+        dt: Control period :math:`\\Delta t`, s.
+
+    Attributes:
+        model_derivatives: The :class:`ModelDerivatives` the jerk comes from (its ``buffer``
+            holds the link parameters it uses).
+    """
+
+    def __init__(
+        self, model: pin.Model, link_damping: np.ndarray, cutoff_hz: float, dt: float
+    ) -> None:
+        super().__init__(cutoff_hz, dt)
+        self.model_derivatives = ModelDerivatives(model, link_damping)
+
+    def link_motion(
+        self, q: np.ndarray, v: np.ndarray, tau: np.ndarray, dtau: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Filtered :math:`\\ddot q` from :math:`\\dot q`; :math:`q^{(3)}` from the model."""
+        _, dddq = self.model_derivatives.link_motion(q, v, tau, dtau)
+        return self.acceleration(v), dddq
