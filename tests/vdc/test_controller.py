@@ -327,7 +327,7 @@ def test_tick_by_address_follows_reset_and_new_estimates():
             setattr(owner, name, None)
 
 
-@pytest.mark.parametrize("derivatives", ["model", "filtered"])
+@pytest.mark.parametrize("derivatives", ["model", "paper", "filtered"])
 def test_bad_inputs_are_named_and_leave_the_controller_as_it_was(derivatives):
     """NaN, inf, a wrong size or a non-array never reach the estimates: a ConfigError names
     the input and the joint (a configuration entry of a continuous joint included)."""

@@ -35,9 +35,10 @@ derivatives of the torque the links demand, :math:`\tau_{od}`. Two ways to get t
   cut-off ``cutoff_hz``; second derivatives by differentiating the filtered first derivatives
   again, the jerk included.
 
-On the paper's case at Table 3's gains, "filtered" diverges within a quarter of a second (the
-second filtered difference, the jerk's, destabilises the loop: docs/vdc.md); "paper" and
-"model" track, to within 1 % of each other's RMS error.
+On the paper's case at Table 3's gains (docs/vdc.md), "filtered" diverges within a quarter of a
+second at cut-offs of 10-200 Hz; "paper", which differs from it only by its jerk, tracks at
+10-1000 Hz, its RMS error within 3 % of the model's: the second filtered difference, the
+jerk's, is what destabilises the loop, not the filtering.
 """
 
 from __future__ import annotations
