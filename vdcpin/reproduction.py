@@ -86,9 +86,11 @@ class ReproductionSettings:
         after: Start of the window of the after-transient peak torques, s; ``None``: 1 s, or
             half a run of 2 s or less (:func:`vdcpin.metrics.transient_end`).
         derivatives: How VDC gets the derivatives it cannot measure: ``"model"``,
-            ``"paper"`` or ``"filtered"`` (:mod:`vdcpin.vdc.derivatives`).
-        cutoff_hz: Cut-off of the paper's filters (``derivatives`` ``"paper"`` or
-            ``"filtered"``), Hz.
+            ``"paper"`` (the paper's filtered differences, the jerk from the model) or
+            ``"filtered"`` (every one a filtered difference); see
+            :mod:`vdcpin.vdc.derivatives`.
+        cutoff_hz: Cut-off of the filters when ``derivatives`` is ``"paper"`` or
+            ``"filtered"``, Hz.
         derivative_model: The parameters the model-based derivatives use: ``"nominal"``
             (the URDF's: Table 1) or ``"estimate"`` (VDC's current estimates).
         initial_estimates: :math:`\\hat\\theta(0)` as a multiple of Table 1's parameters (1:
