@@ -19,6 +19,7 @@ from vdcpin.report import write_comparison_report
 from vdcpin.result import strict_json
 from vdcpin.robot import load_robot
 from vdcpin.simulation import HOLDS
+from vdcpin.starts import STARTS
 
 from .help import DefaultsShown, count, counted, non_negative, positive
 from .log_size import MEMORY_LIMIT, check_log_size
@@ -59,6 +60,14 @@ def register(commands: argparse._SubParsersAction) -> None:
         default=defaults.duration,
         help="simulated time of each run, s (the runs' logs held in memory at most "
         f"{MEMORY_LIMIT / 1e9:g} GB, streamed at most the disk's free space)",
+    )
+    parser.add_argument(
+        "--start",
+        default=defaults.start,
+        choices=STARTS,
+        help="rest: at rest where the trajectory starts, each observer from its first "
+        "measurement; paper: there, moving at the trajectory's initial velocity, the observers "
+        "told the state on the trajectory; on-trajectory: plant and observers on it",
     )
     parser.add_argument(
         "--control-dt",
@@ -169,6 +178,7 @@ def run(args: argparse.Namespace) -> int:
         controllers=tuple(name.strip() for name in args.controllers.split(",")),
         trajectory=args.trajectory,
         duration=args.duration,
+        start=args.start,
         control_dt=args.control_dt,
         plant_dt=args.plant_dt,
         after=args.after,

@@ -143,14 +143,16 @@ def run(args: argparse.Namespace) -> int:
     settings = ReproductionSettings(**options)
     if args.choices:  # the choices' runs one at a time
         cases = choice_cases(settings).values()
-        seconds = max(case.run_length for case in cases)
-        step = min(case.control_dt for case in cases)
-    else:  # every run of both readings held at once
-        seconds = len(settings.controllers) * settings.run_length
+        longest = max(cases, key=lambda case: case.run_length / case.control_dt)
+        check_log_size(PAPER_JOINTS, 1, longest.run_length, longest.control_dt, streamable=False)
+    else:  # each reading's runs held at once
+        readings = [(settings.controllers, settings.run_length)]
         if settings.beside is not None:
-            seconds += len(settings.beside_controllers) * settings.beside_run_length
-        step = settings.control_dt
-    check_log_size(PAPER_JOINTS, 1, seconds, step, streamable=False)
+            readings.append((settings.beside_controllers, settings.beside_run_length))
+        for names, seconds in readings:
+            check_log_size(
+                PAPER_JOINTS, len(names), seconds, settings.control_dt, streamable=False
+            )
     if args.choices:
         print(format_choice_effects(choice_effects(settings)))
         return 0

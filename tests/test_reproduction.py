@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import math
 from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -15,13 +16,18 @@ from vdcpin.apps.cli import main
 from vdcpin.reproduction import (
     OPEN_CHOICES,
     PAPER_TABLE_4,
+    PLANES,
     Reproduction,
     ReproductionSettings,
     choice_effects,
+    explanations,
     format_choice_effects,
     reproduce,
     write_outputs,
 )
+from vdcpin.starts import trajectory_state
+from vdcpin.trajectories import paper_trajectory
+from vdcpin.vdc.controller import VDCController
 from vdcpin.vdc.parameters import nominal_parameters
 
 
@@ -29,7 +35,11 @@ from vdcpin.vdc.parameters import nominal_parameters
 def short_run(tmp_path_factory):
     out = tmp_path_factory.mktemp("reproduce")
     code = main(
-        ["reproduce", "--duration", "1.5", "--out", str(out), "--json", str(out / "t.json")]
+        [
+            *("reproduce", "--start", "rest", "--duration", "1.5", "--beside", "none"),
+            *("--controllers", "vdc-ekf,ct-pd,ct-pd-stable"),
+            *("--out", str(out), "--json", str(out / "t.json")),
+        ]
     )
     return code, out, json.loads((out / "t.json").read_text())
 
@@ -94,6 +104,7 @@ def test_the_open_choices_reach_the_controller_and_the_observer():
         duration=0.05,
         after=0.02,
         controllers=("vdc-ekf",),
+        beside=None,
         initial_estimates=0.6,
         adaptation_rate=0.0,
         motor_side="measured",
@@ -121,16 +132,17 @@ def test_each_open_choice_is_one_row_of_its_effects(monkeypatch):
             "settling_time_stay": [0.3, None],
             "max_torque": [10.0, 5.0],
             "max_torque_after": [4.0, 3.0],
+            "rms_after": [1e-5, 2e-5],
         }
         return Reproduction(settings, None, {}, {"controllers": {"vdc-ekf": entry}})
 
     monkeypatch.setattr(reproduction_module, "reproduce", fake_reproduce)
     effects = choice_effects(ReproductionSettings(duration=2.0))
     assert list(effects) == ["as chosen", *(label for label, _ in OPEN_CHOICES)]
-    assert seen[0] == ReproductionSettings(duration=2.0, controllers=("vdc-ekf",))
+    assert seen[0] == ReproductionSettings(duration=2.0, controllers=("vdc-ekf",), beside=None)
     for settings, (_, changes) in zip(seen[1:], OPEN_CHOICES, strict=True):
         assert {k: getattr(settings, k) for k in changes} == changes
-        assert settings.duration == 2.0
+        assert settings.duration == changes.get("duration", 2.0)
         assert replace(settings, **{k: getattr(seen[0], k) for k in changes}) == seen[0]
     table = format_choice_effects(effects)
     assert "0.30 / never" in table and len(table.splitlines()) == len(effects) + 1
@@ -138,7 +150,7 @@ def test_each_open_choice_is_one_row_of_its_effects(monkeypatch):
 
 def test_vertical_plane_is_a_setting():
     settings = ReproductionSettings(
-        duration=0.2, after=0.1, plane="vertical", controllers=("vdc",)
+        duration=0.2, after=0.1, plane="vertical", controllers=("vdc",), beside=None
     )
     reproduction = reproduce(settings)
     result = reproduction.results["vdc"]
@@ -151,7 +163,9 @@ def test_default_plant_step_loses_no_accuracy():
     """The default 5e-4 s plant step against 1e-4 s on the paper's case (VDC+EKF, 1 s)."""
     runs = [
         reproduce(
-            ReproductionSettings(duration=1.0, after=0.5, plant_dt=dt, controllers=("vdc-ekf",))
+            ReproductionSettings(
+                duration=1.0, after=0.5, plant_dt=dt, controllers=("vdc-ekf",), beside=None
+            )
         )
         for dt in (ReproductionSettings().plant_dt, 1e-4)
     ]
@@ -168,8 +182,113 @@ def test_table4_json_is_strict_json_with_a_setting_at_infinity(tmp_path):
     def refuse(constant):
         raise AssertionError(f"table4.json holds {constant}")
 
-    settings = ReproductionSettings(duration=0.2, controllers=("vdc-ekf",), cutoff_hz=math.inf)
+    settings = ReproductionSettings(
+        duration=0.2, controllers=("vdc-ekf",), cutoff_hz=math.inf, beside=None
+    )
     json_path = tmp_path / "table4.json"
     write_outputs(reproduce(settings), tmp_path, json_path)
     report = json.loads(json_path.read_text(), parse_constant=refuse)
     assert report["settings"]["cutoff_hz"] is None
+
+
+#: Table 4 as printed (VDC+EKF), written out here rather than taken from the module.
+PRINTED = {
+    "rms": [0.649e-3, 0.619e-3],
+    "rms_norm": 0.900e-3,
+    "settling_time": [0.36, 0.37],
+    "max_torque": [46.33, 14.39],
+}
+#: The paper reading's deviations from the print, per cent, measured (docs/paper.md).
+MEASURED_DEVIATION = {
+    "rms": [0.024, 7.44],
+    "rms_norm": 3.26,
+    "settling_time": [5.83, 14.86],
+    "max_torque": [3.17, 4.18],
+}
+
+
+@pytest.fixture(scope="module")
+def default_reproduction():
+    """``vdcpin reproduce`` as ``make demo`` runs it: the paper reading, 50 s, and the start
+    from rest beside it (about 6 s)."""
+    return reproduce()
+
+
+def deviations_from_print(entry):
+    return {
+        key: 100 * (np.asarray(entry[key]) - np.asarray(printed)) / np.asarray(printed)
+        for key, printed in PRINTED.items()
+    }
+
+
+def assert_within_measured(entry):
+    for key, deviation in deviations_from_print(entry).items():
+        bound = 1.5 * np.abs(MEASURED_DEVIATION[key])
+        np.testing.assert_array_less(np.abs(deviation), bound, err_msg=key)
+
+
+def test_the_paper_reading_gives_table_4_within_its_measured_deviations(default_reproduction):
+    """The arm at q = 0 moving at dq_d(0), the EKF told it is on the trajectory, T = 50 s:
+    every printed figure within 1.5 times its measured deviation (0.02 to 15 %)."""
+    report = default_reproduction.report
+    assert report["reading"] == {"start": "paper", "duration": 50.0}
+    entry = report["controllers"]["vdc-ekf"]
+    assert_within_measured(entry)
+    for key, deviation in deviations_from_print(entry).items():  # as the report says
+        np.testing.assert_allclose(report["deviation_percent"]["vdc-ekf"][key], deviation)
+    assert report["controllers"]["ct-pd"]["diverged_at"] == pytest.approx(0.7375, abs=1e-3)
+
+
+def test_without_the_paper_reading_table_4_is_out_of_reach():
+    """The EKF from its first measurement (it sees the true error at t = 0): the bounds above
+    fail, the first tick asking 434 N·m of joint 1."""
+    settings = ReproductionSettings(observer_start="measurement", beside=None)
+    entry = reproduce(replace(settings, controllers=("vdc-ekf",))).report["controllers"]
+    with pytest.raises(AssertionError):  # RMS off by 36 / 41 %, the peak by 836 %
+        assert_within_measured(entry["vdc-ekf"])
+    assert entry["vdc-ekf"]["max_torque"][0] > 400.0
+
+
+def test_the_reading_from_rest_is_run_beside_as_before(default_reproduction):
+    """The at-rest reading of earlier versions (3 s): VDC+EKF's figures unchanged (RMS
+    3.548 / 2.207e-3 rad, 4.9 kN·m at the first tick)."""
+    beside = default_reproduction.report["beside"]
+    assert (beside["start"], beside["duration"]) == ("rest", 3.0)
+    assert list(beside["controllers"]) == list(ReproductionSettings().beside_controllers)
+    entry = beside["controllers"]["vdc-ekf"]
+    np.testing.assert_allclose(entry["rms"], [3.548e-3, 2.207e-3], rtol=2e-4)
+    assert entry["max_torque"][0] == pytest.approx(4907, abs=1)
+    assert set(default_reproduction.beside) == set(beside["controllers"])
+
+
+def test_the_explanations_hold_the_run_length_bound_and_the_first_tick_gain(
+    default_reproduction,
+):
+    """T >= e(0)^2 / (2 lambda RMS^2) by hand (11.64 / 12.80 s); the first tick's torque is
+    linear in the error it sees: an arm shifted by 1 mrad asks the slope times it."""
+    explanation = default_reproduction.report["explanation"]
+    e0 = 0.088 / (2 * np.pi)
+    np.testing.assert_allclose(
+        explanation["run_length"]["shortest"],
+        [e0**2 / (2 * 20 * 0.649e-3**2), e0**2 / (2 * 20 * 0.619e-3**2)],
+        rtol=1e-12,
+    )
+    slope = explanation["vdc"]["slopes"][0][0]
+    assert slope == pytest.approx(2.82e4, rel=1e-3)
+    robot = load_robot("paper_2dof", gravity=PLANES["horizontal"])
+    reference = paper_trajectory()(0.0)
+    on = trajectory_state(robot, reference)
+    shift = np.array([1e-3, 0.0])
+    torques = [
+        VDCController(robot, dt=1e-3).update(0.0, reference, state).copy()
+        for state in (on, replace(on, q=on.q - shift, phi=on.phi - shift))
+    ]
+    assert torques[1][0] - torques[0][0] == pytest.approx(slope * 1e-3, rel=1e-4)
+
+
+def test_the_docs_show_the_tables_and_explanations_the_command_prints(default_reproduction):
+    """docs/paper.md quotes ``vdcpin reproduce``'s Table 4 and its explanations verbatim."""
+    text = (Path(__file__).parents[1] / "docs" / "paper.md").read_text()
+    assert default_reproduction.table() in text
+    for line in explanations(default_reproduction.report):
+        assert line in text

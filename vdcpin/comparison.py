@@ -46,6 +46,10 @@ class ComparisonSettings:
             joint limits, from rest, faded in over :data:`FADE_IN` s), or ``"auto"``: the
             paper's on ``paper_2dof``, the excitation elsewhere.
         duration: Simulated time, s.
+        start: How the plant and the observers start (:mod:`vdcpin.starts`): ``"rest"``
+            (at rest where the trajectory starts, each observer from its first measurement),
+            ``"paper"`` (there, moving at the trajectory's initial velocity, the observers
+            told the state on the trajectory) or ``"on-trajectory"``.
         control_dt: Control and observer period, s.
         plant_dt: Fixed plant step, s (RK4); ``None``: the plant's own error-controlled steps.
         band: Settling band, rad.
@@ -82,6 +86,7 @@ class ComparisonSettings:
     )
     trajectory: str = "auto"
     duration: float = 5.0
+    start: str = "rest"
     control_dt: float = 1e-3
     plant_dt: float | None = None
     band: float = 1.15e-3
@@ -172,7 +177,8 @@ def compare(
                 plant_dt=settings.plant_dt,
                 observer=setup.observer,
                 noise=sensors,
-                initial_q=start,
+                initial_q=None if settings.start == "on-trajectory" else start,
+                start=settings.start,
                 torque_limit=settings.torque_limit,
                 motor_faults=settings.motor_faults,
                 hold=settings.hold,

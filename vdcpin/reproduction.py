@@ -20,7 +20,7 @@ from .plots import plot_joint_signal
 from .result import Result, strict_json
 from .robot import Robot, load_robot
 from .simulation import control_ticks, simulate
-from .starts import STARTS, initial_state
+from .starts import STARTS, initial_state, trajectory_state
 from .trajectories import paper_trajectory
 from .vdc.controller import find_gains
 from .vdc.parameters import nominal_parameters
@@ -196,6 +196,8 @@ def reproduce(settings: ReproductionSettings | None = None) -> Reproduction:
             "largest_real_part": float(eigenvalues[0].real),
             "eigenvalues": [[float(z.real), float(z.imag)] for z in eigenvalues],
         }
+    explanation["vdc"] = first_tick_torque(robot, settings)
+    explanation["run_length"] = run_length_bound(robot, settings)
     report = {
         "reading": {"start": settings.start, "duration": settings.run_length},
         "controllers": entries,
@@ -269,6 +271,64 @@ def _reading(
     return results, entries
 
 
+#: The shift of the arm of :func:`first_tick_torque`, rad: its torque is linear in it to 10⁻⁴
+#: relative from 10⁻⁵ to 1.2×10⁻³ rad.
+SHIFT = 1e-4
+
+
+def first_tick_torque(robot: Robot, settings: ReproductionSettings) -> dict:
+    """How hard VDC's first tick answers an error it sees, N·m per rad: the torque of its
+    first tick from the state on the trajectory with the arm (links and motors, the springs
+    as they are) shifted back by :data:`SHIFT` on one joint, less the torque on the
+    trajectory, over the shift,
+
+    .. math:: \\partial u(0) / \\partial e_j(0) \\approx (u(e_j = s) - u(0)) / s,
+
+    and the error :math:`e_1(0)` above which the first tick alone exceeds the paper's peak
+    torque of joint 1 (:data:`PAPER_TABLE_4`), rad.
+    """
+    reference = paper_trajectory()(0.0)
+    on = trajectory_state(robot, reference)
+    slopes = np.empty((robot.nv, robot.nv))  # [torque of joint i, shift of joint j]
+    torques = []
+    for joint in range(-1, robot.nv):
+        shift = np.zeros(robot.nv)
+        if joint >= 0:
+            shift[joint] = SHIFT
+        controller = make_controller("vdc", robot, dt=settings.control_dt).controller
+        controller.reset()
+        seen = replace(on, q=on.q - shift, phi=on.phi - shift)
+        torques.append(controller.update(0.0, reference, seen).copy())
+        if joint >= 0:
+            slopes[:, joint] = (torques[-1] - torques[0]) / SHIFT
+    peak = PAPER_TABLE_4["vdc-ekf"]["max_torque"][0]
+    return {
+        "first_tick_torque_per_rad": "du_i(0)/de_j(0) [i][j], N·m/rad, the arm shifted on joint j",
+        "slopes": slopes.tolist(),
+        "torque_on_the_trajectory": torques[0].tolist(),
+        "largest_unseen_error_1": float((peak - abs(torques[0][0])) / abs(slopes[0, 0])),
+    }
+
+
+def run_length_bound(robot: Robot, settings: ReproductionSettings) -> dict:
+    """The shortest run whose RMS can be the paper's, per joint, s. An error that starts at
+    :math:`e(0)` and decays at most as fast as :math:`e^{-\\lambda t}` (λ of eq. 19, the
+    fastest decay the law asks for) has :math:`\\int_0^T e^2\\,dt \\ge e(0)^2 / (2\\lambda)`
+    once the decay is over, so the printed RMS needs
+
+    .. math:: T \\ge e(0)^2 / (2 \\lambda\\, \\mathrm{RMS}^2).
+    """
+    e0 = np.abs(paper_trajectory()(0.0).q)  # the arm starts at q = 0
+    lam = find_gains(robot).joints.lam
+    rms = np.asarray(PAPER_TABLE_4["vdc-ekf"]["rms"])
+    return {
+        "bound": "T >= e(0)^2 / (2 lambda RMS^2), s, with the paper's RMS of VDC+EKF",
+        "e0": e0.tolist(),
+        "lambda": np.asarray(lam, dtype=float).tolist(),
+        "shortest": (e0**2 / (2.0 * lam * rms**2)).tolist(),
+    }
+
+
 #: The figures of Table 4 whose deviation from the print is reported (keys of the entries).
 PRINTED_FIGURES = ("rms", "rms_norm", "settling_time", "max_torque")
 
@@ -311,6 +371,7 @@ OPEN_CHOICES = (
     ("rho = 0 (no adaptation)", {"adaptation_rate": 0.0}),
     ("rho = 5 on every parameter", {"adaptation_rate": 5.0}),
     ("derivatives from the estimates", {"derivative_model": "estimate"}),
+    ("the paper's filtered derivatives", {"derivatives": "paper"}),
     ("vertical plane", {"plane": "vertical"}),
 )
 
@@ -339,10 +400,10 @@ def choice_cases(
 
 def format_choice_effects(effects: dict[str, dict]) -> str:
     """One row per choice: run length (s), RMS (10⁻³ rad), settling (enters / stays, s), peak
-    torques (N·m)."""
+    torques (N·m, whole run and after the transient), RMS after the transient (10⁻³ rad)."""
     header = (
         f"{'choice':<44}{'T [s]':>7}{'RMS e1':>8}{'RMS e2':>8}{'enter 1/2 [s]':>15}"
-        f"{'stay 1/2 [s]':>14}{'max u 1/2':>17}{'after':>15}"
+        f"{'stay 1/2 [s]':>15}{'max u 1/2':>20}{'after':>17}{'RMS after':>18}"
     )
     lines = [header]
     for label, entry in effects.items():
@@ -354,8 +415,9 @@ def format_choice_effects(effects: dict[str, dict]) -> str:
         peak, after = entry["max_torque"], entry["max_torque_after"]
         lines.append(
             f"{label:<44}{entry['T']:>7g}{rms[0]:>8.3f}{rms[1]:>8.3f}"
-            f"{_pair(enter, '.2f'):>15}{_pair(stay, '.2f'):>14}"
-            f"{_pair(peak, '.2f'):>17}{_pair(after, '.2f'):>15}"
+            f"{_pair(enter, '.2f'):>15}{_pair(stay, '.2f'):>15}"
+            f"{_pair(peak, '.2f'):>20}{_pair(after, '.2f'):>17}"
+            f"{_pair([1e3 * x for x in entry['rms_after']], '.4f'):>18}"
         )
     return "\n".join(lines)
 
@@ -377,14 +439,28 @@ def _cell(entry: dict, key: str, joint: int | None, scale: float = 1.0) -> str:
 
 
 def explanations(report: dict) -> list[str]:
-    """One line per controller whose closed loop was linearised at rest: its largest real part
-    (1/s), and whether that is why it diverges."""
-    return [
-        f"{name}: the closed loop linearised at rest has an eigenvalue with real part "
-        f"{entry['largest_real_part']:+.3g} 1/s"
-        + (" (unstable: this is why it diverges)" if entry["largest_real_part"] > 0 else "")
-        for name, entry in report["explanation"].items()
-    ]
+    """What the report measured beside Table 4, one line each: the linearised closed loop of
+    CT+PD at rest (its largest real part, 1/s, and whether that is why it diverges), VDC's
+    first-tick torque per rad of error it sees, and the shortest run the paper's RMS allows."""
+    explanation = report["explanation"]
+    lines = []
+    if "ct-pd" in explanation:
+        part = explanation["ct-pd"]["largest_real_part"]
+        lines.append(
+            f"ct-pd: the closed loop linearised at rest has an eigenvalue with real part "
+            f"{part:+.3g} 1/s" + (" (unstable: this is why it diverges)" if part > 0 else "")
+        )
+    if "vdc" in explanation:
+        vdc = explanation["vdc"]
+        lines.append(
+            f"vdc: its first tick asks {vdc['slopes'][0][0]:.3g} N·m of joint 1 per rad of "
+            "error it sees there: above "
+            f"{1e3 * vdc['largest_unseen_error_1']:.3g} mrad, more than the paper's peak"
+        )
+    if "run_length" in explanation:
+        shortest = " / ".join(f"{x:.3g}" for x in explanation["run_length"]["shortest"])
+        lines.append(f"the paper's RMS needs a run of at least {shortest} s (joint 1 / 2)")
+    return lines
 
 
 #: Table 4's rows: label, the entry's key, the joint (``None``: the norm), the scale.

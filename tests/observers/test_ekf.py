@@ -14,6 +14,7 @@ from vdcpin.observers.discretization import NystromModel
 from vdcpin.plant import FlexibleJointPlant
 from vdcpin.sensors import Measurement, Sensors
 from vdcpin.simulation import simulate
+from vdcpin.state import JointState
 from vdcpin.trajectories import paper_trajectory
 from vdcpin.vdc.controller import VDCController
 
@@ -37,6 +38,11 @@ def prior(cls, robot, sigma_q, sigma_v, sigma_phi, sigma_dphi):
     return np.concatenate([np.full(nv, sigma_q**2), np.full(nv, sigma_v**2), *motor])
 
 
+def state(q, v, phi, dphi) -> JointState:
+    """An initial estimate (the filter derives its spring torque itself)."""
+    return JointState(q, v, phi, dphi, np.full(len(v), np.nan), np.full(len(v), np.nan))
+
+
 @pytest.mark.parametrize("cls", OBSERVERS)
 @pytest.mark.parametrize("name", ["paper_2dof", "ur5"])
 def test_wrong_initial_estimate_converges_a_hundredfold_within_0_2_s(cls, name):
@@ -46,7 +52,7 @@ def test_wrong_initial_estimate_converges_a_hundredfold_within_0_2_s(cls, name):
     observer = cls(
         robot, dt=1e-3, Q=1e-6, R=1e-8, noise="discrete", P0=prior(cls, robot, dq, dv, 1e-2, 1e-2)
     )
-    observer.reset(q=plant.q + dq, v=np.full(robot.nv, dv), phi=plant.phi + 0.01, dphi=plant.dphi)
+    observer.reset(state(plant.q + dq, np.full(robot.nv, dv), plant.phi + 0.01, plant.dphi))
     errors, u = [], None
     for k in range(201):
         estimate = observer.update(u, Sensors().measure(plant).y)
@@ -89,7 +95,7 @@ def test_nees_stays_in_its_95_percent_band_with_noise(cls, name):
         start = truth() + np.sqrt(np.diag(observer.P0)) * rng.standard_normal(4 * nv)
         theta, v, _, _ = model.link_state(start)
         observer.reset(
-            q=model.configuration(theta), v=v, phi=start[2 * nv : 3 * nv], dphi=start[3 * nv :]
+            state(model.configuration(theta), v, start[2 * nv : 3 * nv], start[3 * nv :])
         )
         u = None
         for k in range(ticks):
@@ -122,7 +128,7 @@ def test_started_at_the_truth_the_estimate_follows_a_damped_plant_noise_free(cls
     robot = with_elasticity(vdcpin.load_robot(name, gravity=gravity), link_damping=damping)
     plant, g = at_rest(robot)
     observer = cls(robot, dt=1e-3, Q=1e-6, R=1e-8, noise="discrete")
-    observer.reset(q=plant.q, v=plant.v, phi=plant.phi, dphi=plant.dphi)
+    observer.reset(state(plant.q, plant.v, plant.phi, plant.dphi))
     errors, u = [], None
     for k in range(500):
         estimate = observer.update(u, Sensors().measure(plant).y)
@@ -325,7 +331,7 @@ def test_a_reset_to_a_bad_state_is_a_config_error_naming_the_field(cls):
         ((z, z, np.array([0.0, np.nan]), z), r"joint 'joint2'.*'phi': phi is not finite: nan"),
     ):
         with pytest.raises(vdcpin.ConfigError, match=message):
-            observer.reset(*args)
+            observer.reset(state(*args))
     assert observer.x is None  # nothing was set
 
 

@@ -119,10 +119,9 @@ def write_page(path: Path, title: str, sections: Sequence[tuple[str, str]], data
         (f"<h2>{html.escape(heading)}</h2>" if heading else "") + content
         for heading, content in sections
     )
-    body += (
-        "<script type='application/json' id='data'>"
-        f"{html.escape(json.dumps(data), quote=False)}</script>"
-    )
+    # a script's text is not HTML: entities stay as written, so <, > and & go as JSON escapes
+    text = json.dumps(data).translate({ord(c): f"\\u{ord(c):04x}" for c in "<>&"})
+    body += f"<script type='application/json' id='data'>{text}</script>"
     page = (
         "<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'>"
         f"<title>{html.escape(title)}</title><style>{STYLE}</style></head>"

@@ -7,26 +7,38 @@ import html
 from collections.abc import Mapping
 from pathlib import Path
 
-from ..reproduction import explanations, table4
+from ..reproduction import deviation_table, explanations, readings, table4
 from ..result import Result
 from .interactive import interactive
 from .page import figures, replay, settings, table, write_page
 
 
 def table4_html(report: dict) -> str:
-    """Table 4 with the paper's columns shaded."""
-    headers, rows = table4(report)
-    paper = ["paper" if header.endswith(" paper") else "" for header in headers]
-    return (
-        table(
-            ["Table 4", *headers],
-            [[html.escape(label), *map(html.escape, cells)] for label, cells in rows],
-            [["", *paper] for _ in rows],
-        )
-        + "<p>Shaded: the paper's printed figures; RMS in 10⁻³ rad, times in s, torques in "
+    """Table 4 of each reading with the paper's columns shaded, and each one's deviations
+    from the print."""
+    blocks = []
+    for title, part in readings(report):
+        headers, rows = table4(report, part)
+        paper = ["paper" if header.endswith(" paper") else "" for header in headers]
+        blocks.append(f"<h3>{html.escape(title)}</h3>")
+        blocks.append(_table("Table 4", headers, rows, [["", *paper] for _ in rows]))
+        if part["deviation_percent"]:
+            blocks.append(_table("deviation from the print [%]", *deviation_table(part)))
+    return "".join(blocks) + (
+        "<p>Shaded: the paper's printed figures; RMS in 10⁻³ rad, times in s, torques in "
         "N·m; 'enters': the error first enters the band (the paper's settling time), "
-        "'stays': from when it stays inside.</p>"
+        "'stays': from when it stays inside; deviation: 100 (ours - paper) / paper.</p>"
     )
+
+
+def _table(
+    title: str,
+    headers: list[str],
+    rows: list[tuple[str, list[str]]],
+    classes: list[list[str]] | None = None,
+) -> str:
+    cells = [[html.escape(label), *map(html.escape, cells)] for label, cells in rows]
+    return table([title, *headers], cells, classes)
 
 
 def explanation(report: dict) -> str:
