@@ -138,8 +138,8 @@ class Listening:
 
         self.inner, self.given = IndirectEKF(robot, dt=1e-3), []
 
-    def reset(self) -> None:
-        self.inner.reset()
+    def reset(self, initial=None) -> None:
+        self.inner.reset(initial)
         self.given = []
 
     def update(self, u, y):

@@ -10,7 +10,7 @@ import pytest
 from PIL import Image
 
 import vdcpin.plots
-from vdcpin.plots import MAX_PANELS, plot_topic
+from vdcpin.plots import MAX_PANELS, plot_joint_signal, plot_topic
 from vdcpin.result import Result
 
 DPI = 120
@@ -47,3 +47,16 @@ def test_a_figure_that_fails_is_a_figure_that_says_why(tmp_path, monkeypatch):
     pixels = np.asarray(Image.open(png).convert("RGB")).astype(int)
     red = (pixels[..., 0] > 120) & (pixels[..., 1] < 80) & (pixels[..., 2] < 80)
     assert red.sum() > 200  # the reason, written in red
+
+
+def test_a_joint_signal_drawn_until_a_time_holds_only_the_samples_up_to_it(tmp_path, monkeypatch):
+    """Fig. 3-6 of a 50 s run show its first seconds; the axis says so."""
+    figures = []
+    monkeypatch.setattr(vdcpin.plots, "_save", lambda figure, *args: figures.append(figure))
+    run = chain_run(2, ticks=5000)  # 0 to 4.999 s
+    plot_joint_signal({"ct": run}, "e", 1, tmp_path / "e", until=3.0)
+    (figure,) = figures
+    (line,) = figure.axes[0].lines
+    np.testing.assert_array_equal(line.get_xdata(), run["t"][run["t"] <= 3.0])
+    np.testing.assert_array_equal(line.get_ydata(), run["e"][run["t"] <= 3.0, 1])
+    assert figure.axes[0].get_xlabel() == "time [s] (the first 3 s)"

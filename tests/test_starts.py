@@ -88,7 +88,7 @@ def check_on_the_reference(robot, state, reference):
     model, data = robot.model, robot.model.createData()
     D = robot.link_damping
     acceleration = pin.aba(model, data, state.q, state.v, state.tau - D * state.v)
-    np.testing.assert_allclose(acceleration, reference.ddq, rtol=0, atol=1e-10)
+    np.testing.assert_allclose(acceleration, reference.ddq, rtol=0, atol=1e-12)  # 0 measured
     h, trajectory = 1e-5, paper_trajectory()
 
     def torque(t):
@@ -96,7 +96,8 @@ def check_on_the_reference(robot, state, reference):
         return pin.rnea(model, data, r.q, r.dq, r.ddq) + D * r.dq
 
     rate = (torque(h) - torque(-h)) / (2 * h)
-    np.testing.assert_allclose(state.dtau, rate, rtol=1e-7, atol=1e-6)
+    # the difference's own error: 1.5e-7 N·m/s measured on a rate of 217 N·m/s
+    np.testing.assert_allclose(state.dtau, rate, rtol=0, atol=2.3e-7)
     np.testing.assert_allclose(state.phi, state.q + state.tau / robot.stiffness, rtol=1e-15)
     np.testing.assert_allclose(state.dphi, state.v + state.dtau / robot.stiffness, rtol=1e-15)
 
@@ -130,7 +131,7 @@ def test_the_ekf_starts_exactly_at_the_estimate_it_is_given():
 
 def test_compare_starts_on_the_trajectory_when_asked():
     """Nothing to settle (the settling time is null, with its reason) and a tracking error
-    three orders below a start from rest (0.3 s, VDC on full state)."""
+    below 3.2e-4 of a start from rest's (0.3 s, VDC on full state; 2.2e-4 measured)."""
     robot = vdcpin.load_robot("paper_2dof")
     entries = {
         start: compare(
@@ -141,7 +142,7 @@ def test_compare_starts_on_the_trajectory_when_asked():
     on, rest = entries["on-trajectory"], entries["rest"]
     assert on["settling_time"] is None and on["settling_time_reason"] == STARTS_ON_REFERENCE
     assert rest["settling_time"] is not None
-    assert max(on["rms"]) < 1e-3 * min(rest["rms"])
+    assert max(on["rms"]) < 3.2e-4 * min(rest["rms"])
 
 
 def test_a_start_object_is_used_as_it_is():

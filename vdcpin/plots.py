@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import warnings
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -67,16 +68,25 @@ def value_range(curves: Sequence[np.ndarray]) -> tuple[float, float] | None:
     return low - margin, high + margin
 
 
-def _draw(axes, results: Mapping[str, Result], topic: Topic, column: int, range_from: float):
+def _draw(
+    axes,
+    results: Mapping[str, Result],
+    topic: Topic,
+    column: int,
+    range_from: float,
+    until: float = math.inf,
+):
     kept = []
     for name, result in results.items():
         if topic.signal not in result.signals:
             continue
-        values = topic.series(result)[:, column]
+        t = result["t"]
+        shown = t <= until
+        values = topic.series(result)[shown, column]
         label = f"{name} (diverged)" if result.diverged else name
-        axes.plot(result["t"], values, label=label, linewidth=1.0)
+        axes.plot(t[shown], values, label=label, linewidth=1.0)
         if not result.diverged:
-            kept.append(values[result["t"] >= range_from])
+            kept.append(values[t[shown] >= range_from])
     drawn = sum(topic.signal in r.signals for r in results.values())
     if kept and (range_from > 0.0 or len(kept) < drawn):  # a diverged run flattens all others
         limits = value_range(kept)
@@ -109,9 +119,11 @@ def plot_joint_signal(
     path: str | Path,
     *,
     range_from: float = 0.0,
+    until: float = math.inf,
     formats: Sequence[str] = ("png",),
 ) -> list[Path]:
-    """One joint's ``signal`` of :data:`TOPICS` against time, one curve per run.
+    """One joint's ``signal`` of :data:`TOPICS` against time up to ``until``, one curve per
+    run.
 
     The vertical range leaves out diverged runs and the samples before ``range_from`` (the
     title then says they may be off the scale).
@@ -122,6 +134,8 @@ def plot_joint_signal(
         joint: Column index.
         path: Output file without extension.
         range_from: Time from which the samples set the vertical range, s.
+        until: The last time shown, s (the title says so when a run goes on); the whole run
+            by default.
         formats: File formats (``png``, ``svg``, ...).
 
     Returns:
@@ -129,8 +143,9 @@ def plot_joint_signal(
     """
     topic = TOPICS[signal]
     figure, axes = plt.subplots(figsize=(7.0, 3.6), layout="constrained")
-    _draw(axes, results, topic, joint, range_from)
-    axes.set_xlabel("time [s]")
+    _draw(axes, results, topic, joint, range_from, until)
+    longer = any(len(r["t"]) and r["t"][-1] > until for r in results.values())
+    axes.set_xlabel(f"time [s] (the first {until:g} s)" if longer else "time [s]")
     axes.set_title(f"{topic.title}, joint {joint + 1}{_off_scale(range_from)}")
     axes.legend()
     return _save(figure, path, formats)

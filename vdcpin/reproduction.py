@@ -559,21 +559,30 @@ def format_table(report: dict) -> str:
     return "\n".join(blocks)
 
 
+#: The time Fig. 3-6 show, s: the transient and two periods of the reference after it (a
+#: run of 50 s drawn whole shows neither).
+FIGURE_SPAN = 3.0
+
+
 def write_outputs(reproduction: Reproduction, out: Path, json_path: Path | None) -> list[Path]:
-    """Fig. 3-6 of the main reading as PNG, each run's ``Result`` (``run_<name>.npz``, and
-    ``run_<start>_<name>.npz`` for the second reading), and the JSON report; returns the
-    files."""
+    """Fig. 3-6 of the main reading (its first :data:`FIGURE_SPAN`) as PNG, each run's
+    ``Result`` (``run_<name>.npz``, and ``run_<start>_<name>.npz`` for the second reading),
+    and the JSON report; returns the files."""
     out.mkdir(parents=True, exist_ok=True)
     results = reproduction.results
-    figures = [  # a start from rest opens with a short, very large peak: clip it to show the rest
+    # a start from rest opens with a short, very large peak: clip it to show the rest
+    clip = 0.1 if reproduction.settings.start == "rest" else 0.0
+    figures = [
         ("fig3_error_link1", "e", 0, 0.0),
         ("fig4_error_link2", "e", 1, 0.0),
-        ("fig5_torque_joint1", "u", 0, 0.1),
-        ("fig6_torque_joint2", "u", 1, 0.1),
+        ("fig5_torque_joint1", "u", 0, clip),
+        ("fig6_torque_joint2", "u", 1, clip),
     ]
     written = []
     for stem, signal, joint, start in figures:
-        written += plot_joint_signal(results, signal, joint, out / stem, range_from=start)
+        written += plot_joint_signal(
+            results, signal, joint, out / stem, range_from=start, until=FIGURE_SPAN
+        )
     for name, result in results.items():
         written.append(result.save(out / f"run_{name}.npz"))
     for name, result in reproduction.beside.items():

@@ -3,6 +3,7 @@ what it finished written and readable."""
 
 from __future__ import annotations
 
+import os
 import signal
 import subprocess
 import sys
@@ -12,11 +13,13 @@ from collections.abc import Callable
 import numpy as np
 import optuna
 import pandas as pd
+import pytest
 import yaml
 
 from vdcpin.baselines import BASELINE_CLASSES, read_baseline_gains
 from vdcpin.robot import load_robot
 from vdcpin.studies.space import search_space
+from vdcpin.studies.tuning import _interrupt_held
 
 
 def interrupt(argv: list[str], ready: Callable[[], bool], timeout: float = 240.0):
@@ -85,3 +88,17 @@ def test_an_interrupted_tune_leaves_its_study_consistent_and_its_best_gains(tmp_
     best = search_space(robot, "fl").gains(study.best_params)  # the best so far
     np.testing.assert_allclose(written.poles, best.poles, rtol=1e-12)
     assert code != 0 and "best gains so far" in stdout
+
+
+def test_a_ctrl_c_while_a_trial_is_asked_comes_after_the_ask():
+    """A SIGINT inside study.ask() left a trial RUNNING that no one knew of; held, it is
+    raised once the trial is recorded, and the handler before is back."""
+    before = signal.getsignal(signal.SIGINT)
+    done = []
+    with pytest.raises(KeyboardInterrupt):
+        with _interrupt_held():
+            os.kill(os.getpid(), signal.SIGINT)
+            time.sleep(0.01)  # the signal is handled here, between two bytecodes
+            done.append("asked")
+    assert done == ["asked"]
+    assert signal.getsignal(signal.SIGINT) is before

@@ -104,11 +104,14 @@ def test_paper_derivatives_track_the_paper_case_where_every_one_filtered_diverge
     """At Table 3's gains, "paper" stays bounded over the paper's 3 s run; "filtered", which
     differs from it only by its jerk (a second filtered difference), diverges."""
     runs = {
-        name: reproduce(ReproductionSettings(controllers=("vdc-ekf",), derivatives=name))
+        name: reproduce(
+            ReproductionSettings(
+                start="rest", beside=None, controllers=("vdc-ekf",), derivatives=name
+            )
+        )
         for name in ("paper", "filtered")
     }
     paper, filtered = (runs[name].report["controllers"]["vdc-ekf"] for name in runs)
     assert not paper["diverged"]
-    print("RMS", paper["rms"])
     assert np.all(np.array(paper["rms"]) < 1.5 * MEASURED_RMS)
     assert filtered["diverged"] and filtered["diverged_at"] < 0.1  # 0.056 s measured

@@ -116,6 +116,10 @@ def _covariance(value: float | np.ndarray, size: int, name: str) -> np.ndarray:
 class FlexibleJointEKF:
     """Discrete EKF on a flexible-joint model, measuring :math:`\\phi` and :math:`\\dot\\phi`.
 
+    Its initial estimate is an input: :meth:`reset` with a state starts the filter there (as
+    :func:`vdcpin.simulation.simulate` does with its start's, :mod:`vdcpin.starts`); without
+    one, or before any reset, the first measurement gives it.
+
     Args:
         model: The continuous-time model.
         dt: Control period, s.

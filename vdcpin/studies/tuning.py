@@ -25,7 +25,9 @@ from __future__ import annotations
 
 import contextlib
 import json
+import signal
 import sys
+import threading
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
@@ -217,6 +219,23 @@ def _write_best(study, space: SearchSpace, robot, out: Path) -> tuple[object, Pa
     return gains, path
 
 
+@contextlib.contextmanager
+def _interrupt_held():
+    """Hold a Ctrl-C (SIGINT) that arrives in the block until its end, then raise it: the
+    block is not cut half-way. Outside the main thread (where no signal arrives) a no-op."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    received = []
+    previous = signal.signal(signal.SIGINT, lambda *_: received.append(True))
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+    if received:
+        raise KeyboardInterrupt
+
+
 def _run_trials(study, space, spec, controller, objective, remaining, client, bar) -> None:
     """Ask, run and tell ``remaining`` trials: as many in flight as the client has workers.
     A trial whose run raises is told failed (its error kept), and the study goes on;
@@ -224,7 +243,8 @@ def _run_trials(study, space, spec, controller, objective, remaining, client, ba
     in_flight = {}  # the trials asked and not told, by their run's number
 
     def ask(number: int) -> tuple:
-        trial = in_flight[number] = study.ask()  # in flight before its factors are drawn
+        with _interrupt_held():  # a trial made in the storage is known as in flight
+            trial = in_flight[number] = study.ask()  # before its factors are drawn
         gains = space.gains(_factors(space, trial))
         return spec, controller, gains, objective, "training"
 
