@@ -13,9 +13,13 @@ $(STAMP): pyproject.toml
 	$(BIN)/pip install --quiet -e '.[test]'
 	touch $(STAMP)
 
+# Table 4's controllers (and our stabilised CT+PD) in both readings: `vdcpin reproduce` alone
+# also runs the flexible-joint baselines from rest (1.4 s more; docs/paper.md)
+DEMO_OPTIONS ?= --beside-controllers vdc-ekf,ct-pd,ct-pd-stable
+
 demo: $(STAMP)
 	@echo "vdcpin: a first run compiles the numba kernels (about a minute, once; cached after)"
-	$(BIN)/vdcpin reproduce --out out/reproduce
+	$(BIN)/vdcpin reproduce --out out/reproduce $(DEMO_OPTIONS)
 
 lint: $(STAMP)
 	$(BIN)/ruff check .

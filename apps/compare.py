@@ -23,7 +23,12 @@ from vdcpin.starts import STARTS
 
 from .help import DefaultsShown, count, counted, non_negative, positive
 from .log_size import MEMORY_LIMIT, check_log_size
-from .report_options import add_report_options, interactive_runs, replay_page
+from .report_options import (
+    add_report_options,
+    interactive_runs,
+    launch_replay_server,
+    replay_page,
+)
 from .view import serve_until_interrupted
 
 
@@ -203,6 +208,7 @@ def run(args: argparse.Namespace) -> int:
         log_every=settings.log_every,
         stream=stream,
     )
+    server = launch_replay_server(args, wanted=bool(args.html))  # it starts while the runs go
     finished = {}  # each run's report entry as it ends, for an interruption to keep
     try:
         comparison = compare(
@@ -219,7 +225,7 @@ def run(args: argparse.Namespace) -> int:
         print(f"wrote {path}")
     pngs = [path for path in written if path.suffix == ".png"]
     title = f"vdcpin compare: {robot.name}, {controllers}"
-    replay = replay_page(args, robot, comparison.results, wanted=bool(args.html))
+    replay = replay_page(args, robot, comparison.results, wanted=bool(args.html), server=server)
     if args.html:
         from vdcpin.visualization.playback import save_page
 

@@ -25,7 +25,12 @@ from vdcpin.starts import STARTS
 
 from .help import DefaultsShown, non_negative, positive
 from .log_size import MEMORY_LIMIT, check_log_size
-from .report_options import add_report_options, interactive_runs, replay_page
+from .report_options import (
+    add_report_options,
+    interactive_runs,
+    launch_replay_server,
+    replay_page,
+)
 
 PAPER_JOINTS = 2
 """Joints of the paper's arm, the robot of every run."""
@@ -57,7 +62,10 @@ OPTIONS = {
     "beside": ("a second start whose Table 4 is shown beside", (*STARTS, "none")),
     "beside_duration": ("its simulated time, s (default: its start's)", positive),
     "control_dt": ("control and observer period, s", positive),
-    "plant_dt": ("fixed RK4 plant step, s", positive),
+    "plant_dt": (
+        "fixed RK4 plant step, s (default: the plant's own error-controlled steps)",
+        positive,
+    ),
     "plane": ("plane the arm moves in (gravity along the joint axes: horizontal)", PLANES),
     "band": ("settling band, rad", positive),
     "after": (
@@ -156,6 +164,7 @@ def run(args: argparse.Namespace) -> int:
     if args.choices:
         print(format_choice_effects(choice_effects(settings)))
         return 0
+    server = launch_replay_server(args)  # it starts while the runs go
     reproduction = reproduce(settings)
     print(reproduction.table())
     for line in explanations(reproduction.report):
@@ -165,7 +174,7 @@ def run(args: argparse.Namespace) -> int:
     for path in written:
         print(f"wrote {path}")
     pngs = [path for path in written if path.suffix == ".png"]
-    replay = replay_page(args, reproduction.robot, reproduction.results)
+    replay = replay_page(args, reproduction.robot, reproduction.results, server=server)
     report = Path(args.out) / "report.html"
     write_reproduction_report(
         reproduction.report,

@@ -160,19 +160,30 @@ def test_vertical_plane_is_a_setting():
 
 
 def test_default_plant_step_loses_no_accuracy():
-    """The default 5e-4 s plant step against 1e-4 s on the paper's case (VDC+EKF, 1 s)."""
+    """The plant's own steps (the default) against fixed steps of 1e-4 s on both readings
+    (VDC+EKF, 1 s): RMS within 7.2e-8 / 1.7e-8 relative, the peaks after 0.5 s within 3.7e-6
+    / 1.6e-7 (measured)."""
     runs = [
         reproduce(
             ReproductionSettings(
-                duration=1.0, after=0.5, plant_dt=dt, controllers=("vdc-ekf",), beside=None
+                duration=1.0,
+                beside_duration=1.0,
+                after=0.5,
+                plant_dt=dt,
+                controllers=("vdc-ekf",),
+                beside_controllers=("vdc-ekf",),
             )
-        )
+        ).report
         for dt in (ReproductionSettings().plant_dt, 1e-4)
     ]
-    assert ReproductionSettings().plant_dt == 5e-4
-    coarse, fine = (run.report["controllers"]["vdc-ekf"] for run in runs)
-    np.testing.assert_allclose(coarse["rms"], fine["rms"], rtol=1e-6)
-    np.testing.assert_allclose(coarse["max_torque_after"], fine["max_torque_after"], rtol=1e-4)
+    assert ReproductionSettings().plant_dt is None
+    for part, rms, peak in (
+        (lambda r: r, 1.1e-7, 5.5e-6),
+        (lambda r: r["beside"], 2.6e-8, 2.5e-7),
+    ):
+        coarse, fine = (part(report)["controllers"]["vdc-ekf"] for report in runs)
+        np.testing.assert_allclose(coarse["rms"], fine["rms"], rtol=rms)
+        np.testing.assert_allclose(coarse["max_torque_after"], fine["max_torque_after"], rtol=peak)
 
 
 def test_table4_json_is_strict_json_with_a_setting_at_infinity(tmp_path):
@@ -209,8 +220,8 @@ MEASURED_DEVIATION = {
 
 @pytest.fixture(scope="module")
 def default_reproduction():
-    """``vdcpin reproduce`` as ``make demo`` runs it: the paper reading, 50 s, and the start
-    from rest beside it (about 6 s)."""
+    """``vdcpin reproduce`` with its defaults: the paper reading, 50 s, and the start from rest
+    beside it (about 5 s)."""
     return reproduce()
 
 

@@ -77,9 +77,10 @@ class ReproductionSettings:
         beside: A second start whose Table 4 is shown beside (``None``: none).
         beside_duration: Its run length, s; ``None``: its :data:`RUN_LENGTHS`.
         control_dt: Control and observer period, s (the paper simulates in continuous time).
-        plant_dt: Plant integration step, s. 5×10⁻⁴ s keeps the plant's energy test (drift
-            below 10⁻⁶ over 2 s) and Table 4 within 10⁻⁷ relative of the run at 10⁻⁴ s (RMS),
-            at a fifth of the cost.
+        plant_dt: Plant integration step, s (fixed RK4); ``None``: the plant's own
+            error-controlled steps (:meth:`vdcpin.plant.FlexibleJointPlant.advance`), which
+            keep Table 4 within 5×10⁻⁶ relative of fixed steps of 10⁻⁴ s in both readings
+            (5×10⁻⁴ s fixed: 2×10⁻⁶) at 60 % of the cost of 5×10⁻⁴ s.
         plane: ``"horizontal"`` (gravity along the joint axes, the evidence's reading) or
             ``"vertical"``.
         band: Settling band, rad (paper: 1.15e-3).
@@ -113,7 +114,7 @@ class ReproductionSettings:
     beside: str | None = "rest"
     beside_duration: float | None = None
     control_dt: float = 1e-3
-    plant_dt: float = 5e-4
+    plant_dt: float | None = None
     plane: str = "horizontal"
     band: float = 1.15e-3
     after: float | None = None

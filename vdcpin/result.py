@@ -58,10 +58,13 @@ class Result:
         return bool(self.info.get("diverged", False))
 
     def save(self, path: str | Path) -> Path:
-        """Write every signal and the info (as JSON) to one ``.npz`` file; returns its path."""
+        """Write every signal and the info (as JSON) to one ``.npz`` file; returns its path.
+
+        Not compressed: compressing a 50 s run at 1 kHz takes 0.6 s to save a third of its
+        19 MB."""
         path = Path(path)
         arrays = {f"signal.{name}": value for name, value in self.signals.items()}
-        np.savez_compressed(path, __info__=np.array(strict_json(self.info)), **arrays)
+        np.savez(path, __info__=np.array(strict_json(self.info)), **arrays)
         return path if path.suffix == ".npz" else path.with_name(path.name + ".npz")
 
     @classmethod

@@ -16,6 +16,7 @@ import pytest
 from vdcpin.exceptions import ViewerError
 from vdcpin.visualization.local_server import (
     LOOPBACK,
+    launch_local_server,
     local_visualizer,
     start_local_server,
     stop_local_server,
@@ -122,3 +123,14 @@ def test_a_server_that_cannot_start_is_a_viewer_error(monkeypatch, tmp_path):
     monkeypatch.setattr(sys, "executable", str(python))
     with pytest.raises(ViewerError, match="exited with status 3: no meshcat here"):
         start_local_server()
+
+
+def test_a_server_launched_ahead_is_the_one_connected_to_and_stopped():
+    """launch_local_server returns at once (the server starts while a report's runs go);
+    local_visualizer then connects to that process, not a new one, and stops it."""
+    launch = launch_local_server()
+    assert launch.process.poll() is None  # started, not waited for
+    with local_visualizer(launch) as visualizer:
+        assert visualizer.window.server_proc is launch.process
+        assert urllib.request.urlopen(visualizer.url(), timeout=10).status == 200
+    assert launch.process.poll() is not None

@@ -19,6 +19,8 @@ import subprocess
 import sys
 import tempfile
 from collections.abc import Callable, Iterator
+from dataclasses import dataclass
+from typing import IO
 
 import meshcat
 import tornado.ioloop
@@ -71,8 +73,37 @@ def _stop(process: subprocess.Popen) -> None:
     process.wait()
 
 
-def start_local_server() -> meshcat.Visualizer:
-    """Start this module as a subprocess and connect a meshcat visualizer to it.
+@dataclass(frozen=True)
+class ServerLaunch:
+    """A meshcat server process started by :func:`launch_local_server`, not yet connected.
+
+    Attributes:
+        process: The server process.
+        stderr: Its standard error, kept for the message if it fails.
+    """
+
+    process: subprocess.Popen
+    stderr: IO[bytes]
+
+
+def launch_local_server() -> ServerLaunch:
+    """Start this module as a subprocess, without waiting for it: a caller with work to do
+    meanwhile (the runs of a report) hides the second or so the server takes to start. It is
+    killed at interpreter exit, or by :func:`stop_local_server` once connected."""
+    stderr = tempfile.TemporaryFile()
+    process = subprocess.Popen(
+        [sys.executable, "-u", "-m", __name__],
+        stdout=subprocess.PIPE,
+        stderr=stderr,
+        start_new_session=True,
+        env={**os.environ, PARENT_ENV: str(os.getpid())},
+    )
+    atexit.register(_stop, process)
+    return ServerLaunch(process, stderr)
+
+
+def start_local_server(launch: ServerLaunch | None = None) -> meshcat.Visualizer:
+    """Connect a meshcat visualizer to the server ``launch`` started, or to one started now.
 
     Like ``meshcat.servers.zmqserver.start_zmq_server_as_subprocess``: reads the server's
     ``zmq_url=`` and ``web_url=`` lines and kills the server at interpreter exit (or earlier,
@@ -82,15 +113,9 @@ def start_local_server() -> meshcat.Visualizer:
         The visualizer; ``vis.url()`` is the page on 127.0.0.1, ``vis.window.server_proc`` the
         server process.
     """
-    with tempfile.TemporaryFile() as stderr:  # the server's, for the message if it fails
-        process = subprocess.Popen(
-            [sys.executable, "-u", "-m", __name__],
-            stdout=subprocess.PIPE,
-            stderr=stderr,
-            start_new_session=True,
-            env={**os.environ, PARENT_ENV: str(os.getpid())},
-        )
-        atexit.register(_stop, process)
+    launch = launch or launch_local_server()
+    process, stderr = launch.process, launch.stderr
+    with stderr:
         urls = {}
         while len(urls) < 2:
             line = process.stdout.readline().decode("utf-8").strip()
@@ -118,9 +143,10 @@ def stop_local_server(vis: meshcat.Visualizer) -> None:
 
 
 @contextlib.contextmanager
-def local_visualizer() -> Iterator[meshcat.Visualizer]:
-    """:func:`start_local_server`, stopped when the block ends."""
-    vis = start_local_server()
+def local_visualizer(launch: ServerLaunch | None = None) -> Iterator[meshcat.Visualizer]:
+    """:func:`start_local_server` (on the server ``launch`` started, if given), stopped when
+    the block ends."""
+    vis = start_local_server(launch)
     try:
         yield vis
     finally:

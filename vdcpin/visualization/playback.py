@@ -36,7 +36,7 @@ from ..result import Result
 from ..robot import Robot
 from .geometry import CAPSULE_COLOR, chain_length, end_effector_frame, robot_geometry
 from .labels import text_label
-from .local_server import local_visualizer
+from .local_server import ServerLaunch, local_visualizer
 from .meshes import Copy, Keyframes, RobotCopies, rgb_int
 from .page import legend, replay_page
 from .page_server import serve_page
@@ -366,7 +366,13 @@ def _legend(results: dict[str, Result]) -> str:
     return legend(entries) + f"<div>left to right: {html.escape(order)}</div>"
 
 
-def replay_html(robot: Robot, results: dict[str, Result], *, fps: float = 30.0) -> str:
+def replay_html(
+    robot: Robot,
+    results: dict[str, Result],
+    *,
+    fps: float = 30.0,
+    server: ServerLaunch | None = None,
+) -> str:
     """:func:`build_scene` as one self-contained page: meshcat's viewer and every command,
     a legend, and the time of the frame shown.
 
@@ -374,11 +380,13 @@ def replay_html(robot: Robot, results: dict[str, Result], *, fps: float = 30.0) 
         robot: The robot of every run.
         results: Controller name to its run, as for :func:`build_scene`.
         fps: Animation frames per second, 1/s.
+        server: A meshcat server launched ahead (:func:`launch_local_server`), used and
+            stopped; by default one is started now.
 
     Returns:
         The page's HTML; it opens in a browser without any server, animation controls included.
     """
-    with local_visualizer() as vis:
+    with local_visualizer(server) as vis:
         build_scene(vis, robot, results, fps=fps)
         static = vis.static_html()
     shown = {name: result for name, result in results.items() if len(result["t"])}
