@@ -34,8 +34,8 @@ from .report_options import (
 
 PAPER_JOINTS = 2
 """Joints of the paper's arm, the robot of every run."""
-#: The settings given as comma-separated names, not one option each.
-LISTS = ("controllers", "beside_controllers")
+#: The settings given as comma-separated names, not one option each: the start they run from.
+LISTS = {"controllers": "--start", "beside_controllers": "--beside"}
 
 
 def _lengths() -> str:
@@ -123,12 +123,11 @@ def register(commands: argparse._SubParsersAction) -> None:
             choices=list(kind) if choices else None,
             help=text if value is None else f"{text} (default: %(default)s)",
         )
-    for name in LISTS:
+    for name, start in LISTS.items():
         parser.add_argument(
             f"--{name.replace('_', '-')}",
             default=",".join(getattr(defaults, name)),
-            help=f"the runs of {name.split('_')[0] if '_' in name else 'start'}, "
-            f"comma-separated names: {controller_names()}",
+            help=f"the controllers run from {start}, comma-separated: {controller_names()}",
         )
     parser.add_argument(
         "--choices",
@@ -153,17 +152,13 @@ def run(args: argparse.Namespace) -> int:
         cases = choice_cases(settings).values()
         longest = max(cases, key=lambda case: case.run_length / case.control_dt)
         check_log_size(PAPER_JOINTS, 1, longest.run_length, longest.control_dt, streamable=False)
-    else:  # each reading's runs held at once
-        readings = [(settings.controllers, settings.run_length)]
-        if settings.beside is not None:
-            readings.append((settings.beside_controllers, settings.beside_run_length))
-        for names, seconds in readings:
-            check_log_size(
-                PAPER_JOINTS, len(names), seconds, settings.control_dt, streamable=False
-            )
-    if args.choices:
         print(format_choice_effects(choice_effects(settings)))
         return 0
+    readings = [(settings.controllers, settings.run_length)]  # each one's runs held at once
+    if settings.beside is not None:
+        readings.append((settings.beside_controllers, settings.beside_run_length))
+    for names, seconds in readings:
+        check_log_size(PAPER_JOINTS, len(names), seconds, settings.control_dt, streamable=False)
     server = launch_replay_server(args)  # it starts while the runs go
     reproduction = reproduce(settings)
     print(reproduction.table())

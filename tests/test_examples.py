@@ -17,6 +17,7 @@ PRINTS = {
     "custom_trajectory.py": "RMS of e after 1 s",
     "own_loop.py": "RMS of e over the last second",
     "read_a_result.py": "wrote ",
+    "paper_start.py": "start paper: peak torque",
 }
 
 

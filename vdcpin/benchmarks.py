@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import timeit
 from collections.abc import Callable
-from dataclasses import asdict, dataclass, fields
+from dataclasses import asdict, dataclass, fields, replace
 
 import numpy as np
 import pinocchio as pin
@@ -201,11 +201,19 @@ def first_call_seconds() -> float:
     return timeit.default_timer() - started
 
 
+#: The paper's case :func:`real_time_factor` times: VDC + indirect EKF, from rest, 1 kHz,
+#: fixed plant steps of 5×10⁻⁴ s, no second reading.
+SPEED_CASE = ReproductionSettings(
+    start="rest", controllers=("vdc-ekf",), beside=None, control_dt=1e-3, plant_dt=5e-4
+)
+
+
 def real_time_factor(duration: float = 10.0, repeat: int = 3) -> dict[str, float]:
-    """Simulated over wall-clock seconds of the paper's case with VDC + indirect EKF at the
-    reproduction's default rates (:class:`~vdcpin.reproduction.ReproductionSettings`), from the
-    fastest of ``repeat`` runs (as :func:`cost`: the run least disturbed by the machine)."""
-    settings = ReproductionSettings(duration=duration, controllers=("vdc-ekf",))
+    """Simulated over wall-clock seconds of the paper's case with VDC + indirect EKF from rest,
+    at 1 kHz with fixed plant steps of 5×10⁻⁴ s (:data:`SPEED_CASE`: the case is fixed, so that
+    its figure compares across versions), from the fastest of ``repeat`` runs (as :func:`cost`:
+    the run least disturbed by the machine)."""
+    settings = replace(SPEED_CASE, duration=duration)
     walls = []
     for _ in range(repeat):
         started = timeit.default_timer()
