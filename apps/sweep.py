@@ -10,6 +10,7 @@ from pathlib import Path
 import pandas as pd
 
 from vdcpin.config_file import positive_time
+from vdcpin.exceptions import ConfigError
 from vdcpin.failures import error_text
 from vdcpin.plots import plot_sweep
 from vdcpin.report import write_sweep_report
@@ -17,6 +18,12 @@ from vdcpin.studies.cluster import dask_client
 from vdcpin.studies.sweep import SweepSpec, read_table, summarise, sweep
 
 from .help import DefaultsShown
+
+#: The columns of the summary printed (every one is in report.html and its JSON).
+PRINTED = [
+    "runs", "failed", "failure_low", "failure_high", "median", "median_low", "median_high",
+    "p95", "wins", "losses", "sign_p",
+]  # fmt: skip
 
 
 def register(commands: argparse._SubParsersAction) -> None:
@@ -41,6 +48,11 @@ def register(commands: argparse._SubParsersAction) -> None:
     parser.add_argument(
         "--retry-failed", action="store_true", help="run again the rows that raised"
     )
+    parser.add_argument(
+        "--reference",
+        help="the controller every other one is compared with, run by run on the same plants "
+        "(default: the spec's first)",
+    )
     parser.set_defaults(run=run)
 
 
@@ -62,8 +74,17 @@ def run(args: argparse.Namespace) -> int:
             done = len(read_table(out))
             print(f"wrote {out / 'results.parquet'}: {done} of {len(spec.runs())} runs done")
         raise
-    summary = summarise(table)
-    print(summary.to_string(float_format=lambda x: f"{x:.3g}"))
+    reference = args.reference or spec.controllers[0].name
+    if reference not in {c.name for c in spec.controllers}:
+        raise ConfigError(
+            f"{reference!r} is not a controller of the spec ({args.spec})", key="reference"
+        )
+    summary = summarise(table, reference)
+    print(summary[PRINTED].to_string(float_format=lambda x: f"{x:.3g}"))
+    print(
+        f"failed: diverged, lost the reference or raised, counted as the worst RMS (inf); "
+        f"intervals at 95 %; wins / losses against {reference} on the same plants"
+    )
     if summary["raised"].any():
         print(f"{summary['raised'].sum()} runs raised (their errors: report.html); "
               "--retry-failed runs them again")  # fmt: skip
@@ -78,7 +99,13 @@ def run(args: argparse.Namespace) -> int:
     for path in pngs:
         print(f"wrote {path}")
     report = write_sweep_report(
-        asdict(spec), table, summary, pngs, out / "report.html", skipped=skipped
+        asdict(spec),
+        table,
+        summary,
+        pngs,
+        out / "report.html",
+        skipped=skipped,
+        reference=reference,
     )
     print(f"wrote {report}")
     return 0

@@ -7,8 +7,15 @@ import pytest
 from builders import with_elasticity
 
 import vdcpin
+from vdcpin.result import Result
 from vdcpin.studies import objective as module
-from vdcpin.studies.objective import Objective, held_out_motion, score_run, training_motion
+from vdcpin.studies.objective import (
+    Objective,
+    held_out_motion,
+    lost_reference,
+    score_run,
+    training_motion,
+)
 from vdcpin.studies.space import search_space
 
 
@@ -24,8 +31,9 @@ def test_a_better_tracking_run_scores_lower(robot):
     good = score_run(robot, "torque-pd", None, motion, objective)
     soft = score_run(robot, "torque-pd", space.gains({"K_p": 0.1, "K_v": 0.1}), motion, objective)
     assert good.rms_after < soft.rms_after and good.value < soft.value
-    expected = good.rms_after + 1e-9 * good.energy  # no limit: nothing saturates
-    assert good.saturated == 0.0 and good.value == pytest.approx(expected, rel=1e-12)
+    j = good.rms_after + 1e-9 * good.energy  # no limit: nothing saturates
+    assert good.saturated == 0.0 and good.value == pytest.approx(j / (1 + j), rel=1e-12)
+    assert good.failed_at is None and good.failure is None
 
 
 def test_a_diverged_run_gets_the_penalty_and_any_run_that_stays_beats_it(robot):
@@ -35,7 +43,8 @@ def test_a_diverged_run_gets_the_penalty_and_any_run_that_stays_beats_it(robot):
     objective = Objective(duration=0.5)
     diverged = score_run(soft, "ct", None, training_motion(soft, 0.5), objective)
     assert diverged.diverged_at == 0.0 and diverged.value == pytest.approx(2.0)
-    assert diverged.rms_after is None
+    assert diverged.rms_after is None and diverged.failed_at == 0.0
+    assert diverged.failure.startswith("diverged: ")
     stayed = score_run(robot, "pd-gravity", None, training_motion(robot, 0.5), objective)
     assert stayed.value < 1.0 < diverged.value
 
@@ -45,8 +54,8 @@ def test_riding_the_torque_limit_is_penalised_by_its_share_of_ticks(robot):
     objective = Objective(duration=1.0)
     score = score_run(limited, "ct-pd-stable", None, training_motion(limited, 1.0), objective)
     assert 0.0 < score.saturated < 1.0
-    parts = score.rms_after + 1e-9 * score.energy + 0.1 * score.saturated
-    assert score.value == pytest.approx(parts, rel=1e-12)
+    j = score.rms_after + 1e-9 * score.energy + 0.1 * score.saturated
+    assert score.value == pytest.approx(j / (1 + j), rel=1e-12)
 
 
 def test_the_held_out_motion_is_another_excitation_inside_the_limits(robot):
@@ -89,3 +98,40 @@ def test_each_scored_run_gets_the_documented_wall_time_limit(robot, monkeypatch,
     objective = Objective(duration=0.5, wall_time_limit=asked)
     score_run(robot, "pd-gravity", None, training_motion(robot, 0.5), objective)
     assert received == [expected]
+
+
+def test_a_run_that_loses_the_reference_fails_and_a_late_failure_beats_an_early_one(robot):
+    """pd-gravity on the paper's motion, 1 s: its error peaks between 0.03 and 0.05 rad (it
+    passes 0.02 rad at 6 ms, 0.03 rad at 16 ms, measured). With the criterion at 0.05 rad it
+    stays; at 0.03 it fails later than at 0.02; J = 1 + (1 - t_f / T) for a failure, below 1
+    for any run that stays."""
+    motion = training_motion(robot, 1.0)
+    score = {
+        bound: score_run(
+            robot, "pd-gravity", None, motion, Objective(duration=1.0, lost_error=bound)
+        )
+        for bound in (0.05, 0.03, 0.02)
+    }
+    stayed, late, early = score[0.05], score[0.03], score[0.02]
+    assert stayed.failed_at is None and stayed.value < 1.0
+    assert 0.0 < early.failed_at < late.failed_at
+    assert stayed.value < 1.0 < late.value < early.value
+    for failed in (late, early):
+        assert failed.value == pytest.approx(2.0 - failed.failed_at / 1.0, rel=1e-12)
+        assert failed.diverged_at is None and failed.rms_after == stayed.rms_after
+        assert failed.failure.startswith("lost the reference: |e| = ")
+
+
+def test_the_reference_is_lost_at_the_first_tick_beyond_the_criterion():
+    result = Result(
+        {
+            "t": np.array([0.0, 0.1, 0.2, 0.3]),
+            "e": np.array([[0.0, 0.0], [0.05, -0.1], [0.0, -0.2], [0.3, 0.0]]),
+        }
+    )
+    at, reason = lost_reference(result, 0.1, ["shoulder", "elbow"])
+    assert at == 0.2  # -0.1 at 0.1 s is on the criterion, not beyond it
+    assert reason == (
+        "lost the reference: |e| = 0.2 rad on joint 'elbow' at t = 0.2 s (the criterion: 0.1 rad)"
+    )
+    assert lost_reference(result, 0.3, ["shoulder", "elbow"]) is None

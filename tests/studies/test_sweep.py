@@ -231,7 +231,9 @@ def test_the_command_prints_the_summary_and_writes_the_table_and_figures(tmp_pat
     printed = capsys.readouterr().out
     assert "torque-pd+ekf" in printed and "p95" in printed
     assert (tmp_path / "out" / "paper_2dof.png").stat().st_size > 10_000
-    assert len(pd.read_parquet(tmp_path / "out" / "results.parquet")) == 4
+    table = pd.read_parquet(tmp_path / "out" / "results.parquet")
+    assert len(table) == 4 and table["failed"].eq(False).all() and table["failure"].isna().all()
+    assert "wins / losses against vdc-ekf on the same plants" in printed  # the spec's first
     page = read_page(tmp_path / "out" / "report.html")
     assert len(page.images) == 1 and "torque-pd+ekf" in page.cells
 
@@ -265,7 +267,9 @@ def test_a_sweep_whose_every_run_raised_counts_them_and_still_writes_its_report(
     page = read_page(out / "report.html")
     header = page.cells.index("p95 RMS [rad]")
     row = page.cells.index("vdc-ekf", header)
-    assert page.cells[row - 1 : row + 4] == ["paper_2dof", "vdc-ekf", "2", "0", "2"]
+    assert page.cells[row - 1 : row + 5] == [
+        "paper_2dof", "vdc-ekf", "2", "2 (100 %; 16 %-100 %)", "0 / 0 / 2", "failed"
+    ]  # fmt: skip
     reason = "No figures of paper_2dof: no run stayed (0 diverged, 4 raised)."
     assert reason in (out / "report.html").read_text()
     assert not page.images and not (out / "paper_2dof.png").exists()

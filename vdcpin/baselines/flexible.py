@@ -31,7 +31,9 @@ along the reference and its rates (:func:`~vdcpin.baselines.base.desired_torque`
   *IEEE J. Robotics and Automation* 3(4)): computed torque on the slow, rigid model (link
   and motor inertia together, :math:`M + J`, with the motor friction) plus a fast damping of
   the spring torque's departure from the slow manifold, whose rate is taken as the
-  reference's :math:`\dot\tau_d`:
+  reference's :math:`\dot\tau_d`. It is the composite law of order :math:`\varepsilon^0`
+  (the rigid model's manifold, :math:`\varepsilon^2 = 1/K` in the paper's scaling), without
+  the integral-manifold correction of order :math:`\varepsilon^2` that the paper adds:
 
   .. math::
 
@@ -188,7 +190,8 @@ class FeedbackLinearisation(Baseline):
 
 
 class SingularPerturbation(Baseline):
-    """Composite control, ``sp`` (see the module docstring).
+    """Composite control of order :math:`\\varepsilon^0`, ``sp``, without the integral-manifold
+    correction (see the module docstring).
 
     Args:
         robot: The robot.

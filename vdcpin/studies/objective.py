@@ -1,17 +1,24 @@
 r"""The one score every controller is tuned on, and the runs it is measured on.
 
+A run **fails** when it diverges numerically (:class:`~vdcpin.exceptions.SimulationDiverged`)
+or when it **loses the reference**: its link error exceeds :attr:`Objective.lost_error`
+(:data:`LOST_ERROR`, 0.1 rad, about 6°, some hundred times what the controllers leave on the
+bundled arms) on some joint at some tick; :math:`t_f` is when it diverged, or the first such
+tick. A run that stays is scored by
+
 .. math::
 
-    J = \|e\|_{RMS, t \ge t_a} + w_u \frac{1}{T}\int_0^T u^T u\, dt
-        + p_{sat}\, s + p_{div}\,(2 - t_{div} / T)\,[\text{diverged}]
+    j = \|e\|_{RMS, t \ge t_a} + w_u \frac{1}{T}\int_0^T u^T u\, dt + p_{sat}\, s,
+    \qquad J = \frac{j}{1 + j} \in [0, 1),
 
-with :math:`\|e\|_{RMS, t \ge t_a}` the norm of the per-joint RMS link error after the
-transient (rad; :func:`vdcpin.metrics.compute_metrics`), :math:`w_u` the energy weight
-(rad per N²·m², default 10⁻⁹: 100 N·m on each of six joints adds 6×10⁻⁵ rad), :math:`s` the
-share of ticks at which some motor rides its torque limit, weighted by :math:`p_{sat}` (0.1
-rad), and a diverged run scored :math:`p_{div}` (1 rad) times a factor from 2 (diverged at
-once) down to 1 (diverged at the end), whatever it did before: any run that stays is better.
-Lower is better.
+and a failed one by :math:`J = 1 + p_{fail}\,(1 - t_f / T) \in [1, 1 + p_{fail}]`, so that
+every run that stays beats every run that fails, and a late failure beats an early one (the
+map :math:`j \mapsto j / (1 + j)` keeps the order of the runs that stay). Here
+:math:`\|e\|_{RMS, t \ge t_a}` is the norm of the per-joint RMS link error after the transient
+(rad; :func:`vdcpin.metrics.compute_metrics`), :math:`w_u` the energy weight (rad per N²·m²,
+default 10⁻⁹: 100 N·m on each of six joints adds 6×10⁻⁵ rad), :math:`s` the share of ticks at
+which some motor rides its torque limit, weighted by :math:`p_{sat}` (0.1 rad), and
+:math:`p_{fail}` the failure penalty (1). Lower is better.
 
 Tuning evaluates :math:`J` on the training run (``vdcpin compare``'s trajectory and start) and
 reports it on a held-out run: another excitation inside the joint limits (a different
@@ -37,12 +44,17 @@ from ..comparison import FADE_IN, desired_motion
 from ..config_file import positive_time
 from ..controllers import make_controller
 from ..exceptions import ConfigError, SimulationDiverged
+from ..failures import first_line
 from ..metrics import compute_metrics
+from ..result import Result
 from ..robot import Robot
 from ..sensors import Sensors
 from ..simulation import simulate
 from ..trajectories import Trajectory, default_excitation
 
+#: The default failure criterion: a run whose link error exceeds this on some joint at some tick
+#: has lost the reference, rad.
+LOST_ERROR = 0.1
 #: The default wall-time limit of a run, s: this much...
 WALL_TIME_BASE = 60.0
 #: ... plus this much per simulated second, s/s. A 3 s run takes 0.16-1.8 s (paper_2dof, ur5
@@ -61,7 +73,8 @@ class Objective:
             :func:`vdcpin.metrics.transient_end`.
         energy_weight: :math:`w_u`, rad per N²·m².
         saturation_penalty: :math:`p_{sat}`, rad per share of ticks on the limit.
-        divergence_penalty: :math:`p_{div}`, rad.
+        failure_penalty: :math:`p_{fail}`, how much an early failure scores above a late one.
+        lost_error: The failure criterion, rad (:data:`LOST_ERROR`).
         control_dt: Control period, s.
         phi_noise: Motor encoder noise, rad (standard deviation).
         dphi_noise: Motor velocity noise, rad/s.
@@ -73,7 +86,8 @@ class Objective:
     after: float | None = None
     energy_weight: float = 1e-9
     saturation_penalty: float = 0.1
-    divergence_penalty: float = 1.0
+    failure_penalty: float = 1.0
+    lost_error: float = LOST_ERROR
     control_dt: float = 1e-3
     phi_noise: float = 0.0
     dphi_noise: float = 0.0
@@ -83,7 +97,9 @@ class Objective:
         for key in ("duration", "control_dt"):
             if not getattr(self, key) > 0.0:
                 raise ConfigError(f"must be positive, got {getattr(self, key)}", key=key)
-        for key in ("energy_weight", "saturation_penalty", "divergence_penalty"):
+        if not self.lost_error > 0.0:
+            raise ConfigError(f"must be positive, got {self.lost_error}", key="lost_error")
+        for key in ("energy_weight", "saturation_penalty", "failure_penalty"):
             if not getattr(self, key) >= 0.0:
                 raise ConfigError(f"must not be negative, got {getattr(self, key)}", key=key)
         if self.wall_time_limit is not None:
@@ -117,12 +133,14 @@ class Score:
     """A run's score and its parts.
 
     Attributes:
-        value: :math:`J`, rad.
+        value: :math:`J` (module docstring).
         rms_after: The after-transient RMS of :math:`\\|e\\|`, rad (``None`` if diverged).
         energy: :math:`\\frac1T\\int u^T u\\,dt`, N²·m² (``None`` if diverged).
         saturated: Share of ticks on a torque limit.
         diverged_at: When the run diverged, s, or ``None``.
         wall_time: Wall-clock time of the run, s.
+        failed_at: When the run failed (diverged, or lost the reference), s, or ``None``.
+        failure: Why it failed, one line, or ``None``.
     """
 
     value: float
@@ -131,6 +149,8 @@ class Score:
     saturated: float
     diverged_at: float | None
     wall_time: float
+    failed_at: float | None = None
+    failure: str | None = None
 
 
 def score_run(
@@ -184,9 +204,9 @@ def score_run(
         )
     except SimulationDiverged as error:
         wall = time.perf_counter() - began
-        late = min(max(error.time / objective.duration, 0.0), 1.0)
-        value = objective.divergence_penalty * (2.0 - late)
-        return Score(value, None, None, 0.0, float(error.time), wall)
+        at = float(error.time)
+        value = _failed(objective, at)
+        return Score(value, None, None, 0.0, at, wall, at, f"diverged: {first_line(str(error))}")
     wall = time.perf_counter() - began
     metrics = compute_metrics(result, after=objective.after)
     limit = np.broadcast_to(truth.torque_limit, (truth.nv,))
@@ -194,5 +214,37 @@ def score_run(
     saturated = float(np.mean(np.any(np.abs(u) >= limit * (1 - 1e-9), axis=1)))
     rms = float(np.linalg.norm(metrics.rms_after))
     energy = metrics.control_energy / objective.duration
-    value = rms + objective.energy_weight * energy + objective.saturation_penalty * saturated
-    return Score(value, rms, energy, saturated, None, wall)
+    j = rms + objective.energy_weight * energy + objective.saturation_penalty * saturated
+    lost = lost_reference(result, objective.lost_error, truth.joint_names)
+    if lost is not None:
+        at, reason = lost
+        return Score(_failed(objective, at), rms, energy, saturated, None, wall, at, reason)
+    return Score(j / (1.0 + j), rms, energy, saturated, None, wall)
+
+
+def _failed(objective: Objective, at: float) -> float:
+    """:math:`J` of a run that failed at ``at`` s (module docstring)."""
+    late = min(max(at / objective.duration, 0.0), 1.0)
+    return 1.0 + objective.failure_penalty * (1.0 - late)
+
+
+def lost_reference(result: Result, bound: float, joints: list[str]) -> tuple[float, str] | None:
+    """When and how a run lost the reference: the first tick at which some joint's error
+    :math:`|e_i|` exceeds ``bound`` (rad), and a line saying where; ``None`` if it never did.
+
+    Args:
+        result: The run (``t``, s, and ``e``, rad).
+        bound: The failure criterion, rad.
+        joints: The joints' names, in the order of ``e``'s columns.
+    """
+    e = np.abs(np.asarray(result["e"]))
+    beyond = np.flatnonzero(np.any(e > bound, axis=1))
+    if not beyond.size:
+        return None
+    tick = int(beyond[0])
+    joint = int(np.argmax(e[tick]))
+    at = float(result["t"][tick])
+    return at, (
+        f"lost the reference: |e| = {e[tick, joint]:.3g} rad on joint {joints[joint]!r} at "
+        f"t = {at:.3g} s (the criterion: {bound:g} rad)"
+    )

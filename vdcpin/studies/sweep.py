@@ -45,6 +45,7 @@ import numpy as np
 import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
+from scipy import stats
 from tqdm.auto import tqdm
 
 from ..baselines import BASELINE_CLASSES, read_baseline_gains
@@ -262,6 +263,9 @@ def run_case(spec: SweepSpec, robot: int, controller: int, case: int) -> dict:
                 "saturated": score.saturated,
                 "diverged": score.diverged_at is not None,
                 "diverged_at": score.diverged_at,
+                "failed": score.failed_at is not None,
+                "failed_at": score.failed_at,
+                "failure": score.failure,
                 "error": None,
             }
         )
@@ -306,6 +310,9 @@ SCHEMA = pa.schema(
         ("saturated", pa.float64()),
         ("diverged", pa.bool_()),
         ("diverged_at", pa.float64()),
+        ("failed", pa.bool_()),
+        ("failed_at", pa.float64()),
+        ("failure", pa.string()),
         ("error", pa.string()),
         ("wall_time", pa.float64()),
     ]
@@ -376,16 +383,103 @@ def sweep(
     return table
 
 
-def summarise(table: pd.DataFrame) -> pd.DataFrame:
-    """Per robot and controller: runs, runs diverged, runs that raised (no metrics), and the
-    median and 95th percentile of the after-transient RMS of the runs that stayed, rad."""
-    return table.groupby(["robot", "controller"]).agg(
-        runs=("key", "size"),
-        diverged=("diverged", lambda d: int(d.eq(True).sum())),
-        raised=("error", lambda e: int(e.notna().sum())),
-        median=("rms_after", "median"),
-        p95=("rms_after", lambda r: r.quantile(0.95)),
-    )
+#: Confidence of every interval of :func:`summarise`.
+CONFIDENCE = 0.95
+#: Bootstrap resamples of the intervals of the median and the 95th percentile.
+RESAMPLES = 2000
+
+
+def summarise(table: pd.DataFrame, reference: str | None = None) -> pd.DataFrame:
+    """Per robot and controller, over every run, failures counted as the worst:
+
+    - ``runs``; ``failed``: the runs that diverged, lost the reference
+      (:func:`~vdcpin.studies.objective.lost_reference`) or raised (no metrics), with
+      ``diverged``, ``lost`` and ``raised`` apart; ``failure_rate`` and its Clopper-Pearson
+      interval (``failure_low``, ``failure_high``; ``scipy.stats.binomtest``);
+    - ``median`` and ``p95`` of the after-transient RMS of :math:`\\|e\\|` (rad), a failed run
+      counted as :math:`+\\infty` (so either is infinite when more than half, or 5 %, of the
+      runs failed), with percentile-bootstrap intervals (``scipy.stats.bootstrap``, a fixed
+      seed: ``median_low`` ...);
+    - against ``reference`` (a controller of the table), run by run on the same plants (the
+      same robot and case): ``wins`` and ``losses`` (a lower or a higher RMS, failures the
+      worst; ties left out), ``win_rate`` and the two-sided sign test's ``sign_p``. Nothing
+      against itself, or without a reference.
+
+    Intervals at :data:`CONFIDENCE`.
+    """
+    worst = table["rms_after"].where(table["failed"].eq(False), np.inf).astype(float)
+    frame = table.assign(worst=worst)
+    rows = {}
+    for (robot, controller), group in frame.groupby(["robot", "controller"], sort=False):
+        rows[(robot, controller)] = {
+            **_failures(group),
+            **_spread(group["worst"].to_numpy()),
+            **_paired(frame, robot, controller, reference),
+        }
+    summary = pd.DataFrame.from_dict(rows, orient="index")
+    summary.index = pd.MultiIndex.from_tuples(summary.index, names=["robot", "controller"])
+    return summary
+
+
+def _failures(group: pd.DataFrame) -> dict:
+    raised = int(group["error"].notna().sum())
+    diverged = int(group["diverged"].eq(True).sum())
+    failed = int(group["failed"].eq(True).sum()) + raised
+    runs = len(group)
+    interval = stats.binomtest(failed, runs).proportion_ci(CONFIDENCE, method="exact")
+    return {
+        "runs": runs,
+        "failed": failed,
+        "diverged": diverged,
+        "lost": failed - raised - diverged,
+        "raised": raised,
+        "failure_rate": failed / runs,
+        "failure_low": interval.low,
+        "failure_high": interval.high,
+    }
+
+
+def _spread(worst: np.ndarray) -> dict:
+    out = {}
+    for name, q in (("median", 0.5), ("p95", 0.95)):
+
+        def statistic(x, axis=-1, q=q):  # no interpolation: an infinite value stays one
+            return np.quantile(x, q, axis=axis, method="inverted_cdf")
+
+        out[name] = float(statistic(worst))
+        if worst.size > 1:
+            with np.errstate(invalid="ignore"):  # the standard error of infinite values
+                ci = stats.bootstrap(
+                    (worst,),
+                    statistic,
+                    confidence_level=CONFIDENCE,
+                    n_resamples=RESAMPLES,
+                    method="percentile",
+                    random_state=np.random.default_rng(0),
+                ).confidence_interval
+            out[f"{name}_low"], out[f"{name}_high"] = float(ci.low), float(ci.high)
+        else:
+            out[f"{name}_low"] = out[f"{name}_high"] = np.nan
+    return out
+
+
+def _paired(frame: pd.DataFrame, robot: str, controller: str, reference: str | None) -> dict:
+    none = {"wins": np.nan, "losses": np.nan, "win_rate": np.nan, "sign_p": np.nan}
+    if reference is None or controller == reference:
+        return none
+    runs = frame[frame["robot"] == robot]
+    ours = runs[runs["controller"] == controller].set_index("case")["worst"]
+    theirs = runs[runs["controller"] == reference].set_index("case")["worst"]
+    ours, theirs = ours.align(theirs, join="inner")
+    wins, losses = int((ours < theirs).sum()), int((ours > theirs).sum())
+    if wins + losses == 0:
+        return {**none, "wins": wins, "losses": losses}
+    return {
+        "wins": wins,
+        "losses": losses,
+        "win_rate": wins / (wins + losses),
+        "sign_p": stats.binomtest(wins, wins + losses, 0.5).pvalue,
+    }
 
 
 def _results(spec: SweepSpec, runs: list, client):
