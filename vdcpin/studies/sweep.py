@@ -23,13 +23,15 @@ robot and every gains file is loaded before the first run, so a missing or wrong
 naming the spec and its key. A sweep holds at most :data:`MAX_RUNS` runs. Case
 ``c`` of robot ``r`` is drawn from the seed sequence ``(seed, r, c)``: the same case for
 every controller, reproducible alone. Each run is a Dask task; its row (the case, the metrics
-of ``vdcpin compare``, diverged or not, the error of a run that raised (its first line; a run
-past its wall-time limit raises too), wall time) is written to
-``OUT/rows/`` as a Parquet file the moment it comes back, so the directory is the table
-(``pandas.read_parquet(OUT / "rows")``) at any time; a sweep started again with the same spec
-and output runs only the rows that are missing (and, with ``retry_failed``, those that
-raised). At the end, or when interrupted, ``OUT/results.parquet`` holds the table of the rows
-done.
+of ``vdcpin compare``, diverged, failed (and why) or not, the error of a run that raised (its
+first line; a run past its wall-time limit raises too), wall time, the spec's SHA-256, every
+file it read with its SHA-256, vdcpin's version) is written to ``OUT/rows/`` as a Parquet file
+the moment it comes back. An output directory holds one spec (``OUT/spec.json``: another is
+refused); a row's key covers the robot's place in the spec and the contents of the files its
+run reads, so a sweep started again runs only the rows that are missing (and, with
+``retry_failed``, those that raised), a gains file re-tuned since gets new rows, and the table
+(``results.parquet``, at the end or when interrupted) holds only the rows of the spec and
+files as they are now.
 """
 
 from __future__ import annotations
@@ -39,6 +41,7 @@ import json
 import sys
 import time
 from dataclasses import asdict, dataclass, field
+from importlib.metadata import version
 from pathlib import Path
 
 import numpy as np
@@ -49,10 +52,12 @@ from scipy import stats
 from tqdm.auto import tqdm
 
 from ..baselines import BASELINE_CLASSES, read_baseline_gains
+from ..baselines.gains import find_baselines_file
 from ..config_file import check_keys, number, positive_time, read_yaml
 from ..controllers import require_known
 from ..exceptions import ConfigError, VdcpinError
 from ..failures import error_text, first_line
+from ..vdc.controller import find_gains_file
 from ..vdc.gains import load_gains
 from .objective import Objective, score_run, training_motion
 from .perturbation import Perturbation, draw_case, perturbed_robot
@@ -169,21 +174,59 @@ class SweepSpec:
         ]
 
     def key(self, robot: int, controller: int, case: int) -> str:
-        """A run's identity: robot, controller and case, and what decides its figures."""
+        """A run's identity: robot (and its place in the spec), controller and case, and what
+        decides its figures: the seed, the duration, the perturbation and the contents of every
+        file the run reads (:meth:`inputs`)."""
         what = json.dumps(
             [
+                robot,
                 asdict(self.robots[robot]),
                 asdict(self.controllers[controller]),
                 case,
                 self.seed,
                 self.duration,
                 asdict(self.perturbation),
+                {role: f["sha256"] for role, f in self.inputs(robot, controller).items()},
             ],
             sort_keys=True,
         )
         digest = hashlib.sha256(what.encode()).hexdigest()[:12]
         name = self.controllers[controller].name.replace("+", "_")
         return f"{Path(self.robots[robot].source).stem}-{name}-{case:05d}-{digest}"
+
+    def inputs(self, robot: int, controller: int) -> dict[str, dict[str, str]]:
+        """The files the runs of ``robot`` and ``controller`` read, by role (``urdf``,
+        ``sidecar``, ``gains``: the spec's gains file, else the one found beside the URDF or
+        shipped), each with its path and the SHA-256 of its contents; a role that reads no
+        file (default elasticity or gains) is left out."""
+        return _inputs(self.robots[robot], self.controllers[controller])
+
+    def runs_spec(self) -> dict:
+        """What decides the runs: the spec without its file's path and the wall-time limit."""
+        return {k: v for k, v in asdict(self).items() if k not in ("file", "wall_time_limit")}
+
+    def sha256(self) -> str:
+        """The SHA-256 of :meth:`runs_spec` (as sorted JSON)."""
+        return hashlib.sha256(json.dumps(self.runs_spec(), sort_keys=True).encode()).hexdigest()
+
+
+def _inputs(robot_spec: RobotSpec, controller_spec: ControllerSpec) -> dict[str, dict[str, str]]:
+    robot = robot_spec.load()
+    gains = controller_spec.gains
+    if gains is not None:
+        gains = gains.replace("{robot}", robot.name)
+    elif controller_spec.name.partition("+")[0] in BASELINE_CLASSES:
+        gains = find_baselines_file(robot)
+    else:
+        gains = find_gains_file(robot)
+    files = {"urdf": robot.urdf_path, "gains": gains}
+    if robot.elasticity.source != "defaults":
+        files["sidecar"] = robot.elasticity.source
+    return {
+        role: {"path": str(path), "sha256": hashlib.sha256(Path(path).read_bytes()).hexdigest()}
+        for role, path in files.items()
+        if path is not None
+    }
 
 
 def _items(value: object, file: str, key: str) -> list:
@@ -215,12 +258,16 @@ def _controller(entry: object, file: str) -> ControllerSpec:
 def run_case(spec: SweepSpec, robot: int, controller: int, case: int) -> dict:
     """One run of the sweep, on whichever process runs it: its row of the table."""
     robot_spec, controller_spec = spec.robots[robot], spec.controllers[controller]
+    inputs = spec.inputs(robot, controller)
     row = {
         "key": spec.key(robot, controller, case),
         "robot": robot_spec.source,
         "controller": controller_spec.name,
         "case": case,
         "seed": spec.seed,
+        "spec_sha256": spec.sha256(),
+        "inputs": json.dumps(inputs, sort_keys=True),
+        "vdcpin_version": version("vdcpin"),
     }
     began = time.perf_counter()
     try:
@@ -295,6 +342,9 @@ SCHEMA = pa.schema(
         ("controller", pa.string()),
         ("case", pa.int64()),
         ("seed", pa.int64()),
+        ("spec_sha256", pa.string()),
+        ("inputs", pa.string()),  # JSON: each file read, its path and SHA-256
+        ("vdcpin_version", pa.string()),
         ("mass", _FACTORS),
         ("inertia", _FACTORS),
         ("payload", pa.float64()),
@@ -326,9 +376,12 @@ def _write_row(row: dict, rows: Path) -> None:
     part.with_suffix(".tmp").replace(part)  # whole or absent, even if killed while writing
 
 
-def read_table(out: Path) -> pd.DataFrame:
-    """The rows written so far, sorted by robot, controller and case."""
+def read_table(out: Path, keys: set[str] | None = None) -> pd.DataFrame:
+    """The rows written so far (only those of ``keys``, if given), sorted by robot,
+    controller and case."""
     parts = sorted((Path(out) / "rows").glob("*.parquet"))
+    if keys is not None:
+        parts = [part for part in parts if part.stem in keys]
     if not parts:
         return SCHEMA.empty_table().to_pandas()
     table = pa.concat_tables([pq.read_table(part, schema=SCHEMA) for part in parts]).to_pandas()
@@ -358,13 +411,15 @@ def sweep(
         KeyboardInterrupt: Interrupted; ``results.parquet`` then holds the rows done.
     """
     spec.check_inputs()
+    _claim(Path(out), spec)
     rows = Path(out) / "rows"
     rows.mkdir(parents=True, exist_ok=True)
-    done = {part.stem for part in rows.glob("*.parquet")}
+    keys = {run: spec.key(*run) for run in spec.runs()}
+    done = {part.stem for part in rows.glob("*.parquet")} & set(keys.values())
     if retry_failed:
-        table = read_table(out)
+        table = read_table(out, set(keys.values()))
         done -= set(table.loc[table["error"].notna(), "key"])
-    missing = [run for run in spec.runs() if spec.key(*run) not in done]
+    missing = [run for run, key in keys.items() if key not in done]
     total = len(spec.runs())
     show = progress if progress is not None else sys.stderr.isatty()
     bar = tqdm(total=total, initial=total - len(missing), unit="run", disable=not show)
@@ -378,7 +433,7 @@ def sweep(
             bar.update(1)
     finally:  # interrupted too: the table of the rows done
         bar.close()
-        table = read_table(out)
+        table = read_table(out, set(keys.values()))
         table.to_parquet(Path(out) / "results.parquet", index=False)
     return table
 
@@ -387,6 +442,30 @@ def sweep(
 CONFIDENCE = 0.95
 #: Bootstrap resamples of the intervals of the median and the 95th percentile.
 RESAMPLES = 2000
+
+
+#: The spec a sweep's output directory holds (:func:`sweep`).
+SPEC_FILE = "spec.json"
+
+
+def _claim(out: Path, spec: SweepSpec) -> None:
+    """Write ``spec`` into ``out`` (:data:`SPEC_FILE`), or check that the one there is the
+    same (:meth:`SweepSpec.runs_spec`): a directory holds the rows of one spec."""
+    path = out / SPEC_FILE
+    mine = json.loads(json.dumps(spec.runs_spec()))
+    if path.is_file():
+        theirs = json.loads(path.read_text())
+        if theirs != mine:
+            differ = sorted(k for k in {*theirs, *mine} if theirs.get(k) != mine.get(k))
+            raise ConfigError(
+                f"{out} holds the rows of another spec (it differs in {', '.join(differ)}): "
+                "give another --out, or remove that directory",
+                file=spec.file,
+                key="out",
+            )
+        return
+    out.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(mine, indent=2, sort_keys=True))
 
 
 def summarise(table: pd.DataFrame, reference: str | None = None) -> pd.DataFrame:

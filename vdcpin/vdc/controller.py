@@ -76,14 +76,19 @@ class VDCSignals:
     joints: JointSignals
 
 
-def find_gains(robot: Robot) -> VDCGains:
+def find_gains_file(robot: Robot) -> Path | None:
     """The gains file beside the URDF (``<stem>.gains.yaml``), else ``robots/<name>.gains.yaml``
-    if vdcpin ships one, else :func:`default_gains` (the sidecar's search, for gains)."""
+    if vdcpin ships one, else ``None`` (the sidecar's search, for gains)."""
     candidates = [bundled_robots_dir() / f"{robot.name}.gains.yaml"]
     if robot.urdf_path is not None:
         urdf = Path(robot.urdf_path)
         candidates.insert(0, urdf.with_name(f"{urdf.stem}.gains.yaml"))
-    path = next((path for path in candidates if path.is_file()), None)
+    return next((path for path in candidates if path.is_file()), None)
+
+
+def find_gains(robot: Robot) -> VDCGains:
+    """The gains of :func:`find_gains_file`, else :func:`default_gains`."""
+    path = find_gains_file(robot)
     return load_gains(path, robot) if path is not None else default_gains(robot)
 
 

@@ -1,0 +1,78 @@
+"""A sweep's rows cannot mix: one spec per output directory, keys that cover the robot's place
+and the contents of every file a run reads, and the provenance in each row."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+
+import pytest
+import yaml
+
+import vdcpin
+from vdcpin.robot_sources import bundled_robots_dir
+from vdcpin.studies.sweep import SweepSpec, sweep
+
+SPEC = {
+    "robots": ["paper_2dof"],
+    "controllers": ["pd-gravity"],
+    "cases": 2,
+    "seed": 3,
+    "duration": 0.1,
+    "perturbation": {"mass": 0.2},
+}
+
+
+def test_an_output_directory_refuses_another_spec_naming_what_differs(tmp_path):
+    out = tmp_path / "out"
+    sweep(SweepSpec.parse(SPEC), out, progress=False)
+    other = SweepSpec.parse({**SPEC, "seed": 4, "duration": 0.2}, file="other.yaml")
+    with pytest.raises(vdcpin.ConfigError, match=r"other.yaml.*'out'.*differs in duration, seed"):
+        sweep(other, out, progress=False)
+    again = sweep(SweepSpec.parse({**SPEC, "wall_time_limit": 50.0}), out, progress=False)
+    assert len(again) == 2  # the wall-time limit decides no figure: the same spec
+
+
+def test_the_same_robot_twice_in_a_spec_is_two_robots():
+    spec = SweepSpec.parse({**SPEC, "robots": ["paper_2dof", "paper_2dof"]})
+    assert spec.key(0, 0, 0) != spec.key(1, 0, 0)
+
+
+def test_a_gains_file_whose_contents_change_is_run_again_and_the_stale_rows_left_out(tmp_path):
+    """Re-tuned gains (the same file, other contents) give new rows; the table holds only
+    the rows of the contents read now."""
+    gains = tmp_path / "pd.yaml"
+    shipped = yaml.safe_load((bundled_robots_dir() / "paper_2dof.baselines.yaml").read_text())
+    gains.write_text(yaml.safe_dump(shipped))  # pd-gravity takes the ct-pd block's gains
+    spec = SweepSpec.parse({**SPEC, "controllers": [{"name": "pd-gravity", "gains": str(gains)}]})
+    out = tmp_path / "out"
+    first = sweep(spec, out, progress=False)
+    shipped["ct-pd"]["K_p"] = [2.0 * x for x in shipped["ct-pd"]["K_p"]]
+    gains.write_text(yaml.safe_dump(shipped))
+    second = sweep(spec, out, progress=False)
+    assert len(second) == 2 and set(first["key"]).isdisjoint(second["key"])
+    assert (first["rms_after"].to_numpy() != second["rms_after"].to_numpy()).all()
+    assert len(list((out / "rows").glob("*.parquet"))) == 4  # the stale rows kept on disk
+
+
+def test_each_row_names_the_spec_and_the_files_it_read_with_their_hashes(tmp_path):
+    spec = SweepSpec.parse(SPEC)
+    table = sweep(spec, tmp_path / "out", progress=False)
+    expected = hashlib.sha256(
+        json.dumps(
+            json.loads((tmp_path / "out" / "spec.json").read_text()), sort_keys=True
+        ).encode()
+    ).hexdigest()
+    robot = vdcpin.load_robot("paper_2dof")
+    for _, row in table.iterrows():
+        assert row["spec_sha256"] == expected
+        inputs = json.loads(row["inputs"])
+        files = {
+            "urdf": robot.urdf_path,
+            "sidecar": bundled_robots_dir() / "paper_2dof.elastic.yaml",
+            "gains": bundled_robots_dir() / "paper_2dof.baselines.yaml",  # the one found
+        }
+        assert set(inputs) == set(files)
+        for role, path in files.items():
+            assert inputs[role]["sha256"] == hashlib.sha256(path.read_bytes()).hexdigest()
+        assert row["vdcpin_version"] and row["vdcpin_version"][0].isdigit()
