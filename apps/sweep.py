@@ -115,9 +115,9 @@ def robot_figures(table: pd.DataFrame, robot: str, path: Path) -> tuple[list[Pat
     """The figures of ``robot``'s rows, or none and why (no run of it stayed, or the figure
     failed: the report is written without it)."""
     rows = table[table["robot"] == robot]
-    if not rows["diverged"].eq(False).any():
-        diverged, raised = int(rows["diverged"].eq(True).sum()), int(rows["error"].notna().sum())
-        return [], f"{robot}: no run stayed ({diverged} diverged, {raised} raised)"
+    if not rows["failed"].eq(False).any():
+        failed, raised = int(rows["failed"].eq(True).sum()), int(rows["error"].notna().sum())
+        return [], f"{robot}: no run stayed ({failed} failed, {raised} raised)"
     try:
         return plot_sweep(table, robot, path), None
     except Exception as error:  # noqa: BLE001 - a figure that fails leaves the rest of the page

@@ -217,21 +217,21 @@ def _message_figure(text: str):
 def plot_sweep(table, robot: str, path: str | Path, formats: Sequence[str] = ("png",)):
     """A sweep's figures for one robot (rows of ``table``, a pandas DataFrame of
     :mod:`vdcpin.studies.sweep`): the after-transient RMS of each controller (box plot, runs
-    that stayed), the share of runs that diverged, and the RMS against the size of the
-    parameter error."""
+    that did not fail), the share of runs that failed (diverged, lost the reference or raised),
+    and the RMS against the size of the parameter error."""
     rows = table[table["robot"] == robot]
     names = sorted(rows["controller"].unique())
     figure, (box, bars, scatter) = plt.subplots(1, 3, figsize=(15, 4.5))
-    ran = rows["diverged"].eq(False)  # neither diverged nor raised
+    ran = rows["failed"].eq(False)  # neither failed nor raised
     stayed = [rows[(rows["controller"] == n) & ran] for n in names]
     box.boxplot([s["rms_after"].to_numpy(dtype=float) for s in stayed], tick_labels=names)
     box.set_yscale("log")
     box.set_ylabel("RMS |e| after the transient [rad]")
-    box.set_title(f"{robot}: tracking of the runs that stayed")
+    box.set_title(f"{robot}: tracking of the runs that did not fail")
     shares = [float((~ran[rows["controller"] == n]).mean()) for n in names]
     bars.bar(names, shares)
     bars.set_ylim(0.0, 1.0)
-    bars.set_ylabel("share of runs diverged (or raised)")
+    bars.set_ylabel("share of runs failed (diverged, lost, raised)")
     bars.set_title(f"{len(rows) // max(len(names), 1)} cases per controller")
     for name, s in zip(names, stayed, strict=True):
         scatter.scatter(s["error_size"], s["rms_after"], s=10, label=name)
@@ -247,7 +247,7 @@ def plot_sweep(table, robot: str, path: str | Path, formats: Sequence[str] = ("p
 
 def plot_tuning_history(study, path: str | Path, formats: Sequence[str] = ("png",)):
     """Optuna's optimisation history of ``study`` (an ``optuna.Study``): each trial's J and the
-    best so far, J on a log axis, rad."""
+    best so far, J on a log axis (below 1: the run stayed; 1 to 2: it failed)."""
     import optuna
     from optuna.visualization.matplotlib import plot_optimization_history
 
@@ -255,6 +255,6 @@ def plot_tuning_history(study, path: str | Path, formats: Sequence[str] = ("png"
         warnings.simplefilter("ignore", optuna.exceptions.ExperimentalWarning)
         axes = plot_optimization_history(study)
     axes.set_yscale("log")
-    axes.set_ylabel("J [rad]")
+    axes.set_ylabel("J (< 1: stayed, 1-2: failed)")
     axes.set_title(f"{study.study_name}: {len(study.trials)} trials")
     return _save(axes.figure, path, formats)

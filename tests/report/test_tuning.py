@@ -41,7 +41,7 @@ def test_the_tuning_report_shows_both_scores_the_factors_and_every_trial(tmp_pat
     gains = cells.index("poles")
     assert cells[gains : gains + 3] == ["poles", "2.5", "0.1 – 10"]
     trials = cells.index("trial")
-    assert cells[trials : trials + 5] == ["trial", "state", "J [rad]", "poles", "error"]
+    assert cells[trials : trials + 5] == ["trial", "state", "J", "poles", "error"]
     assert cells[trials + 5 : trials + 10] == ["0", "COMPLETE", "0.02", "1", "–"]
     assert cells[trials + 15 : trials + 20] == [
         "2", "FAIL", "nan", "7", "RunTimeLimitExceeded: run stopped"

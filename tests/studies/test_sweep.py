@@ -270,7 +270,7 @@ def test_a_sweep_whose_every_run_raised_counts_them_and_still_writes_its_report(
     assert page.cells[row - 1 : row + 5] == [
         "paper_2dof", "vdc-ekf", "2", "2 (100 %; 16 %-100 %)", "0 / 0 / 2", "failed"
     ]  # fmt: skip
-    reason = "No figures of paper_2dof: no run stayed (0 diverged, 4 raised)."
+    reason = "No figures of paper_2dof: no run stayed (0 failed, 4 raised)."
     assert reason in (out / "report.html").read_text()
     assert not page.images and not (out / "paper_2dof.png").exists()
     assert main(argv) == 0  # resumed: the rows that raised are kept

@@ -18,12 +18,13 @@ def scores(tune: dict) -> str:
     best = {c: min(entry[c] for _, entry in rows) for c in columns}
     return (
         table(
-            ["gains", "training J [rad]", "held-out J [rad]"],
+            ["gains", "training J", "held-out J"],
             [[label, *(number(entry[c]) for c in columns)] for label, entry in rows],
             [["", *("best" if entry[c] == best[c] else "" for c in columns)] for _, entry in rows],
         )
-        + "<p>J: the after-transient RMS |e| plus the energy and saturation terms (lower "
-        "is better).</p>"
+        + "<p>J: j / (1 + j) for a run that stays, j the after-transient RMS |e| (rad) plus "
+        "the energy and saturation terms; 1 to 2 for a run that failed, the earlier the higher "
+        "(lower is better; vdcpin/studies/objective.py).</p>"
     )
 
 
@@ -45,7 +46,7 @@ def trials_table(trials: pd.DataFrame) -> str:
     """Every trial: its number, state, J, factors (Optuna's ``trials_dataframe``) and, for a
     trial that failed, why."""
     columns = ["number", "state", "value"] + [c for c in trials if c.startswith("params_")]
-    headers = ["trial", "state", "J [rad]"] + [c.removeprefix("params_") for c in columns[3:]]
+    headers = ["trial", "state", "J"] + [c.removeprefix("params_") for c in columns[3:]]
     rows = [
         [number(row[c].item() if hasattr(row[c], "item") else row[c]) for c in columns]
         for _, row in trials.iterrows()
