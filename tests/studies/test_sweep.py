@@ -52,6 +52,7 @@ SPEC = {
         ({"duration": 0}, "key 'duration': must be positive"),
         ({"cases": 10**9}, "key 'cases': 1 robots x 2 controllers x 1000000000 cases is more"),
         ({"wall_time_limit": 0}, "key 'wall_time_limit': must be a positive number"),
+        ({"motion": "circle"}, "key 'motion': must be one of training, held-out, got 'circle'"),
     ],
 )
 def test_a_bad_spec_is_one_error_naming_the_file_and_key(tmp_path, change, message):

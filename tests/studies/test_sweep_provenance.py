@@ -6,12 +6,15 @@ from __future__ import annotations
 import hashlib
 import json
 
+import numpy as np
 import pytest
 import yaml
 
 import vdcpin
 from vdcpin.robot_sources import bundled_robots_dir
+from vdcpin.studies import sweep as module
 from vdcpin.studies.sweep import SweepSpec, sweep
+from vdcpin.studies.tasks import MOTIONS
 
 SPEC = {
     "robots": ["paper_2dof"],
@@ -76,3 +79,24 @@ def test_each_row_names_the_spec_and_the_files_it_read_with_their_hashes(tmp_pat
         for role, path in files.items():
             assert inputs[role]["sha256"] == hashlib.sha256(path.read_bytes()).hexdigest()
         assert row["vdcpin_version"] and row["vdcpin_version"][0].isdigit()
+
+
+@pytest.mark.parametrize("motion", ["held-out", "training"])
+def test_a_sweep_scores_on_the_motion_its_spec_names_the_held_out_one_by_default(
+    motion, monkeypatch
+):
+    """Tuned gains are judged on a motion they were not tuned on unless the spec says
+    otherwise."""
+    seen = []
+    monkeypatch.setattr(module, "score_run", lambda *args, **kw: seen.append(args[3]) or 1 / 0)
+    spec = {**SPEC, "cases": 1}
+    if motion == "training":
+        spec["motion"] = "training"
+    assert SweepSpec.parse(spec).motion == motion
+    row = module.run_case(SweepSpec.parse(spec), 0, 0, 0)
+    assert row["error"] == "ZeroDivisionError: division by zero"
+    robot = vdcpin.load_robot("paper_2dof")
+    expected = MOTIONS[motion](robot, SPEC["duration"])[0](0.7).q
+    np.testing.assert_array_equal(seen[0][0](0.7).q, expected)
+    other = MOTIONS[{"held-out": "training", "training": "held-out"}[motion]]
+    assert not np.array_equal(seen[0][0](0.7).q, other(robot, SPEC["duration"])[0](0.7).q)

@@ -96,6 +96,7 @@ def spec_settings(spec: dict) -> dict:
         "cases per robot and controller": spec["cases"],
         "seed": spec["seed"],
         "duration [s]": spec["duration"],
+        "motion": spec["motion"],
         "wall-time limit per run [s]": spec["wall_time_limit"]
         or f"{WALL_TIME_BASE:g} + {WALL_TIME_PER_SECOND:g} per simulated second",
     }

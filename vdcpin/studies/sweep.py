@@ -9,6 +9,7 @@ key)::
     seed: 0
     duration: 3.0       # s per run
     wall_time_limit: 90 # s of wall time per run (default: 60 s + 10 s per simulated second)
+    motion: held-out    # or training: the motion tuning scores on (vdcpin.studies.objective)
     perturbation:       # vdcpin.studies.perturbation
       mass: 0.3
       inertia: 0.3
@@ -59,9 +60,9 @@ from ..exceptions import ConfigError, VdcpinError
 from ..failures import error_text, first_line
 from ..vdc.controller import find_gains_file
 from ..vdc.gains import load_gains
-from .objective import Objective, score_run, training_motion
+from .objective import Objective, score_run
 from .perturbation import Perturbation, draw_case, perturbed_robot
-from .tasks import RobotSpec
+from .tasks import MOTIONS, RobotSpec
 
 TOP_KEYS = (
     "robots",
@@ -71,6 +72,7 @@ TOP_KEYS = (
     "duration",
     "wall_time_limit",
     "perturbation",
+    "motion",
 )
 #: The most runs (robots x controllers x cases) a sweep may hold: its table and its tasks are
 #: held in memory (the study of docs/studies.md has 2,100).
@@ -97,6 +99,7 @@ class SweepSpec:
     duration: float = 3.0
     perturbation: Perturbation = Perturbation()
     wall_time_limit: float | None = None
+    motion: str = "held-out"
     file: str = field(default="<sweep>", compare=False)
 
     @classmethod
@@ -142,7 +145,12 @@ class SweepSpec:
             limit = positive_time(
                 number(limit, file, None, "wall_time_limit"), "wall_time_limit", file
             )
-        return cls(robots, controllers, cases, seed, duration, perturbation, limit, file)
+        motion = top.get("motion", "held-out")
+        if motion not in MOTIONS:
+            raise ConfigError(
+                f"must be one of {', '.join(MOTIONS)}, got {motion!r}", file=file, key="motion"
+            )
+        return cls(robots, controllers, cases, seed, duration, perturbation, limit, motion, file)
 
     def check_inputs(self) -> None:
         """Load every robot and every gains file of the spec, as the runs will.
@@ -185,6 +193,7 @@ class SweepSpec:
                 case,
                 self.seed,
                 self.duration,
+                self.motion,
                 asdict(self.perturbation),
                 {role: f["sha256"] for role, f in self.inputs(robot, controller).items()},
             ],
@@ -297,7 +306,7 @@ def run_case(spec: SweepSpec, robot: int, controller: int, case: int) -> dict:
             nominal,
             controller_spec.name,
             _gains(controller_spec, nominal),
-            training_motion(nominal, spec.duration),
+            MOTIONS[spec.motion](nominal, spec.duration),
             objective,
             plant=perturbed_robot(nominal, drawn),
             seed=int(rng.integers(2**31)),
