@@ -10,9 +10,22 @@ in this process.
 
 The study lives in an Optuna storage: SQLite under the output directory by default (one file,
 nothing to start), or any RDB URL several machines share. Started again with the same storage
-and name, it runs only the trials still missing from the budget; trials an interrupted run
-left running are marked failed, and a run interrupted (Ctrl-C) tells the trials it had in flight
-failed before it stops, and writes the best gains so far and ``trials.csv``. A trial whose run
+and name, it runs only the trials still missing from the budget, and several processes on one
+storage share the budget. Each process beats Optuna's heartbeat for its trials in flight
+(:data:`HEARTBEAT_INTERVAL`); a trial whose heartbeat stopped for :data:`GRACE_PERIOD` (its
+process was killed) is failed by the next process that asks a trial, and run again with the
+same factors (Optuna's :class:`~optuna.storages.RetryHeartbeatStaleTrialCallback`, once); a
+trial told by its own process is never touched by another. Trial ``n`` draws its factors from
+the seed ``(seed, n)``, so a resumed study draws what one uninterrupted run would have, and
+processes side by side never draw the same point. A run interrupted (Ctrl-C) tells the trials
+it had in flight failed before it stops, and writes the best gains so far and ``trials.csv``.
+
+The objective (every :class:`~vdcpin.studies.objective.Objective` field, the motion, the
+controller, the robot spec, the search space and the vdcpin version) is recorded in the
+study's ``objective`` user attribute when it is made; a study resumed with another is refused,
+the differences named. The code that ran (:func:`~vdcpin.studies.provenance.provenance`) is in
+its ``provenance`` attribute and ``tune.json``; each trial records the vdcpin version, commit
+and process (``host:pid``) that ran it, columns of ``trials.csv``. A trial whose run
 raised (past its wall-time limit too: :class:`~vdcpin.studies.objective.Objective`) is a failed
 trial with its error, the first line of it, in its ``error`` attribute. The best gains are
 written as a file that ``vdcpin compare`` takes (``--gains`` for VDC, ``--baseline-gains`` for
@@ -25,12 +38,16 @@ from __future__ import annotations
 
 import contextlib
 import json
+import os
 import signal
+import socket
 import sys
 import threading
+import warnings
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
+import numpy as np
 import optuna
 from tqdm.auto import tqdm
 
@@ -38,6 +55,7 @@ from ..exceptions import ConfigError, VdcpinError
 from ..failures import error_text
 from ..plots import plot_tuning_history
 from .objective import Objective, Score
+from .provenance import provenance
 from .space import SearchSpace, search_space
 from .tasks import RobotSpec, try_score_gains
 
@@ -73,9 +91,24 @@ class TuneReport:
 #: The states of trials that count against the budget.
 _FINISHED = (optuna.trial.TrialState.COMPLETE, optuna.trial.TrialState.FAIL)
 
+#: How often a process records the heartbeat of its trials in flight, s.
+HEARTBEAT_INTERVAL = 10
 
-def open_storage(url: str) -> optuna.storages.RDBStorage:
-    """The Optuna storage at ``url`` (an SQLAlchemy URL), opened.
+#: How long a trial's heartbeat may be silent before another process fails it as stale, s:
+#: six beats, for a process slowed by a loaded machine.
+GRACE_PERIOD = 60
+
+
+def open_storage(
+    url: str, heartbeat_interval: int = HEARTBEAT_INTERVAL, grace_period: int = GRACE_PERIOD
+) -> optuna.storages.RDBStorage:
+    """The Optuna storage at ``url`` (an SQLAlchemy URL), opened, with Optuna's heartbeat.
+
+    Args:
+        url: The database.
+        heartbeat_interval: How often a trial in flight beats, s.
+        grace_period: How long a silent trial is left running before it is failed and run
+            again, s.
 
     Raises:
         ConfigError: ``url`` is not a database URL, its driver is not installed, or the
@@ -84,7 +117,15 @@ def open_storage(url: str) -> optuna.storages.RDBStorage:
     import sqlalchemy.exc
 
     try:
-        return optuna.storages.RDBStorage(url)
+        with _heartbeat_warnings():
+            return optuna.storages.RDBStorage(
+                url,
+                heartbeat_interval=heartbeat_interval,
+                grace_period=grace_period,
+                heartbeat_stale_trial_callback=optuna.storages.RetryHeartbeatStaleTrialCallback(
+                    max_retry=1
+                ),
+            )
     except (ImportError, sqlalchemy.exc.SQLAlchemyError, ValueError) as error:
         raise ConfigError(
             f"cannot open the Optuna storage {url!r} ({error_text(error)}); it takes a database "
@@ -94,9 +135,48 @@ def open_storage(url: str) -> optuna.storages.RDBStorage:
         ) from error
 
 
+@contextlib.contextmanager
+def _heartbeat_warnings():
+    """Optuna's heartbeat without its warnings: experimental (since 2.9), and "supposed to be
+    used with Study.optimize" (this module beats it itself: :class:`_Heartbeat`)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", optuna.exceptions.ExperimentalWarning)
+        warnings.filterwarnings("ignore", "Heartbeat of storage", UserWarning)
+        yield
+
+
 def default_storage(out: Path) -> str:
     """The storage of a study written under ``out``: one SQLite file."""
     return f"sqlite:///{(out / 'study.db').resolve()}"
+
+
+def study_objective(
+    spec: RobotSpec, controller: str, space: SearchSpace, objective: Objective
+) -> dict:
+    """What a study's trials are scored on, as recorded in its ``objective`` user attribute
+    (JSON-ready): a study resumed with another is refused."""
+    return json.loads(
+        json.dumps(
+            {
+                "controller": controller,
+                "robot": spec.load().name,
+                "spec": asdict(spec),
+                "motion": "training",
+                "space": space.describe(),
+                **asdict(objective),
+                "vdcpin": provenance(libraries=())["vdcpin"],
+            }
+        )
+    )
+
+
+def _differences(recorded: dict, wanted: dict) -> list[str]:
+    """``key: recorded (here: wanted)`` for each entry that differs."""
+    return [
+        f"{key} {recorded.get(key)!r} (here: {wanted.get(key)!r})"
+        for key in dict.fromkeys([*recorded, *wanted])
+        if recorded.get(key) != wanted.get(key)
+    ]
 
 
 def _factors(space: SearchSpace, trial) -> dict[str, float]:
@@ -124,17 +204,18 @@ def tune(
         controller: A controller name.
         trials: The budget: trials the study holds when this ends (at least 1).
         out: Output directory (the SQLite study by default, the gains file, the report).
-        storage: An Optuna storage URL or an opened storage (:func:`open_storage`); by
-            default :func:`default_storage`.
+        storage: An Optuna storage URL or an opened storage (:func:`open_storage`, with its
+            heartbeat); by default :func:`default_storage`.
         study_name: The study's name; by default ``<robot>-<controller>``.
         objective: How runs are scored; :class:`Objective` by default.
         space: The search space; by default :func:`search_space` from the found gains.
         client: A ``distributed.Client``; ``None``: in this process.
-        seed: The sampler's seed.
+        seed: The sampler's seed: trial ``n`` draws from ``(seed, n)``.
         progress: Show a progress bar (tqdm); by default when stderr is a terminal.
 
     Raises:
-        ConfigError: A bad budget or storage, or a study of that name made for another space.
+        ConfigError: A bad budget or storage, or a study of that name made for another
+            objective (:func:`study_objective`).
         KeyboardInterrupt: Interrupted: the trials in flight told failed, the best gains so
             far and ``trials.csv`` written.
     """
@@ -152,24 +233,24 @@ def tune(
         study_name=name,
         storage=storage,
         direction="minimize",
-        sampler=optuna.samplers.TPESampler(seed=seed),
+        sampler=_sampler(seed, 0),
         load_if_exists=True,
     )
-    described = {"controller": controller, "robot": robot.name, "space": space.describe()}
-    recorded = study.user_attrs.get("study")
-    if recorded is not None and recorded != json.loads(json.dumps(described)):
+    described = study_objective(spec, controller, space, objective)
+    recorded = study.user_attrs.get("objective")
+    if recorded is None:  # a new study
+        study.set_user_attr("objective", described)
+        study.set_user_attr("provenance", provenance())
+    elif differences := _differences(recorded, described):
         raise ConfigError(
-            f"study {name!r} in {storage.url} was made for {recorded}, not {described}",
+            f"study {name!r} in {storage.url} was made for another objective: "
+            f"{'; '.join(differences)}; resume it with the same settings, or start another "
+            "(--study-name or --out)",
             key="study_name",
         )
-    study.set_user_attr("study", described)
-    study.set_user_attr("objective", asdict(objective))
-    for stale in study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.RUNNING,)):
-        study.tell(stale.number, state=optuna.trial.TrialState.FAIL)  # an interrupted run's
+    if not study.trials:  # the start; a process beside this one may have enqueued it
+        study.enqueue_trial({f.name: 1.0 for f in space.factors}, skip_if_exists=True)
     finished = len(study.get_trials(deepcopy=False, states=_FINISHED))
-    if not study.trials:
-        study.enqueue_trial({f.name: 1.0 for f in space.factors})  # the start
-    remaining = int(trials) - finished
     bar = _Progress(
         tqdm(
             total=int(trials),
@@ -180,7 +261,7 @@ def tune(
         )
     )
     try:
-        _run_trials(study, space, spec, controller, objective, remaining, client, bar)
+        _run_trials(study, space, spec, controller, objective, int(trials), seed, client, bar)
     except KeyboardInterrupt:
         _write_best(study, space, robot, out)  # what was finished, readable
         raise
@@ -201,7 +282,15 @@ def tune(
         path,
     )
     (out / "tune.json").write_text(
-        json.dumps({**asdict(report), "gains_file": str(path), **described}, indent=2)
+        json.dumps(
+            {
+                **asdict(report),
+                "gains_file": str(path),
+                **described,
+                "provenance": provenance(),
+            },
+            indent=2,
+        )
     )
     plot_tuning_history(study, out / "history")
     return report
@@ -236,50 +325,64 @@ def _interrupt_held():
         raise KeyboardInterrupt
 
 
-def _run_trials(study, space, spec, controller, objective, remaining, client, bar) -> None:
-    """Ask, run and tell ``remaining`` trials: as many in flight as the client has workers.
-    A trial whose run raises is told failed (its error kept), and the study goes on;
-    interrupted, the trials in flight are told failed (error ``interrupted``)."""
+def _run_trials(study, space, spec, controller, objective, budget, seed, client, bar) -> None:
+    """Ask, run and tell trials until the study holds ``budget`` (:func:`_wanted`): as many
+    in flight as the client has workers, each beating its heartbeat. A trial whose run raises
+    is told failed (its error kept), and the study goes on; interrupted, the trials in flight
+    are told failed (error ``interrupted``)."""
     in_flight = {}  # the trials asked and not told, by their run's number
+    worker = f"{socket.gethostname()}:{os.getpid()}"
+    code = provenance(libraries=())
 
     def ask(number: int) -> tuple:
-        with _interrupt_held():  # a trial made in the storage is known as in flight
-            trial = in_flight[number] = study.ask()  # before its factors are drawn
+        with _interrupt_held(), _heartbeat_warnings():  # a trial made in the storage is
+            trial = in_flight[number] = study.ask()  # known as in flight before it is drawn
+            heartbeat.beat(trial)
+        study.sampler = _sampler(seed, trial.number)
         gains = space.gains(_factors(space, trial))
+        for key, value in (("vdcpin", code["vdcpin"]), ("commit", code["commit"])):
+            trial.set_user_attr(key, value)
+        trial.set_user_attr("worker", worker)
         return spec, controller, gains, objective, "training"
 
     def tell(number: int, result: Score | str) -> None:
         _tell(study, in_flight[number], result, bar)
-        del in_flight[number]  # after the tell: an interrupted tell is told again, failed
+        heartbeat.stop(in_flight.pop(number))  # after the tell: an interrupted tell is told
+        # again, failed
 
+    heartbeat = _Heartbeat(study)
     try:
-        if client is None:
-            for number in range(max(remaining, 0)):
-                tell(number, try_score_gains(*ask(number)))
-            return
-        from distributed import as_completed
+        with heartbeat:
+            if client is None:
+                number = 0
+                while _wanted(study, budget):
+                    tell(number, try_score_gains(*ask(number)))
+                    number += 1
+                return
+            from distributed import as_completed
 
-        slots = max(1, len(client.scheduler_info()["workers"]))
-        running = as_completed()
-        numbers = {}  # each future's run
+            slots = max(1, len(client.scheduler_info()["workers"]))
+            running = as_completed()
+            numbers = {}  # each future's run
 
-        def submit(number: int) -> None:
-            future = client.submit(try_score_gains, *ask(number), pure=False)
-            numbers[future.key] = number
-            running.add(future)
+            def submit(number: int) -> None:
+                future = client.submit(try_score_gains, *ask(number), pure=False)
+                numbers[future.key] = number
+                running.add(future)
 
-        asked = min(slots, max(remaining, 0))
-        for number in range(asked):
-            submit(number)
-        for future in running:
-            try:
-                result = future.result()
-            except Exception as error:  # noqa: BLE001 - a lost worker: a failed trial
-                result = error_text(error)
-            tell(numbers.pop(future.key), result)
-            if asked < remaining:
+            asked = 0
+            while asked < slots and _wanted(study, budget):
                 submit(asked)
                 asked += 1
+            for future in running:
+                try:
+                    result = future.result()
+                except Exception as error:  # noqa: BLE001 - a lost worker: a failed trial
+                    result = error_text(error)
+                tell(numbers.pop(future.key), result)
+                if _wanted(study, budget):
+                    submit(asked)
+                    asked += 1
     except KeyboardInterrupt:
         for trial in in_flight.values():
             with contextlib.suppress(optuna.exceptions.UpdateFinishedTrialError):
@@ -288,16 +391,85 @@ def _run_trials(study, space, spec, controller, objective, remaining, client, ba
         raise
 
 
+def _wanted(study, budget: int) -> bool:
+    """Whether another trial is to be asked: the stale trials failed (and queued again) first,
+    then while the study holds fewer than ``budget`` trials, or a trial waits. A failed trial
+    queued again counts once; the trials other processes have in flight count."""
+    retry = optuna.storages.RetryHeartbeatStaleTrialCallback
+    with _heartbeat_warnings():
+        optuna.storages.fail_stale_trials(study)
+        trials = study.get_trials(deepcopy=False)
+        retried = {number for trial in trials for number in retry.retry_history(trial)}
+    waiting = any(t.state == optuna.trial.TrialState.WAITING for t in trials)
+    return waiting or len(trials) - len(retried) < budget
+
+
+def _sampler(seed: int, number: int) -> optuna.samplers.TPESampler:
+    """The sampler of trial ``number``: TPE, seeded from ``(seed, number)``."""
+    return optuna.samplers.TPESampler(
+        seed=int(np.random.SeedSequence([seed, number]).generate_state(1)[0])
+    )
+
+
+class _Heartbeat:
+    """A thread that records Optuna's heartbeat of this process's trials in flight, every
+    heartbeat interval of the storage (none without one)."""
+
+    def __init__(self, study) -> None:
+        self.storage = study._storage  # the study's storage: Optuna has no public accessor
+        self.interval = getattr(self.storage, "heartbeat_interval", None)
+        self.trials, self.done = {}, threading.Event()
+        self.lock = threading.Lock()
+
+    def beat(self, trial) -> None:
+        """Record ``trial``'s first heartbeat now, and the next ones in the thread."""
+        if self.interval is None:
+            return
+        with self.lock:
+            self.trials[trial._trial_id] = trial
+        self.storage.record_heartbeat(trial._trial_id)
+
+    def stop(self, trial) -> None:
+        """No more heartbeats for ``trial`` (told)."""
+        with self.lock:
+            self.trials.pop(trial._trial_id, None)
+
+    def _run(self) -> None:
+        import sqlalchemy.exc
+
+        while not self.done.wait(self.interval):
+            with self.lock:
+                ids = list(self.trials)
+            for trial_id in ids:
+                # a database busy for a moment: the next beat, well within the grace period
+                with contextlib.suppress(sqlalchemy.exc.OperationalError):
+                    self.storage.record_heartbeat(trial_id)
+
+    def __enter__(self) -> _Heartbeat:
+        if self.interval is not None:
+            self.thread = threading.Thread(target=self._run, name="heartbeat", daemon=True)
+            self.thread.start()
+        return self
+
+    def __exit__(self, *_) -> None:
+        if self.interval is not None:
+            self.done.set()
+            self.thread.join()
+
+
 def _tell(study, trial, result: Score | str, bar) -> None:
-    """Tell ``trial``'s score, or that it failed (``result``: its error)."""
-    if isinstance(result, str):
-        trial.set_user_attr("error", result)
-        study.tell(trial, state=optuna.trial.TrialState.FAIL)
-        bar.done(diverged=False)
+    """Tell ``trial``'s score, or that it failed (``result``: its error). A trial another
+    process already failed as stale (its heartbeat late) is left to its retry."""
+    try:
+        if isinstance(result, str):
+            trial.set_user_attr("error", result)
+            study.tell(trial, state=optuna.trial.TrialState.FAIL)
+        else:
+            trial.set_user_attr("score", asdict(result))
+            study.tell(trial, result.value)
+    except optuna.exceptions.UpdateFinishedTrialError:
         return
-    trial.set_user_attr("score", asdict(result))
-    study.tell(trial, result.value)
-    bar.done(diverged=result.diverged_at is not None)
+    bar.done(diverged=not isinstance(result, str) and result.diverged_at is not None)
 
 
 def _both(spec, controller, gains, objective, client) -> dict:
