@@ -261,7 +261,9 @@ def tune(
         )
     )
     try:
-        _run_trials(study, space, spec, controller, objective, int(trials), seed, client, bar)
+        _run_trials(
+            study, storage, space, spec, controller, objective, int(trials), seed, client, bar
+        )
     except KeyboardInterrupt:
         _write_best(study, space, robot, out)  # what was finished, readable
         raise
@@ -325,7 +327,7 @@ def _interrupt_held():
         raise KeyboardInterrupt
 
 
-def _run_trials(study, space, spec, controller, objective, budget, seed, client, bar) -> None:
+def _run_trials(study, storage, space, spec, controller, objective, budget, seed, client, bar):
     """Ask, run and tell trials until the study holds ``budget`` (:func:`_wanted`): as many
     in flight as the client has workers, each beating its heartbeat. A trial whose run raises
     is told failed (its error kept), and the study goes on; interrupted, the trials in flight
@@ -350,7 +352,7 @@ def _run_trials(study, space, spec, controller, objective, budget, seed, client,
         heartbeat.stop(in_flight.pop(number))  # after the tell: an interrupted tell is told
         # again, failed
 
-    heartbeat = _Heartbeat(study)
+    heartbeat = _Heartbeat(storage)
     try:
         with heartbeat:
             if client is None:
@@ -415,24 +417,24 @@ class _Heartbeat:
     """A thread that records Optuna's heartbeat of this process's trials in flight, every
     heartbeat interval of the storage (none without one)."""
 
-    def __init__(self, study) -> None:
-        self.storage = study._storage  # the study's storage: Optuna has no public accessor
-        self.interval = getattr(self.storage, "heartbeat_interval", None)
-        self.trials, self.done = {}, threading.Event()
+    def __init__(self, storage: optuna.storages.RDBStorage) -> None:
+        self.storage, self.interval = storage, storage.get_heartbeat_interval()
+        self.trials, self.done = set(), threading.Event()
         self.lock = threading.Lock()
 
     def beat(self, trial) -> None:
         """Record ``trial``'s first heartbeat now, and the next ones in the thread."""
         if self.interval is None:
             return
+        trial_id = trial._trial_id  # the heartbeat's key, which Trial does not expose
         with self.lock:
-            self.trials[trial._trial_id] = trial
-        self.storage.record_heartbeat(trial._trial_id)
+            self.trials.add(trial_id)
+        self.storage.record_heartbeat(trial_id)
 
     def stop(self, trial) -> None:
         """No more heartbeats for ``trial`` (told)."""
         with self.lock:
-            self.trials.pop(trial._trial_id, None)
+            self.trials.discard(trial._trial_id)
 
     def _run(self) -> None:
         import sqlalchemy.exc
