@@ -58,7 +58,8 @@ def test_two_processes_on_one_storage_share_the_budget_and_both_finish(tmp_path)
 def test_a_killed_process_trial_is_failed_once_silent_and_run_again(tmp_path):
     """Every trial found RUNNING was failed as stale, a live process's too, and none was run
     again."""
-    out = tmp_path / "out"
+    out, objective = tmp_path / "out", Objective(duration=3.0)
+    tune(RobotSpec("paper_2dof"), "fl", 1, out=out, objective=objective)  # made, not in a race
     process = start(out, 500, 3.0)
     try:
         end = time.monotonic() + 120
@@ -73,7 +74,6 @@ def test_a_killed_process_trial_is_failed_once_silent_and_run_again(tmp_path):
     time.sleep(2.5)  # silent for longer than the grace period (SQLite: whole seconds)
     storage = open_storage(f"sqlite:///{out / 'study.db'}", heartbeat_interval=1, grace_period=1)
     asked = len(study_of(out).trials) + 1
-    objective = Objective(duration=3.0)
     tune(RobotSpec("paper_2dof"), "fl", asked, out=out, storage=storage, objective=objective)
     trials = study_of(out).trials
     killed = trials[running[0].number]
@@ -86,12 +86,7 @@ def test_a_killed_process_trial_is_failed_once_silent_and_run_again(tmp_path):
 
 def _running(out) -> list:
     """The trials after the start running in ``out``'s study, their factors drawn."""
-    if not (out / "study.db").exists():
-        return []
-    try:
-        trials = study_of(out).get_trials(deepcopy=False, states=(STATE.RUNNING,))
-    except (KeyError, ValueError):  # not made yet
-        return []
+    trials = study_of(out).get_trials(deepcopy=False, states=(STATE.RUNNING,))
     return [t for t in trials if t.number > 0 and "worker" in t.user_attrs]
 
 
