@@ -53,7 +53,12 @@ def register(commands: argparse._SubParsersAction) -> None:
         help="wall time a run may take, s (default: 60 s + 10 s per simulated second); a run "
         "past it is a failed trial",
     )
-    parser.add_argument("--seed", type=int, default=0, help="the sampler's seed (default 0)")
+    parser.add_argument(
+        "--seed",
+        type=int,
+        default=0,
+        help="the sampler's seed: trial n draws from (seed, n) (default 0)",
+    )
     parser.add_argument("--storage", help="Optuna storage URL (default: sqlite:///OUT/study.db)")
     parser.add_argument("--study-name", help="study name (default: ROBOT-CONTROLLER)")
     parser.add_argument(
