@@ -130,3 +130,23 @@ def test_a_trial_past_its_wall_time_limit_fails_with_its_reason(tmp_path):
         assert trial.user_attrs["error"].startswith(
             "RunTimeLimitExceeded: run stopped after its wall-time limit of 0.0001 s"
         )
+
+
+def test_a_study_resumed_from_another_start_or_robot_file_is_refused(tmp_path):
+    """The space's ranges alone were compared: another --start or an edited URDF mixed."""
+    spec, out = RobotSpec("paper_2dof"), tmp_path / "out"
+    robot = spec.load()
+    tune(spec, "torque-pd", 1, out=out, objective=SHORT)
+    space = search_space(robot, "torque-pd", start=bad_start(tmp_path, robot))
+    with pytest.raises(vdcpin.ConfigError, match="another objective: start_sha256 '[0-9a-f]{64}'"):
+        tune(spec, "torque-pd", 2, out=out, objective=SHORT, space=space)
+    folder = tmp_path / "robot"
+    folder.mkdir()
+    for name in ("paper_2dof.urdf", "paper_2dof.elastic.yaml"):
+        (folder / name).write_bytes((robot.urdf_path.parent / name).read_bytes())
+    copy = RobotSpec(str(folder / "paper_2dof.urdf"))
+    tune(copy, "torque-pd", 1, out=tmp_path / "copy", objective=SHORT)
+    urdf = folder / "paper_2dof.urdf"
+    urdf.write_text(urdf.read_text() + "<!-- edited -->\n")
+    with pytest.raises(vdcpin.ConfigError, match="another objective: urdf_sha256 '[0-9a-f]{64}'"):
+        tune(copy, "torque-pd", 2, out=tmp_path / "copy", objective=SHORT)

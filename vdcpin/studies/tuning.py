@@ -21,13 +21,16 @@ processes side by side never draw the same point. A run interrupted (Ctrl-C) tel
 it had in flight failed before it stops, and writes the best gains so far and ``trials.csv``.
 
 The objective (every :class:`~vdcpin.studies.objective.Objective` field, the motion, the
-controller, the robot spec, the search space and the vdcpin version) is recorded in the
-study's ``objective`` user attribute when it is made; a study resumed with another is refused,
-the differences named. The code that ran (:func:`~vdcpin.studies.provenance.provenance`) is in
-its ``provenance`` attribute and ``tune.json``; each trial records the vdcpin version, commit
-and process (``host:pid``) that ran it, columns of ``trials.csv``. A trial whose run
-raised (past its wall-time limit too: :class:`~vdcpin.studies.objective.Objective`) is a failed
-trial with its error, the first line of it, in its ``error`` attribute. The best gains are
+controller, the robot: its spec, URDF and elasticity, the search space and its start, and the
+vdcpin version: :func:`study_objective`) is recorded in the study's ``objective`` user
+attribute when it is made; a study resumed with another is refused, the differences named. The
+code that ran (:func:`~vdcpin.studies.provenance.provenance`) is in its ``provenance``
+attribute and ``tune.json``; each trial records the vdcpin version, commit and process
+(``host:pid``) that ran it, columns of ``trials.csv``.
+
+A trial whose run raised (past its wall-time limit too:
+:class:`~vdcpin.studies.objective.Objective`) is a failed trial with its error, the first line
+of it, in its ``error`` attribute. The best gains are
 written as a file that ``vdcpin compare`` takes (``--gains`` for VDC, ``--baseline-gains`` for
 a baseline), and scored on the held-out motion. Beside them: ``tune.json`` (the start and the
 best), ``trials.csv`` (every trial, Optuna's table) and ``history.png`` (Optuna's optimisation
@@ -37,6 +40,7 @@ history).
 from __future__ import annotations
 
 import contextlib
+import hashlib
 import json
 import os
 import signal
@@ -154,15 +158,24 @@ def study_objective(
     spec: RobotSpec, controller: str, space: SearchSpace, objective: Objective
 ) -> dict:
     """What a study's trials are scored on, as recorded in its ``objective`` user attribute
-    (JSON-ready): a study resumed with another is refused."""
+    (JSON-ready): a study resumed with another is refused. The robot is its spec, the SHA-256
+    of its URDF and its elasticity; the start, the SHA-256 of its gains as a file."""
+    robot = spec.load()
+    start = space.gains_file(robot, space.gains({})).encode()
     return json.loads(
         json.dumps(
             {
                 "controller": controller,
-                "robot": spec.load().name,
+                "robot": robot.name,
                 "spec": asdict(spec),
+                "urdf_sha256": hashlib.sha256(robot.urdf_path.read_bytes()).hexdigest(),
+                "elasticity": {
+                    key: np.asarray(value).tolist()
+                    for key, value in asdict(robot.elasticity).items()
+                },
                 "motion": "training",
                 "space": space.describe(),
+                "start_sha256": hashlib.sha256(start).hexdigest(),
                 **asdict(objective),
                 "vdcpin": provenance(libraries=())["vdcpin"],
             }
