@@ -155,7 +155,7 @@ def test_a_gains_file_may_name_its_robot(tmp_path):
     (tmp_path / "paper_2dof.yaml").write_text(baselines_template(robot, {"torque-pd": soft}))
     template = str(tmp_path / "{robot}.yaml")
     controllers = ["torque-pd", {"name": "torque-pd+ekf", "gains": template}]
-    spec = SweepSpec.parse({**SPEC, "cases": 1, "controllers": controllers})
+    spec = SweepSpec.parse({**SPEC, "cases": 1, "controllers": controllers, "motion": "training"})
     table = sweep(spec, tmp_path / "out").set_index("controller")
     assert table["error"].isna().all()
     assert table.loc["torque-pd+ekf", "rms_after"] > 2 * table.loc["torque-pd", "rms_after"]

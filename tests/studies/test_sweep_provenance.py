@@ -5,14 +5,17 @@ from __future__ import annotations
 
 import hashlib
 import json
+from importlib.metadata import version
 
 import numpy as np
+import pyarrow.parquet as pq
 import pytest
 import yaml
 
 import vdcpin
 from vdcpin.robot_sources import bundled_robots_dir
 from vdcpin.studies import sweep as module
+from vdcpin.studies.provenance import provenance
 from vdcpin.studies.sweep import SweepSpec, sweep
 from vdcpin.studies.tasks import MOTIONS
 
@@ -78,7 +81,15 @@ def test_each_row_names_the_spec_and_the_files_it_read_with_their_hashes(tmp_pat
         assert set(inputs) == set(files)
         for role, path in files.items():
             assert inputs[role]["sha256"] == hashlib.sha256(path.read_bytes()).hexdigest()
-        assert row["vdcpin_version"] and row["vdcpin_version"][0].isdigit()
+        assert (
+            row["vdcpin_version"] == version("vdcpin") and row["commit"] == provenance()["commit"]
+        )
+    made = pq.read_schema(tmp_path / "out" / "results.parquet").metadata
+    assert made[b"vdcpin.spec_sha256"].decode() == expected
+    assert json.loads(made[b"vdcpin.provenance"]) == provenance()
+    assert json.loads(made[b"vdcpin.spec"]) == json.loads(
+        (tmp_path / "out" / "spec.json").read_text()
+    )
 
 
 @pytest.mark.parametrize("motion", ["held-out", "training"])

@@ -42,7 +42,6 @@ import json
 import sys
 import time
 from dataclasses import asdict, dataclass, field
-from importlib.metadata import version
 from pathlib import Path
 
 import numpy as np
@@ -62,6 +61,7 @@ from ..vdc.controller import find_gains_file
 from ..vdc.gains import load_gains
 from .objective import Objective, score_run
 from .perturbation import Perturbation, draw_case, perturbed_robot
+from .provenance import provenance
 from .tasks import MOTIONS, RobotSpec
 
 TOP_KEYS = (
@@ -267,7 +267,7 @@ def _controller(entry: object, file: str) -> ControllerSpec:
 def run_case(spec: SweepSpec, robot: int, controller: int, case: int) -> dict:
     """One run of the sweep, on whichever process runs it: its row of the table."""
     robot_spec, controller_spec = spec.robots[robot], spec.controllers[controller]
-    inputs = spec.inputs(robot, controller)
+    inputs, code = spec.inputs(robot, controller), provenance(libraries=())
     row = {
         "key": spec.key(robot, controller, case),
         "robot": robot_spec.source,
@@ -276,7 +276,8 @@ def run_case(spec: SweepSpec, robot: int, controller: int, case: int) -> dict:
         "seed": spec.seed,
         "spec_sha256": spec.sha256(),
         "inputs": json.dumps(inputs, sort_keys=True),
-        "vdcpin_version": version("vdcpin"),
+        "vdcpin_version": code["vdcpin"],
+        "commit": code["commit"],
     }
     began = time.perf_counter()
     try:
@@ -354,6 +355,7 @@ SCHEMA = pa.schema(
         ("spec_sha256", pa.string()),
         ("inputs", pa.string()),  # JSON: each file read, its path and SHA-256
         ("vdcpin_version", pa.string()),
+        ("commit", pa.string()),
         ("mass", _FACTORS),
         ("inertia", _FACTORS),
         ("payload", pa.float64()),
@@ -443,7 +445,7 @@ def sweep(
     finally:  # interrupted too: the table of the rows done
         bar.close()
         table = read_table(out, set(keys.values()))
-        table.to_parquet(Path(out) / "results.parquet", index=False)
+        _write_results(table, Path(out) / "results.parquet", spec)
     return table
 
 
@@ -451,6 +453,19 @@ def sweep(
 CONFIDENCE = 0.95
 #: Bootstrap resamples of the intervals of the median and the 95th percentile.
 RESAMPLES = 2000
+
+
+def _write_results(table: pd.DataFrame, path: Path, spec: SweepSpec) -> None:
+    """``results.parquet``: the table, with what made it in the file's metadata
+    (``vdcpin.provenance``: :func:`~vdcpin.studies.provenance.provenance` of this process;
+    ``vdcpin.spec``: :meth:`SweepSpec.runs_spec`; ``vdcpin.spec_sha256``), as JSON."""
+    arrow = pa.Table.from_pandas(table, preserve_index=False)
+    made = {
+        "vdcpin.provenance": json.dumps(provenance()),
+        "vdcpin.spec": json.dumps(spec.runs_spec(), sort_keys=True),
+        "vdcpin.spec_sha256": spec.sha256(),
+    }
+    pq.write_table(arrow.replace_schema_metadata({**(arrow.schema.metadata or {}), **made}), path)
 
 
 #: The spec a sweep's output directory holds (:func:`sweep`).

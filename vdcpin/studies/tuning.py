@@ -86,8 +86,8 @@ class TuneReport:
         """Two lines: the start and the best, on both motions."""
         rows = [("start", self.start), ("tuned", self.best)]
         return "\n".join(
-            f"{label:>6}: training J = {entry['training']:.4g} rad, "
-            f"held-out J = {entry['held-out']:.4g} rad"
+            f"{label:>6}: training J = {entry['training']:.4g}, "
+            f"held-out J = {entry['held-out']:.4g}"
             for label, entry in rows
         )
 
