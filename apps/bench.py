@@ -36,9 +36,9 @@ def register(commands: argparse._SubParsersAction) -> None:
         description="Cost of the VDC tick, the EKF updates and the plant step beside "
         "pinocchio.rnea and pinocchio.aba, measured in the same run; 'loop': closed-loop runs, "
         "where their time goes and how far the plant's default steps are from a fine fixed "
-        "step; 'sweep': the Dask path of a sweep against the same runs in process, and two "
-        "workers against one; with no PART, all but 'sweep' and the real-time factor of the "
-        "paper's case.",
+        "step; 'sweep': the CPU of every process of a sweep on Dask against the same runs in "
+        "process, and two workers against one; with no PART, all but 'sweep' and the real-time "
+        "factor of the paper's case.",
     )
     parser.add_argument(
         "parts",
@@ -68,6 +68,12 @@ def register(commands: argparse._SubParsersAction) -> None:
     parser.add_argument(
         "--sweep-runs", type=count, default=40, help="runs of the sweep benchmark (default 40)"
     )
+    parser.add_argument(
+        "--sweep-duration",
+        type=positive,
+        default=3.0,
+        help="simulated seconds of each run of the sweep benchmark (a sweep spec's default)",
+    )
     parser.add_argument("--budget", type=positive, default=0.1, help="seconds per repeat")
     parser.add_argument(
         "--rtf-duration", type=positive, default=10.0, help="simulated seconds of the paper's case"
@@ -95,7 +101,7 @@ def run(args: argparse.Namespace) -> int:
     if "sweep" in parts:
         from vdcpin.studies.throughput import bench_sweep  # Dask only when asked
 
-        figures = bench_sweep(runs=args.sweep_runs)
+        figures = bench_sweep(runs=args.sweep_runs, duration=args.sweep_duration)
         print(figures.text())
         report["sweep"] = figures.to_dict()
     if args.json:
