@@ -1,10 +1,10 @@
 """Where a study's runs go: Dask distributed, on this machine or on an existing cluster.
 
 With no address, a ``LocalCluster`` of one single-threaded worker process per core (or
-``workers``, their profiler off), started and stopped with the study; with
-``tcp://host:port``, the scheduler of a
-cluster started with the ordinary ``dask scheduler`` and ``dask worker`` commands (each worker
-with vdcpin installed). Runs are tasks (``client.submit``); results come back as they finish.
+``workers``; their profiler off, their periodic work less often), started and stopped with the
+study; with ``tcp://host:port``, the scheduler of a cluster started with the ordinary
+``dask scheduler`` and ``dask worker`` commands (each worker with vdcpin installed). Runs are
+tasks (``client.submit``); results come back as they finish.
 
 Dask's scheduler has no authentication and its workers and client unpickle what they are sent:
 use a cluster on a trusted network only.
@@ -28,6 +28,18 @@ from ..exceptions import ConfigError
 #: kernels); at Python's default 5 ms the worker's event-loop thread takes it back that often,
 #: which cost a 1 s ur5 run 8-10 % (measured); at 50 ms the worker still answers heartbeats.
 SWITCH_INTERVAL = 0.05
+
+#: Dask settings of a study's local cluster. The workers' statistical profiler samples every
+#: thread every 10 ms, GIL and all: off. The event loops' periodic work (the 20 ms tick that
+#: watches for a blocked loop, the 0.5 s system monitor for a dashboard, the nanny's 0.1 s
+#: memory check) cost an idle cluster of one worker 7 % of a core (measured: 4.5 % in this
+#: process, 2.5 % in the worker); at 1 s, 5 s and 1 s it costs 1.25 %.
+LOCAL_CLUSTER_CONFIG = {
+    "distributed.worker.profile.enabled": False,
+    "distributed.admin.tick.interval": "1s",
+    "distributed.admin.system-monitor.interval": "5s",
+    "distributed.worker.memory.monitor-interval": "1s",
+}
 
 
 class LongerGILTurns(WorkerPlugin):
@@ -88,8 +100,7 @@ def dask_client(scheduler: str | None = None, workers: int | None = None) -> Ite
         finally:
             client.close()
         return
-    # the workers' statistical profiler samples every thread every 10 ms, GIL and all: off
-    with dask.config.set({"distributed.worker.profile.enabled": False}):
+    with dask.config.set(LOCAL_CLUSTER_CONFIG):
         cluster = LocalCluster(
             n_workers=workers or os.cpu_count() or 1,
             threads_per_worker=1,  # the runs are CPU-bound: one process per core
