@@ -33,13 +33,14 @@ def test_a_busy_task_is_charged_to_the_worker_that_ran_it_and_no_process_twice()
         assert len(processes["workers"]) == 2 and os.getpid() not in processes["workers"]
         address, pid = next(iter(client.run(os.getpid).items()))
         other = next(p for p in processes["workers"] if p != pid)
+        client.run(busy, 0.0)  # this module imported on every worker, before the clock
         before = cpu_seconds((pid,)), cpu_seconds((other,))
         wall, by_role = measure(
             lambda: client.submit(busy, BUSY, workers=[address], pure=False).result(), processes
         )
         ran, idle = cpu_seconds((pid,)) - before[0], cpu_seconds((other,)) - before[1]
-    # the spin, plus the worker's event loop (2 % of a core measured) over at most 0.7 s
-    assert BUSY <= ran <= 1.3 * BUSY
+    # the spin, plus the worker's event loop (2 % of a core measured) over about 0.6 s
+    assert BUSY <= ran <= 1.2 * BUSY
     assert idle < 0.1 * BUSY and by_role["client"] < 0.2 * BUSY  # waited, not spun
     assert by_role["workers"] == pytest.approx(ran + idle, abs=0.03)  # 10 ms clock ticks
 
