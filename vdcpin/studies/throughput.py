@@ -208,24 +208,23 @@ def bench_sweep(
     wall: dict[int, float] = {}
     cpu: dict[int, dict[str, float]] = {}
 
-    def least(processes: Mapping[str, tuple[int, ...]], client=None) -> None:
+    def least(workers: int, processes: Mapping[str, tuple[int, ...]], client=None) -> None:
         measured = []
         for _ in range(repeats):
             shutil.rmtree(scratch / "rows", ignore_errors=True)  # every run done again
             measured.append(
                 measure(lambda: sweep(spec, scratch, client=client, progress=False), processes)
             )
-        workers = len(processes["workers"])
         wall[workers] = min(seconds for seconds, _ in measured)
         cpu[workers] = min((by_role for _, by_role in measured), key=lambda by: sum(by.values()))
 
     try:
-        least({"client": (os.getpid(),), "workers": ()})
+        least(0, {"client": (os.getpid(),), "workers": ()})
         for workers in (1, 2):
             with dask_client(workers=workers) as client:
                 warm = [client.submit(run_case, spec, 0, 0, 0, pure=False) for _ in range(2)]
                 client.gather(warm)  # the kernels loaded (a task each, on two workers)
-                least(cluster_processes(client), client)
+                least(workers, cluster_processes(client), client)
     finally:
         shutil.rmtree(scratch, ignore_errors=True)
     return SweepThroughput(
