@@ -23,12 +23,14 @@ each with its target, judged on CPU:
   worker) is per second, and the two-worker sweep is over sooner.
 
 The workers are started and warmed (one run each, so that the compiled kernels are loaded)
-before anything is measured: a cluster's start-up is paid once per study, not per task. Each
-sweep is run ``repeats`` times; the least CPU and, separately, the least wall time count.
+before anything is measured: a cluster's start-up is paid once per study, not per task. The
+three sweeps are run in turn, ``repeats`` times (a cluster started anew each time); the least
+CPU and, separately, the least wall time of each count.
 """
 
 from __future__ import annotations
 
+import functools
 import os
 import shutil
 import tempfile
@@ -205,28 +207,29 @@ def bench_sweep(
     )
     run_case(spec, 0, 0, 0)  # this process warm
     scratch = Path(tempfile.mkdtemp(prefix="vdcpin-bench-"))
-    wall: dict[int, float] = {}
-    cpu: dict[int, dict[str, float]] = {}
+    measured: dict[int, list[tuple[float, dict[str, float]]]] = {0: [], 1: [], 2: []}
 
-    def least(workers: int, processes: Mapping[str, tuple[int, ...]], client=None) -> None:
-        measured = []
-        for _ in range(repeats):
-            shutil.rmtree(scratch / "rows", ignore_errors=True)  # every run done again
-            measured.append(
-                measure(lambda: sweep(spec, scratch, client=client, progress=False), processes)
-            )
-        wall[workers] = min(seconds for seconds, _ in measured)
-        cpu[workers] = min((by_role for _, by_role in measured), key=lambda by: sum(by.values()))
+    def timed(workers: int, processes: Mapping[str, tuple[int, ...]], client=None) -> None:
+        shutil.rmtree(scratch / "rows", ignore_errors=True)  # every run done again
+        run = functools.partial(sweep, spec, scratch, client=client, progress=False)
+        measured[workers].append(measure(run, processes))
 
     try:
-        least(0, {"client": (os.getpid(),), "workers": ()})
-        for workers in (1, 2):
-            with dask_client(workers=workers) as client:
-                warm = [client.submit(run_case, spec, 0, 0, 0, pure=False) for _ in range(2)]
-                client.gather(warm)  # the kernels loaded (a task each, on two workers)
-                least(workers, cluster_processes(client), client)
+        # the three sweeps in turn, each repeat: the machine's load drifts over minutes
+        for _ in range(repeats):
+            timed(0, {"client": (os.getpid(),)})
+            for workers in (1, 2):
+                with dask_client(workers=workers) as client:
+                    warm = [client.submit(run_case, spec, 0, 0, 0, pure=False) for _ in range(2)]
+                    client.gather(warm)  # the kernels loaded (a task each, on two workers)
+                    timed(workers, cluster_processes(client), client)
     finally:
         shutil.rmtree(scratch, ignore_errors=True)
+    wall = {workers: min(seconds for seconds, _ in runs) for workers, runs in measured.items()}
+    cpu = {
+        workers: min((by_role for _, by_role in runs), key=lambda by: sum(by.values()))
+        for workers, runs in measured.items()
+    }
     return SweepThroughput(
         robot,
         controller,
