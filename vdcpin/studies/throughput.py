@@ -19,8 +19,8 @@ each with its target, judged on CPU:
   the throughput ratio if the cores were the sweep's alone and never idle: 2.0 when a second
   worker adds no cost (target at least 1.7). It does not see a worker waiting for its next task;
   the wall-clock ratio, kept beside it, does (and sees the machine's other load too). It can
-  exceed 2: the event loops' idle cost (measured: 5 % of a core in this process, 2 % in a
-  worker) is per second, and the two-worker sweep is over sooner.
+  exceed 2: the event loops' idle cost (measured: 1.25 % of a core for a one-worker cluster)
+  is per second, and the two-worker sweep is over sooner.
 
 The workers are started and warmed (one run each, so that the compiled kernels are loaded)
 before anything is measured: a cluster's start-up is paid once per study, not per task. The
