@@ -74,6 +74,12 @@ def register(commands: argparse._SubParsersAction) -> None:
         default=3.0,
         help="simulated seconds of each run of the sweep benchmark (a sweep spec's default)",
     )
+    parser.add_argument(
+        "--sweep-repeats",
+        type=count,
+        default=3,
+        help="times each sweep of the sweep benchmark runs, in turn (the least counts)",
+    )
     parser.add_argument("--budget", type=positive, default=0.1, help="seconds per repeat")
     parser.add_argument(
         "--rtf-duration", type=positive, default=10.0, help="simulated seconds of the paper's case"
@@ -101,7 +107,9 @@ def run(args: argparse.Namespace) -> int:
     if "sweep" in parts:
         from vdcpin.studies.throughput import bench_sweep  # Dask only when asked
 
-        figures = bench_sweep(runs=args.sweep_runs, duration=args.sweep_duration)
+        figures = bench_sweep(
+            runs=args.sweep_runs, duration=args.sweep_duration, repeats=args.sweep_repeats
+        )
         print(figures.text())
         report["sweep"] = figures.to_dict()
     if args.json:

@@ -72,10 +72,10 @@ def test_the_command_counts_the_runs_cpu_in_the_workers_and_writes_its_figures(t
     alone = time.process_time() - started  # the runs' own CPU, measured here
     path = tmp_path / "bench.json"
     argv = ["bench", "sweep", "--sweep-runs", str(runs), "--sweep-duration", str(duration)]
-    assert main([*argv, "--json", str(path)]) == 0
+    assert main([*argv, "--sweep-repeats", "1", "--json", str(path)]) == 0
     out = capsys.readouterr().out
     sweep = json.loads(path.read_text())["sweep"]
-    assert (sweep["runs"], sweep["duration"]) == (runs, duration)
+    assert (sweep["runs"], sweep["duration"], sweep["repeats"]) == (runs, duration, 1)
     for workers in ("one_worker", "two_workers"):
         cpu = sweep[f"{workers}_cpu_by_role"]
         assert sweep[f"{workers}_cpu_s"] == pytest.approx(sum(cpu.values()))
