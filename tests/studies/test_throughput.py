@@ -89,3 +89,12 @@ def test_the_command_counts_the_runs_cpu_in_the_workers_and_writes_its_figures(t
     )
     assert f"{100 * sweep['overhead_share']:.1f} % of a run, target <= 5 %" in out
     assert f"{sweep['speedup']:.2f}x, target >= 1.7x" in out
+
+
+def test_an_idle_local_cluster_costs_little_cpu():
+    with dask_client(workers=1) as client:
+        processes = cluster_processes(client)
+        client.run(busy, 0.0)  # started and answering
+        wall, by_role = measure(lambda: time.sleep(4.0), processes)
+    # 1.25-1.5 % of a core measured with LOCAL_CLUSTER_CONFIG, 7 % with Dask's defaults
+    assert sum(by_role.values()) <= 0.0225 * wall
