@@ -35,7 +35,7 @@ def test_a_busy_task_is_charged_to_the_worker_that_ran_it_and_no_process_twice()
         other = next(p for p in processes["workers"] if p != pid)
         client.run(busy, 0.0)  # this module imported on every worker, before the clock
         before = cpu_seconds((pid,)), cpu_seconds((other,))
-        wall, by_role = measure(
+        _, by_role = measure(
             lambda: client.submit(busy, BUSY, workers=[address], pure=False).result(), processes
         )
         ran, idle = cpu_seconds((pid,)) - before[0], cpu_seconds((other,)) - before[1]

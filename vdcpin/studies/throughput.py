@@ -7,8 +7,7 @@ the row writing, the in-process sweep, and a ``LocalCluster``'s scheduler and na
 are objects in it), each worker process and anything else the cluster started. Wall time on a
 2-core machine shared with other work would hide the client's and the scheduler's share on the
 idle core beside a single worker, and charge another program's load to the sweep; CPU time
-does neither. Two figures,
-each with its target, judged on CPU:
+does neither. Two figures, each with its target, judged on CPU:
 
 - **Per-task overhead**: ``(C1 - C0) / C0``, with ``C0`` the CPU of the in-process sweep and
   ``C1`` that of all processes of the one-worker sweep: what scheduling, serialisation, the round
