@@ -29,6 +29,10 @@ RESULTS = pd.DataFrame(
 )
 
 
+def refuse(constant):
+    raise AssertionError(f"the page's JSON holds {constant}")
+
+
 def test_the_sweep_report_counts_the_failed_and_marks_the_best_median(tmp_path):
     summary = summarise(RESULTS, reference="ct")
     path = write_sweep_report(
@@ -58,8 +62,9 @@ def test_the_sweep_report_counts_the_failed_and_marks_the_best_median(tmp_path):
     assert page.classes[row + 4] == ""
     errors = cells.index("first run") + 1
     assert cells[errors:] == ["ValueError: a bad case", "1", "k5"]
-    data = json.loads(page.json)
+    data = json.loads(page.json, parse_constant=refuse)  # strict: the infinite p95 is null
     assert data["spec"]["seed"] == 4 and len(data["summary"]) == 2
+    assert data["summary"][0]["p95"] is None
 
 
 def test_the_runs_that_raised_are_one_row_per_error_the_most_frequent_first(tmp_path):

@@ -16,12 +16,21 @@ from vdcpin.studies.throughput import SweepThroughput, cluster_processes, cpu_se
 BUSY = 0.5  # s of CPU the task spends
 
 
-def busy(seconds: float) -> float:
-    """Spin until this thread's own CPU clock has advanced ``seconds``; return it, s."""
-    start = time.thread_time()
-    while time.thread_time() - start < seconds:
-        pass
-    return time.thread_time() - start
+def _spinner():
+    """A function that spins until this thread's own CPU clock has advanced ``seconds`` and
+    returns that, s: made here, not at module level, so that Dask sends it by value (a worker
+    cannot import this module: tests/ is not installed)."""
+
+    def spin(seconds: float) -> float:
+        start = time.thread_time()
+        while time.thread_time() - start < seconds:
+            pass
+        return time.thread_time() - start
+
+    return spin
+
+
+busy = _spinner()
 
 
 def test_a_busy_task_is_charged_to_the_worker_that_ran_it_and_no_process_twice():
@@ -33,7 +42,7 @@ def test_a_busy_task_is_charged_to_the_worker_that_ran_it_and_no_process_twice()
         assert len(processes["workers"]) == 2 and os.getpid() not in processes["workers"]
         address, pid = next(iter(client.run(os.getpid).items()))
         other = next(p for p in processes["workers"] if p != pid)
-        client.run(busy, 0.0)  # this module imported on every worker, before the clock
+        client.run(busy, 0.0)  # every worker warmed, before the clock
         before = cpu_seconds((pid,)), cpu_seconds((other,))
         _, by_role = measure(
             lambda: client.submit(busy, BUSY, workers=[address], pure=False).result(), processes

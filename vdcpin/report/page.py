@@ -5,10 +5,11 @@ from __future__ import annotations
 
 import base64
 import html
-import json
 import math
 from collections.abc import Sequence
 from pathlib import Path
+
+from ..result import strict_json
 
 STYLE = """
 body { font-family: system-ui, sans-serif; margin: 2em auto; padding: 0 1em; max-width: 80em;
@@ -120,7 +121,7 @@ def write_page(path: Path, title: str, sections: Sequence[tuple[str, str]], data
         for heading, content in sections
     )
     # a script's text is not HTML: entities stay as written, so <, > and & go as JSON escapes
-    text = json.dumps(data).translate({ord(c): f"\\u{ord(c):04x}" for c in "<>&"})
+    text = strict_json(data).translate({ord(c): f"\\u{ord(c):04x}" for c in "<>&"})
     body += f"<script type='application/json' id='data'>{text}</script>"
     page = (
         "<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'>"
