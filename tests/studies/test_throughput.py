@@ -48,8 +48,9 @@ def test_a_busy_task_is_charged_to_the_worker_that_ran_it_and_no_process_twice()
             lambda: client.submit(busy, BUSY, workers=[address], pure=False).result(), processes
         )
         ran, idle = cpu_seconds((pid,)) - before[0], cpu_seconds((other,)) - before[1]
-    # the spin, plus the worker's event loop (2 % of a core measured) over about 0.6 s
-    assert BUSY <= ran <= 1.2 * BUSY
+    # the spin, plus the worker's event loop (2 % of a core measured) over about 0.6 s; the
+    # process's CPU is counted in 10 ms clock ticks (0.4999999 s measured once for the spin)
+    assert BUSY - 0.01 <= ran <= 1.2 * BUSY
     assert idle < 0.1 * BUSY and by_role["client"] < 0.2 * BUSY  # waited, not spun
     assert by_role["workers"] == pytest.approx(ran + idle, abs=0.03)  # 10 ms clock ticks
 
