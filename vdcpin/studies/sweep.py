@@ -221,13 +221,10 @@ class SweepSpec:
 
 def _inputs(robot_spec: RobotSpec, controller_spec: ControllerSpec) -> dict[str, dict[str, str]]:
     robot = robot_spec.load()
-    gains = controller_spec.gains
-    if gains is not None:
-        gains = gains.replace("{robot}", robot.name)
-    elif controller_spec.name.partition("+")[0] in BASELINE_CLASSES:
-        gains = find_baselines_file(robot)
-    else:
-        gains = find_gains_file(robot)
+    gains = _gains_path(controller_spec, robot)
+    if gains is None:
+        found = find_baselines_file if _baseline(controller_spec) else find_gains_file
+        gains = found(robot)
     files = {"urdf": robot.urdf_path, "gains": gains}
     if robot.elasticity.source != "defaults":
         files["sidecar"] = robot.elasticity.source
@@ -334,13 +331,24 @@ def run_case(spec: SweepSpec, robot: int, controller: int, case: int) -> dict:
 
 def _gains(spec: ControllerSpec, robot) -> object | None:
     """The gains of ``spec``'s file for ``robot`` (``{robot}`` in the path: the robot's name)."""
-    if spec.gains is None:
+    path = _gains_path(spec, robot)
+    if path is None:
         return None
-    path = spec.gains.replace("{robot}", robot.name)
-    base = spec.name.partition("+")[0]
-    if base in BASELINE_CLASSES:
+    base = _baseline(spec)
+    if base is not None:
         return read_baseline_gains(robot, BASELINE_CLASSES[base], path)
     return load_gains(path, robot)
+
+
+def _gains_path(spec: ControllerSpec, robot) -> str | None:
+    """``spec``'s gains file for ``robot`` (``{robot}`` replaced), ``None`` if it names none."""
+    return None if spec.gains is None else spec.gains.replace("{robot}", robot.name)
+
+
+def _baseline(spec: ControllerSpec) -> str | None:
+    """The baseline ``spec`` runs (its name without ``+ekf``), ``None`` for VDC."""
+    base = spec.name.partition("+")[0]
+    return base if base in BASELINE_CLASSES else None
 
 
 _FACTORS = pa.list_(pa.float64())
@@ -426,9 +434,10 @@ def sweep(
     rows = Path(out) / "rows"
     rows.mkdir(parents=True, exist_ok=True)
     keys = {run: spec.key(*run) for run in spec.runs()}
-    done = {part.stem for part in rows.glob("*.parquet")} & set(keys.values())
+    wanted = set(keys.values())
+    done = {part.stem for part in rows.glob("*.parquet")} & wanted
     if retry_failed:
-        table = read_table(out, set(keys.values()))
+        table = read_table(out, wanted)
         done -= set(table.loc[table["error"].notna(), "key"])
     missing = [run for run, key in keys.items() if key not in done]
     total = len(spec.runs())
@@ -444,7 +453,7 @@ def sweep(
             bar.update(1)
     finally:  # interrupted too: the table of the rows done
         bar.close()
-        table = read_table(out, set(keys.values()))
+        table = read_table(out, wanted)
         _write_results(table, Path(out) / "results.parquet", spec)
     return table
 
