@@ -86,11 +86,13 @@ def test_the_command_counts_the_runs_cpu_in_the_workers_and_writes_its_figures(t
     out = capsys.readouterr().out
     sweep = json.loads(path.read_text())["sweep"]
     assert (sweep["runs"], sweep["duration"], sweep["repeats"]) == (runs, duration, 1)
-    for workers in ("one_worker", "two_workers"):
+    for workers, count in (("one_worker", 1), ("two_workers", 2)):
         cpu = sweep[f"{workers}_cpu_by_role"]
         assert sweep[f"{workers}_cpu_s"] == pytest.approx(sum(cpu.values()))
-        assert cpu["workers"] >= 0.8 * alone  # the runs were done there, and counted
-    assert sweep["in_process_cpu_s"] >= 0.8 * alone
+        # the runs were done there, and counted: each process's CPU is read in 10 ms clock
+        # ticks, so up to one short per worker (0.150 s against 0.161 once, of 0.2 s of runs)
+        assert cpu["workers"] >= 0.8 * alone - 0.01 * count
+    assert sweep["in_process_cpu_s"] >= 0.8 * alone - 0.01
     assert sweep["overhead_share"] == pytest.approx(
         sweep["one_worker_cpu_s"] / sweep["in_process_cpu_s"] - 1
     )
