@@ -11,7 +11,18 @@ from importlib.metadata import version
 
 from vdcpin.exceptions import VdcpinError
 
-from . import bench, compare, demo, init_elastic, init_gains, reproduce, sweep, tune, view
+from . import (
+    bandwidth,
+    bench,
+    compare,
+    demo,
+    init_elastic,
+    init_gains,
+    reproduce,
+    sweep,
+    tune,
+    view,
+)
 from .help import OneLineErrors
 from .launch import INTERRUPTED
 
@@ -28,7 +39,18 @@ def build_parser() -> argparse.ArgumentParser:
     parser = OneLineErrors(prog="vdcpin", description=DESCRIPTION)
     parser.add_argument("--version", action="version", version=f"vdcpin {version('vdcpin')}")
     commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
-    for module in (reproduce, compare, tune, sweep, demo, init_elastic, init_gains, bench, view):
+    for module in (
+        reproduce,
+        compare,
+        tune,
+        sweep,
+        demo,
+        init_elastic,
+        init_gains,
+        bandwidth,
+        bench,
+        view,
+    ):
         module.register(commands)
     return parser
 

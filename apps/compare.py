@@ -92,9 +92,30 @@ def register(commands: argparse._SubParsersAction) -> None:
         default=defaults.after,
         help="start of the after-transient window, s (default: 1, or half a run of 2 s or less)",
     )
-    parser.add_argument("--phi-noise", type=non_negative, default=0.0, help="encoder noise, rad")
-    parser.add_argument(
-        "--dphi-noise", type=non_negative, default=0.0, help="velocity noise, rad/s"
+    sensing = parser.add_argument_group(
+        "motor encoders (default: 18 bits per turn and 0.01 rad/s velocity noise, as a real "
+        "arm's; 0 for all three: ideal)"
+    )
+    sensing.add_argument(
+        "--phi-noise",
+        type=non_negative,
+        default=defaults.phi_noise,
+        help="encoder noise before quantisation, rad (standard deviation)",
+    )
+    sensing.add_argument(
+        "--dphi-noise",
+        type=non_negative,
+        default=defaults.dphi_noise,
+        help="velocity noise, rad/s (standard deviation)",
+    )
+    sensing.add_argument(
+        "--phi-resolution",
+        type=non_negative,
+        default=defaults.phi_resolution,
+        help="encoder quantisation step, rad",
+    )
+    sensing.add_argument(
+        "--noise-seed", type=int, default=defaults.noise_seed, help="seed of the encoder noise"
     )
     parser.add_argument(
         "--torque-limit",
@@ -191,6 +212,8 @@ def run(args: argparse.Namespace) -> int:
         baseline_gains=args.baseline_gains,
         phi_noise=args.phi_noise,
         dphi_noise=args.dphi_noise,
+        phi_resolution=args.phi_resolution,
+        noise_seed=args.noise_seed,
         torque_limit=_numbers(args.torque_limit),
         log_every=args.log_every,
         hold=args.hold,

@@ -131,11 +131,13 @@ def test_the_ekf_starts_exactly_at_the_estimate_it_is_given():
 
 def test_compare_starts_on_the_trajectory_when_asked():
     """Nothing to settle (the settling time is null, with its reason) and a tracking error
-    below 3.2e-4 of a start from rest's (0.3 s, VDC on full state; 2.2e-4 measured)."""
+    below 3.2e-4 of a start from rest's (0.3 s, VDC on full state, ideal encoders; 2.2e-4
+    measured)."""
     robot = vdcpin.load_robot("paper_2dof")
+    ideal = {"dphi_noise": 0.0, "phi_resolution": 0.0}
     entries = {
         start: compare(
-            robot, ComparisonSettings(controllers=("vdc",), duration=0.3, start=start)
+            robot, ComparisonSettings(controllers=("vdc",), duration=0.3, start=start, **ideal)
         ).report["controllers"]["vdc"]
         for start in ("rest", "on-trajectory")
     }

@@ -22,7 +22,7 @@ from .metrics import STARTS_ON_REFERENCE, report_entry, transient_end
 from .plots import plot_topic
 from .result import Result, strict_json
 from .robot import Robot
-from .sensors import Sensors
+from .sensors import ENCODER_RESOLUTION, VELOCITY_NOISE, Sensors
 from .simulation import control_ticks, simulate
 from .trajectories import Trajectory, default_excitation, paper_trajectory
 from .vdc.gains import link_names, load_gains
@@ -55,8 +55,13 @@ class ComparisonSettings:
         band: Settling band, rad.
         after: Start of the after-transient window, s; ``None``: 1 s, or half a run of 2 s
             or less (:func:`vdcpin.metrics.transient_end`).
-        phi_noise: Motor encoder noise, rad (standard deviation).
-        dphi_noise: Motor velocity noise, rad/s.
+        phi_noise: Motor encoder noise, rad (standard deviation), before quantisation.
+        dphi_noise: Motor velocity noise, rad/s; by default
+            :data:`~vdcpin.sensors.VELOCITY_NOISE`.
+        phi_resolution: Motor encoder quantisation step, rad; by default
+            :data:`~vdcpin.sensors.ENCODER_RESOLUTION` (0: none). Set both to 0 for ideal
+            encoders.
+        noise_seed: Seed of the encoder noise (the same sequence for every controller).
         torque_limit: Motor torque limits, N·m (N): one number or one per joint, at most the
             robot's own (:func:`vdcpin.simulation.simulate`), applied to every run and told
             to the controllers; ``None``: the robot's own. ``inf`` (no limit, where the robot
@@ -92,7 +97,9 @@ class ComparisonSettings:
     band: float = 1.15e-3
     after: float | None = None
     phi_noise: float = 0.0
-    dphi_noise: float = 0.0
+    dphi_noise: float = VELOCITY_NOISE
+    phi_resolution: float = ENCODER_RESOLUTION
+    noise_seed: int = 0
     torque_limit: float | tuple[float, ...] | None = None
     gains: str | None = None
     baseline_gains: str | None = None
@@ -166,6 +173,8 @@ def compare(
         sensors = Sensors(
             phi_noise=settings.phi_noise,
             dphi_noise=settings.dphi_noise,
+            phi_resolution=settings.phi_resolution,
+            seed=settings.noise_seed,
             faults=settings.sensor_faults,
         )
         try:

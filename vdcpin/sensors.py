@@ -7,6 +7,7 @@ them with NaN and show that the observer-based loop never reads them.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -39,6 +40,15 @@ class Measurement:
     def y(self) -> np.ndarray:
         """The motor-side measurement vector :math:`y = [\\phi; \\dot\\phi]` (paper eq. 29)."""
         return np.concatenate([self.phi, self.dphi])
+
+
+#: The motor encoders ``vdcpin compare`` and the studies read by default (:class:`Sensors` alone
+#: is ideal): 18 bits per turn after the gear, a quantisation step of 2π / 2¹⁸ = 2.4×10⁻⁵ rad,
+#: as the absolute joint encoders of industrial and collaborative arms give, rad.
+ENCODER_RESOLUTION = 2.0 * math.pi / 2**18
+#: The noise of the motor velocity they give, rad/s: a 1 kHz difference of two positions
+#: quantised independently, σ = Δ / (√6 · 1 ms) = 9.8×10⁻³ rad/s, rounded.
+VELOCITY_NOISE = 1e-2
 
 
 class Sensors:

@@ -146,7 +146,7 @@ def _closed_form_deviation(robot: vdcpin.Robot, dt: float) -> float:
     trajectory = Sinusoid(q0 + 0.1, 0.05 * np.ones(n), 0.5 * np.ones(n), np.zeros(n))
     result = vdcpin.simulate(
         robot,
-        FeedbackLinearisation(robot, dt=dt),
+        FeedbackLinearisation(robot, FLGains(np.full(n, p)), dt=dt),
         trajectory,
         duration=0.6,
         control_dt=dt,
@@ -200,7 +200,8 @@ def test_each_holds_a_posture_under_gravity_with_the_deflection_the_springs_impl
 
 def test_the_gains_have_their_own_blocks_and_defaults(tmp_path):
     robot = vdcpin.load_robot("paper_2dof")
-    assert np.all(load_baseline_gains(robot, "fl").poles == 20.0)  # not the ct-pd block
+    fl = load_baseline_gains(robot, "fl")  # not the ct-pd block: the defaults
+    np.testing.assert_array_equal(fl.poles, FeedbackLinearisation.default_gains(robot).poles)
     path = tmp_path / "arm.baselines.yaml"
     path.write_text("fl: {poles: [12.0, 18.0]}\ntorque-pd: {B_ratio: 0.25}\n")
     np.testing.assert_array_equal(load_baseline_gains(robot, "fl", path).poles, [12.0, 18.0])
@@ -218,16 +219,26 @@ def test_the_gains_have_their_own_blocks_and_defaults(tmp_path):
         load_baseline_gains(robot, "sp", path)
 
 
-#: RMS of |e| from 1 s on, rad, of a 3 s `vdcpin compare` run, measured with the zero-order
-#: and the extrapolated hold, full state and on the indirect EKF (the EKF's within 1 % of full
-#: state, or better: fl 7.3e-5 / 4.6e-5 extrapolated); each bound 1.5 times the larger.
+#: RMS of |e| from 1 s on, rad, of a 3 s `vdcpin compare` run (its defaults: the matched gains
+#: and real encoders), measured with the zero-order and the extrapolated hold, full state and on
+#: the indirect EKF; each bound 1.5 times its figure.
 TRACKING = {
     "paper_2dof": {
-        "fl": (7.9e-3, 1.06e-4),
-        "sp": (1.4e-4, 1.0e-4),
-        "torque-pd": (6.33e-5, 3.9e-6),
+        "fl": (1.22e-4, 5.67e-6),
+        "fl+ekf": (1.76e-4, 1.22e-4),
+        "sp": (5.92e-5, 4.27e-5),
+        "sp+ekf": (1.35e-4, 1.28e-4),
+        "torque-pd": (9.42e-5, 8.94e-5),
+        "torque-pd+ekf": (1.24e-4, 1.21e-4),
     },
-    "ur5": {"fl": (5.4e-3, 7.0e-5), "sp": (2.39e-4, 1.62e-4), "torque-pd": (9.6e-5, 6.2e-6)},
+    "ur5": {
+        "fl": (1.53e-4, 4.39e-5),
+        "fl+ekf": (2.81e-4, 2.26e-4),
+        "sp": (1.94e-4, 1.38e-4),
+        "sp+ekf": (3.24e-4, 2.94e-4),
+        "torque-pd": (1.73e-4, 1.52e-4),
+        "torque-pd+ekf": (2.47e-4, 2.34e-4),
+    },
 }
 
 
@@ -235,11 +246,10 @@ TRACKING = {
 @pytest.mark.parametrize("name", list(TRACKING))
 def test_each_tracks_with_full_state_and_on_the_ekf(name, hold):
     robot = vdcpin.load_robot(name)
-    controllers = tuple(f"{c}{s}" for c in TRACKING[name] for s in ("", "+ekf"))
     report = compare(
-        robot, ComparisonSettings(controllers=controllers, duration=3.0, hold=hold)
+        robot, ComparisonSettings(controllers=tuple(TRACKING[name]), duration=3.0, hold=hold)
     ).report["controllers"]
     column = 0 if hold == "zoh" else 1
     for controller, entry in report.items():
-        bound = 1.5 * TRACKING[name][controller.removesuffix("+ekf")][column]
+        bound = 1.5 * TRACKING[name][controller][column]
         assert np.linalg.norm(entry["rms_after"]) < bound, controller

@@ -397,5 +397,6 @@ def test_a_filter_that_diverges_says_which_mode_and_what_to_change():
     assert "fastest spring mode (3873 Hz)" in message and "omega h = 6.08" in message
     assert "raise substeps" in message and info.value.field == "substeps"
     # Stopped within its first ticks, what it logged kept: 5 ticks in earlier sessions, 6 with
-    # pin 4.1.0 and numpy 2.4.6 (a diverging filter's last digits decide).
-    assert info.value.signals.diverged and 5 <= len(info.value.signals["t"]) <= 6
+    # pin 4.1.0 and numpy 2.4.6 (a diverging filter's last digits decide), 4 with the matched
+    # default gains (VDC at 40 rad/s here, 20 before).
+    assert info.value.signals.diverged and 4 <= len(info.value.signals["t"]) <= 6

@@ -50,7 +50,7 @@ def test_a_diverged_run_gets_the_penalty_and_any_run_that_stays_beats_it(robot):
 
 
 def test_riding_the_torque_limit_is_penalised_by_its_share_of_ticks(robot):
-    limited = with_elasticity(robot, torque_limit=[40.0, 12.0])
+    limited = with_elasticity(robot, torque_limit=[80.0, 24.0])  # 34 % of the ticks saturated
     objective = Objective(duration=1.0)
     score = score_run(limited, "ct-pd-stable", None, training_motion(limited, 1.0), objective)
     assert 0.0 < score.saturated < 1.0

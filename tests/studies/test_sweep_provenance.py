@@ -49,11 +49,12 @@ def test_a_gains_file_whose_contents_change_is_run_again_and_the_stale_rows_left
     the rows of the contents read now."""
     gains = tmp_path / "pd.yaml"
     shipped = yaml.safe_load((bundled_robots_dir() / "paper_2dof.baselines.yaml").read_text())
-    gains.write_text(yaml.safe_dump(shipped))  # pd-gravity takes the ct-pd block's gains
+    shipped["pd-gravity"] = shipped.pop("ct-pd")  # the paper's CT+PD gains for pd-gravity
+    gains.write_text(yaml.safe_dump(shipped))
     spec = SweepSpec.parse({**SPEC, "controllers": [{"name": "pd-gravity", "gains": str(gains)}]})
     out = tmp_path / "out"
     first = sweep(spec, out, progress=False)
-    shipped["ct-pd"]["K_p"] = [2.0 * x for x in shipped["ct-pd"]["K_p"]]
+    shipped["pd-gravity"]["K_p"] = [2.0 * x for x in shipped["pd-gravity"]["K_p"]]
     gains.write_text(yaml.safe_dump(shipped))
     second = sweep(spec, out, progress=False)
     assert len(second) == 2 and set(first["key"]).isdisjoint(second["key"])

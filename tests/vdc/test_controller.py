@@ -262,7 +262,7 @@ def test_the_rate_fed_forward_is_the_rate_of_the_projected_step_at_a_bound():
     feeds into the rates of tau_od is the finite difference of the estimate, (bound -
     theta) / dt, half of rho s, not the unclipped rho s (eq. 10)."""
     robot = vdcpin.load_robot("panda")
-    rng = np.random.default_rng(5)
+    rng = np.random.default_rng(6)  # 16 estimates moving, none past a bound in one step
     state, reference = random_inputs(robot.model, rng)
     dt = 1e-3
     probe = VDCController(robot, dt=dt)

@@ -42,11 +42,13 @@ def test_defaults_follow_the_documented_rules():
     model = robot.model
     mass = pin.crba(model, model.createData(), pin.neutral(model))
     effective = 1.0 / np.linalg.inv(np.triu(mass) + np.triu(mass, 1).T).diagonal()
-    np.testing.assert_allclose(gains.joints.k_p, 100 * effective)
+    c = 0.3 * np.sqrt(robot.stiffness / effective).min() / 20.0  # the table's rates: 20 rad/s
+    np.testing.assert_allclose(gains.joints.k_p, 100 * c * effective)
+    np.testing.assert_allclose(gains.joints.k_I, 2500 * c**2 * effective)
     np.testing.assert_allclose(gains.joints.t_s_upper, 0.25 * gains.joints.k_I)
-    np.testing.assert_allclose(gains.joints.lam_tau, 50 / robot.stiffness)
+    np.testing.assert_allclose(gains.joints.lam_tau, 50 * c / robot.stiffness)
     masses = [model.inertias[j].mass for j in range(1, model.njoints)]
-    np.testing.assert_allclose(gains.k_B[:, 0], 3 * np.array(masses))
+    np.testing.assert_allclose(gains.k_B[:, 0], 3 * c * np.array(masses))
 
 
 def test_link_names_are_the_urdf_links():

@@ -23,8 +23,7 @@ class Baseline:
     """Shared parts: the robot's model and parameters, gains, period.
 
     A subclass names itself (``name``, its block in a baselines file), its gains (``Gains``,
-    a dataclass of per-joint arrays, and ``default_gains(robot)``), the block it reads when the
-    file has none of its own (``fallback``), and its law (``_torques``).
+    a dataclass of per-joint arrays, and ``default_gains(robot)``) and its law (``_torques``).
 
     Args:
         robot: The robot.
@@ -33,7 +32,6 @@ class Baseline:
     """
 
     name = ""
-    fallback: str | None = None
     Gains: type
 
     def __init__(self, robot: Robot, gains: object | None = None, *, dt: float) -> None:

@@ -72,12 +72,14 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
+from ..bandwidth import bandwidth, matched_pole
 from ..dynamics_rates import RneaRates, flow_rates
 from ..exceptions import ConfigError
 from ..robot import Robot, effective_inertia
 from ..state import JointState
 from ..trajectories import Reference
 from .base import Baseline, desired_torque, motor_reference
+from .rigid import rigid_gains
 
 #: Damping ratio the default fast gains give the spring modes.
 DEFAULT_DAMPING_RATIO = 0.7
@@ -149,7 +151,8 @@ class FeedbackLinearisation(Baseline):
 
     Args:
         robot: The robot (the model the law cancels).
-        gains: :class:`FLGains`; by default the baselines file's ``fl`` block, else 20 rad/s.
+        gains: :class:`FLGains`; by default the baselines file's ``fl`` block, else
+            :meth:`default_gains`.
         dt: Control period, s.
     """
 
@@ -166,9 +169,10 @@ class FeedbackLinearisation(Baseline):
 
     @classmethod
     def default_gains(cls, robot: Robot) -> FLGains:
-        """Poles at 20 rad/s, VDC's :math:`\\lambda`: scale-free, as the law normalises by
-        :math:`M` and :math:`K`."""
-        return FLGains(np.full(robot.nv, 20.0))
+        """The four-fold pole at the matched pole of order 4 (:func:`~vdcpin.bandwidth.
+        matched_pole`, 2.90 :math:`\\omega_b`): scale-free, as the law normalises by :math:`M`
+        and :math:`K`."""
+        return FLGains(np.full(robot.nv, matched_pole(bandwidth(robot), 4)))
 
     def _torques(self, t: float, reference: Reference, state: JointState) -> np.ndarray:
         """Motor torques, N·m."""
@@ -211,15 +215,17 @@ class SingularPerturbation(Baseline):
 
     @classmethod
     def default_gains(cls, robot: Robot) -> SPGains:
-        """:math:`K_p = 400 (I + J)`, :math:`K_v = 60 (I + J)` as the rigid baselines' (the
-        slow model's inertia), and :math:`K_f = 2\\zeta\\omega_f J / K` with :math:`\\zeta`
-        = 0.7 and :math:`\\omega_f = \\sqrt{K(1/J + 1/I)}`, which damps the fast spring mode
+        """:math:`K_p`, :math:`K_v` as the rigid baselines' (:func:`~vdcpin.baselines.rigid.
+        rigid_gains` on the slow model's inertia :math:`I + J`), and :math:`K_f = 2\\zeta
+        \\omega_f J / K` with :math:`\\zeta` = 0.7 and :math:`\\omega_f = \\sqrt{K(1/J + 1/I)}`,
+        which damps the fast spring mode
         :math:`\\ddot\\tau + (K K_f / J)\\dot\\tau + \\omega_f^2 \\tau = K u_s / J` at
         :math:`\\zeta`."""
         total = effective_inertia(robot.model) + robot.motor_inertia
         fast = _fast_mode(robot, robot.motor_inertia)
         K_f = 2.0 * DEFAULT_DAMPING_RATIO * fast * robot.motor_inertia / robot.stiffness
-        return SPGains(400.0 * total, 60.0 * total, K_f)
+        slow = rigid_gains(robot, total)
+        return SPGains(slow.K_p, slow.K_v, K_f)
 
     def _torques(self, t: float, reference: Reference, state: JointState) -> np.ndarray:
         """Motor torques, N·m."""
@@ -250,15 +256,17 @@ class TorqueFeedbackPD(Baseline):
 
     @classmethod
     def default_gains(cls, robot: Robot) -> TorquePDGains:
-        """:math:`B_\\theta = J / 2`; :math:`K_p = 400 (I + B_\\theta)`, :math:`K_v = 60 (I +
-        B_\\theta)` as the rigid baselines', on the scaled motor; :math:`D_\\tau = 2\\zeta
+        """:math:`B_\\theta = J / 2`; :math:`K_p`, :math:`K_v` as the rigid baselines'
+        (:func:`~vdcpin.baselines.rigid.rigid_gains` on :math:`I + B_\\theta`, the scaled
+        motor); :math:`D_\\tau = 2\\zeta
         \\omega_f B_\\theta` with :math:`\\zeta` = 0.7 and :math:`\\omega_f = \\sqrt{K(1/B_\\theta
         + 1/I)}`, the spring mode against the scaled motor."""
         ratio = np.full(robot.nv, 0.5)
         motor = ratio * robot.motor_inertia
         total = effective_inertia(robot.model) + motor
         D_tau = 2.0 * DEFAULT_DAMPING_RATIO * _fast_mode(robot, motor) * motor
-        return TorquePDGains(400.0 * total, 60.0 * total, ratio, D_tau)
+        outer = rigid_gains(robot, total)
+        return TorquePDGains(outer.K_p, outer.K_v, ratio, D_tau)
 
     def _torques(self, t: float, reference: Reference, state: JointState) -> np.ndarray:
         """Motor torques, N·m."""

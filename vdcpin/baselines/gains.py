@@ -10,9 +10,9 @@ joint::
     torque-pd: {K_p: 400.0, B_ratio: 0.5}
 
 The optional ``robot`` must be the robot's name or its URDF's. Keys a block leaves out take
-the baseline's defaults (scaled to the robot, see each class); a baseline without a block reads
-the block it falls back on (the rigid ones: ``ct-pd``, whose gains the paper gives), else its
-defaults. ``vdcpin init-gains --baselines`` writes a file.
+the baseline's defaults (matched to the robot's bandwidth, :mod:`vdcpin.bandwidth`; see each
+class); a baseline without a block takes its defaults. ``vdcpin init-gains --baselines``
+writes a file.
 """
 
 from __future__ import annotations
@@ -58,7 +58,7 @@ def find_baselines_file(robot: Robot) -> Path | None:
 
 
 def read_baseline_gains(robot: Robot, baseline: type, path: str | Path | None = None):
-    """The gains of ``baseline`` (a baseline class: its ``name``, ``Gains``, ``fallback`` and
+    """The gains of ``baseline`` (a baseline class: its ``name``, ``Gains`` and
     ``default_gains``) from a baselines file, else its defaults.
 
     Args:
@@ -78,7 +78,7 @@ def read_baseline_gains(robot: Robot, baseline: type, path: str | Path | None = 
     file = str(path)
     top = check_keys(read_yaml(path, "baselines file"), file, None, ("robot", *BASELINES))
     check_robot(top, file, robot.file_names)
-    block = top.get(baseline.name, top.get(baseline.fallback) if baseline.fallback else None)
+    block = top.get(baseline.name)
     keys = tuple(field.name for field in fields(baseline.Gains))
     entry = check_keys(block, file, None, keys)
     values = {}

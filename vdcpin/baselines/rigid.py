@@ -38,7 +38,8 @@ position that would transmit it.
       \tilde\theta = \phi - K^{-1}g(q_d), \quad \phi_d = q_d + K^{-1}g(q_d)
 
 The time derivatives of :math:`\tau_d` are those of :func:`~vdcpin.baselines.base.desired_torque`.
-Without a block of their own in the baselines file, all four read the ``ct-pd`` block.
+Each reads its own block of a baselines file; without one, its matched defaults
+(:meth:`_Rigid.default_gains`).
 """
 
 from __future__ import annotations
@@ -46,6 +47,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
+from ..bandwidth import bandwidth, matched_pole
 from ..exceptions import ConfigError
 from ..robot import Robot, effective_inertia
 from ..state import JointState
@@ -55,23 +57,31 @@ from .gains import BaselineGains
 
 
 class _Rigid(Baseline):
-    """The four rigid baselines: :class:`~vdcpin.baselines.gains.BaselineGains`, the
-    ``ct-pd`` block by default."""
+    """The four rigid baselines: :class:`~vdcpin.baselines.gains.BaselineGains`."""
 
-    fallback = "ct-pd"
     Gains = BaselineGains
 
     @classmethod
     def default_gains(cls, robot: Robot) -> BaselineGains:
-        """Gains for any robot, scaled to each joint's inertia :math:`I + J`.
+        """Gains matched to the robot's bandwidth :math:`\\omega_b`
+        (:func:`~vdcpin.bandwidth.bandwidth`), scaled to each joint's inertia :math:`I + J`.
 
         :math:`I` is the effective link inertia :math:`1/(M^{-1})_{ii}` at the neutral posture,
-        :math:`J` the motor's: :math:`K_p = 400 (I + J)` (20 rad/s), :math:`K_v = 60 (I + J)`
-        (damping ratio 1.5), :math:`K_d = 20 (I + J)`: close to the paper's CT+PD gains on its
-        arm (1900, 500, 110 for :math:`I + J \\approx 4.2` kg·m²).
+        :math:`J` the motor's. The error dynamics are critically damped at the matched pole
+        :math:`p` of order 2 (:func:`~vdcpin.bandwidth.matched_pole`, 1.69 :math:`\\omega_b`):
+        :math:`K_p = p^2 (I + J)`, :math:`K_v = 2 p (I + J)`, and :math:`K_d = \\omega_b (I +
+        J)`.
         """
-        total = effective_inertia(robot.model) + robot.motor_inertia
-        return BaselineGains(400.0 * total, 60.0 * total, 20.0 * total)
+        return rigid_gains(robot, effective_inertia(robot.model) + robot.motor_inertia)
+
+
+def rigid_gains(robot: Robot, inertia: np.ndarray) -> BaselineGains:
+    """:math:`K_p = p^2 I`, :math:`K_v = 2 p I`, :math:`K_d = \\omega_b I` for the joint
+    inertias ``inertia`` (kg·m²), :math:`p` the matched pole of order 2 at the robot's
+    bandwidth :math:`\\omega_b` (:mod:`vdcpin.bandwidth`)."""
+    omega_b = bandwidth(robot)
+    p = matched_pole(omega_b, 2)
+    return BaselineGains(p**2 * inertia, 2.0 * p * inertia, omega_b * inertia)
 
 
 class ComputedTorquePD(_Rigid):
@@ -85,7 +95,6 @@ class ComputedTorquePD(_Rigid):
     """
 
     name = "ct-pd"
-    fallback = None
 
     def __init__(
         self,

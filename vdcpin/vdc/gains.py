@@ -14,16 +14,19 @@ their URDF joint name (and, optionally, its ``robot``: the robot's name or its U
                lambda_tau: 0.005, k_phi: 200.0}
 
 How to choose them on a new robot (:func:`default_gains` applies these rules, a starting point,
-not a tuning; :math:`M_{ii}` is the effective inertia of joint :math:`i` at the neutral posture,
-:math:`1 / (M^{-1})_{ii}` (the inertia the joint feels with the other joints free, which the
-joint loops see), :math:`m_k` the link's mass, :math:`k` and :math:`I` the joint's stiffness
-and motor inertia):
+not a tuning). Every rate is proportional to the robot's bandwidth :math:`\omega_b`
+(:func:`vdcpin.bandwidth.bandwidth`, the one every controller's defaults are matched to: 20.0
+rad/s on the paper's arm, its Table 3's :math:`\lambda`); the table gives them at
+:math:`\omega_b` = 20 rad/s. :math:`M_{ii}` is the effective inertia of joint :math:`i` at the
+neutral posture, :math:`1 / (M^{-1})_{ii}` (the inertia the joint feels with the other joints
+free, which the joint loops see), :math:`m_k` the link's mass, :math:`k` and :math:`I` the
+joint's stiffness and motor inertia):
 
 =============== ================================== =====================================
 gain            rule                               reason
 =============== ================================== =====================================
-``lambda``      20 1/s                             position error closes at 20 rad/s
-                                                   (paper)
+``lambda``      20 1/s (:math:`\omega_b`)          position error closes at
+                                                   :math:`\omega_b` (paper: 20)
 ``k_p``         100 :math:`M_{ii}` N·m·s/rad       velocity loop at ~100 rad/s
 ``k_I``         2500 :math:`M_{ii}` N·m/rad        integral zero a quarter of that
 ``t_s_lower``,  ∓0.25 rad × ``k_I``                integral saturates after 0.25 rad of
@@ -58,6 +61,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
+from ..bandwidth import bandwidth
 from ..config_file import check_keys, check_names, check_robot, number, read_yaml, shown
 from ..exceptions import ConfigError
 from ..robot import Robot, effective_inertia
@@ -128,21 +132,23 @@ def link_names(model: pin.Model) -> list[str]:
 
 
 def default_gains(robot: Robot) -> VDCGains:
-    """Gains for any robot from the rules of the module docstring."""
+    """Gains for any robot from the rules of the module docstring, every rate scaled by
+    :math:`\\omega_b / 20` rad/s (:func:`vdcpin.bandwidth.bandwidth`)."""
     model = robot.model
     inertia = effective_inertia(model)
-    k_I = 2500.0 * inertia
+    c = bandwidth(robot) / 20.0  # the table's rates are for 20 rad/s
+    k_I = 2500.0 * c**2 * inertia
     ones = np.ones(robot.nv)
     joints = JointGains(
-        lam=20.0 * ones,
-        k_p=100.0 * inertia,
+        lam=20.0 * c * ones,
+        k_p=100.0 * c * inertia,
         k_I=k_I,
         t_s_lower=-0.25 * k_I,
         t_s_upper=0.25 * k_I,
         lam_q=0.5 * ones,
-        lam_phi=10.0 * ones,
-        lam_tau=50.0 / robot.stiffness,
-        k_phi=100.0 * robot.motor_inertia,
+        lam_phi=10.0 * c * ones,
+        lam_tau=50.0 * c / robot.stiffness,
+        k_phi=100.0 * c * robot.motor_inertia,
         k_tau=0.5 * ones,
     )
     k_B = np.zeros((robot.nv, 6))
@@ -150,8 +156,8 @@ def default_gains(robot: Robot) -> VDCGains:
         about_origin = inertia.inertia + inertia.mass * (  # parallel axis: origin of the frame
             inertia.lever @ inertia.lever * np.eye(3) - np.outer(inertia.lever, inertia.lever)
         )
-        k_B[k, :3] = 3.0 * inertia.mass
-        k_B[k, 3:] = 20.0 * np.linalg.eigvalsh(about_origin)[-1]
+        k_B[k, :3] = 3.0 * c * inertia.mass
+        k_B[k, 3:] = 20.0 * c * np.linalg.eigvalsh(about_origin)[-1]
     theta = nominal_parameters(model)
     rho = 5.0 * np.maximum(np.abs(theta), parameter_bands(theta))
     return VDCGains(k_B, rho, ParameterBounds(), joints)

@@ -1,0 +1,38 @@
+"""The tables of the docs are renderings of data in the repository, made with today's code."""
+
+import importlib.util
+import json
+from dataclasses import asdict
+from pathlib import Path
+
+import pytest
+
+from vdcpin.bandwidth import bandwidth
+from vdcpin.result import strict_json
+from vdcpin.robot import load_robot
+
+DOCS = Path(__file__).resolve().parents[1] / "docs"
+
+
+@pytest.fixture(scope="module")
+def baselines_table():
+    spec = importlib.util.spec_from_file_location("baselines_table", DOCS / "baselines_table.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_the_baselines_comparison_is_the_rendering_of_its_data(baselines_table):
+    data = json.loads(baselines_table.DATA.read_text())
+    assert baselines_table.render(data) in (DOCS / "baselines.md").read_text()
+
+
+def test_the_baselines_data_were_made_with_the_defaults_of_today(baselines_table):
+    """Compare's defaults (noise, periods, hold, ...) and each robot's bandwidth, which sets
+    every default gain: a change to either makes the data stale (run docs/baselines_table.py)."""
+    data = json.loads(baselines_table.DATA.read_text())
+    for hold in baselines_table.HOLDS:
+        today = json.loads(strict_json(asdict(baselines_table.settings(hold))))
+        assert data["settings"][hold] == today
+    for name in baselines_table.ROBOTS:
+        assert data["columns"][f"{name} bandwidth"] == bandwidth(load_robot(name))
