@@ -15,6 +15,7 @@ import yaml
 import vdcpin
 from vdcpin.robot_sources import bundled_robots_dir
 from vdcpin.studies import sweep as module
+from vdcpin.studies import tasks
 from vdcpin.studies.provenance import provenance
 from vdcpin.studies.sweep import SweepSpec, sweep
 from vdcpin.studies.tasks import MOTIONS
@@ -111,3 +112,62 @@ def test_a_sweep_scores_on_the_motion_its_spec_names_the_held_out_one_by_default
     np.testing.assert_array_equal(seen[0][0](0.7).q, expected)
     other = MOTIONS[{"held-out": "training", "training": "held-out"}[motion]]
     assert not np.array_equal(seen[0][0](0.7).q, other(robot, SPEC["duration"])[0](0.7).q)
+
+
+def copied_arm(folder) -> dict:
+    """The paper's arm from a copy of its URDF and sidecar in ``folder``, as a spec's robot."""
+    urdf, sidecar = folder / "arm.urdf", folder / "arm.elastic.yaml"
+    urdf.write_text((bundled_robots_dir() / "paper_2dof.urdf").read_text())
+    sidecar.write_text((bundled_robots_dir() / "paper_2dof.elastic.yaml").read_text())
+    return {"source": str(urdf), "elastic": str(sidecar)}
+
+
+#: An edit of each file a run reads that changes its figures: a heavier second link, softer
+#: springs.
+EDITS = {
+    "urdf": ("arm.urdf", '<mass value="4"/>', '<mass value="6"/>'),
+    "sidecar": ("arm.elastic.yaml", "stiffness: 10000.0", "stiffness: 2000.0"),
+}
+
+
+@pytest.mark.parametrize("role", EDITS)
+def test_a_robot_file_whose_contents_change_gets_new_rows_and_the_stale_ones_left_out(
+    tmp_path, role
+):
+    """The URDF or the sidecar edited between two sweeps into one ``--out``: the rows of the
+    contents read before are not in the table, and the rows of the edited contents hash
+    them."""
+    robot = copied_arm(tmp_path)
+    spec = SweepSpec.parse({**SPEC, "robots": [robot]})
+    out = tmp_path / "out"
+    first = sweep(spec, out, progress=False)
+    name, old, new = EDITS[role]
+    path = tmp_path / name
+    path.write_text(path.read_text().replace(old, new))
+    second = sweep(spec, out, progress=False)
+    assert len(second) == 2 and set(first["key"]).isdisjoint(second["key"])
+    digest = hashlib.sha256(path.read_bytes()).hexdigest()
+    assert all(json.loads(i)[role]["sha256"] == digest for i in second["inputs"])
+    assert len(list((out / "rows").glob("*.parquet"))) == 4
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="issue 23: a process keeps the robots it loaded (vdcpin.studies.tasks.RobotSpec.load "
+    "is cached by spec, not by the files' contents): a Dask worker or a session that ran a "
+    "sweep runs the next on the robot as its files were, under the new files' hashes",
+)
+@pytest.mark.parametrize("role", EDITS)
+def test_the_new_rows_of_an_edited_robot_file_run_the_edited_robot(tmp_path, role):
+    """The same process sweeps, the file is edited, it sweeps again: the new rows' figures
+    are those of a fresh process on the edited files."""
+    robot = copied_arm(tmp_path)
+    spec = SweepSpec.parse({**SPEC, "robots": [robot]})
+    sweep(spec, tmp_path / "before", progress=False)
+    name, old, new = EDITS[role]
+    path = tmp_path / name
+    path.write_text(path.read_text().replace(old, new))
+    second = sweep(spec, tmp_path / "out", progress=False)
+    tasks._load.cache_clear()  # what a fresh process knows
+    fresh = sweep(spec, tmp_path / "fresh", progress=False)
+    np.testing.assert_array_equal(second["rms_after"], fresh["rms_after"])
