@@ -102,3 +102,43 @@ def test_a_ctrl_c_while_a_trial_is_asked_comes_after_the_ask():
             done.append("asked")
     assert done == ["asked"]
     assert signal.getsignal(signal.SIGINT) is before
+
+
+def test_two_sweeps_into_one_out_at_once_and_one_killed_leave_every_row_once(
+    tmp_path, monkeypatch
+):
+    """Two ``vdcpin sweep`` processes on one spec and ``--out`` at the same time, running the
+    same rows; one killed (SIGKILL) once rows are written: the other ends well with every
+    row once, each readable, and a sweep started again has nothing left to run."""
+    from vdcpin.studies import sweep as module
+
+    spec = {"robots": ["paper_2dof"], "controllers": ["pd-gravity"], "cases": 60, "duration": 0.02}
+    path, out = tmp_path / "spec.yaml", tmp_path / "out"
+    path.write_text(yaml.safe_dump(spec))
+    argv = [sys.executable, "-m", "vdcpin.apps.cli", "sweep", str(path), "--workers", "0"]
+    started = [
+        subprocess.Popen(
+            [*argv, "--out", str(out)], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE
+        )
+        for _ in range(2)
+    ]
+    killed, other = started
+    try:
+        end = time.monotonic() + 240.0
+        while len(list((out / "rows").glob("*.parquet"))) < 5:
+            assert killed.poll() is None and time.monotonic() < end
+            time.sleep(0.05)
+        killed.kill()
+        _, stderr = other.communicate(timeout=240)
+    finally:
+        for process in started:
+            process.kill()
+            process.wait()
+    assert other.returncode == 0, stderr.decode()
+    table = pd.read_parquet(out / "results.parquet")
+    keys = {p.stem for p in (out / "rows").glob("*.parquet")}
+    assert len(table) == 60 and set(table["key"]) == keys and table["key"].is_unique
+    assert table["error"].isna().all()
+    monkeypatch.setattr(module, "run_case", lambda *run: pytest.fail(f"ran {run[1:]} again"))
+    again = module.sweep(module.SweepSpec.parse(spec), out, progress=False)
+    assert again["key"].tolist() == table["key"].tolist()

@@ -280,3 +280,25 @@ def test_a_sweep_whose_every_run_raised_counts_them_and_still_writes_its_report(
     table = pd.read_parquet(out / "results.parquet")
     assert len(table) == 4 and table["error"].isna().all() and table["diverged"].eq(False).all()
     assert len(read_page(out / "report.html").images) == 1
+
+
+def test_two_writers_of_one_row_at_once_leave_it_whole(tmp_path, monkeypatch):
+    """Another process writes the same row while this one is writing it (both ran its case):
+    each writes a file of its own, and the row is one of theirs, whole. (With one temporary
+    file for both, the first to rename it took the other's, which then failed.)"""
+    row = {"key": "paper_2dof-vdc-00000-0123456789ab", "robot": "paper_2dof", "case": 0}
+    rows = tmp_path / "rows"
+    rows.mkdir()
+    real, theirs = module.pq.write_table, []
+
+    def meanwhile(table, where):
+        real(table, where)
+        if not theirs:  # ours is written, not yet renamed: theirs, whole
+            theirs.append(where)
+            module._write_row({**row, "controller": "theirs"}, rows)
+
+    monkeypatch.setattr(module.pq, "write_table", meanwhile)
+    module._write_row({**row, "controller": "ours"}, rows)
+    monkeypatch.undo()
+    assert [p.name for p in rows.iterdir()] == [f"{row['key']}.parquet"]
+    assert read_table(tmp_path)["controller"].tolist() == ["ours"]

@@ -39,8 +39,10 @@ from __future__ import annotations
 
 import hashlib
 import json
+import os
 import sys
 import time
+import uuid
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
@@ -389,10 +391,25 @@ SCHEMA = pa.schema(
 
 
 def _write_row(row: dict, rows: Path) -> None:
-    part = rows / f"{row['key']}.parquet"
     table = pa.Table.from_pylist([{name: row.get(name) for name in SCHEMA.names}], schema=SCHEMA)
-    pq.write_table(table, part.with_suffix(".tmp"))
-    part.with_suffix(".tmp").replace(part)  # whole or absent, even if killed while writing
+    _write_whole(rows / f"{row['key']}.parquet", lambda staged: pq.write_table(table, staged))
+
+
+def _write_whole(path: Path, write, *, exclusive: bool = False) -> None:
+    """``write(staged)`` into a temporary file of this writer's own beside ``path``, then rename
+    it ``path``: the file is whole or absent, even if killed while writing or if another
+    process writes the same file at the same time (one temporary file shared by two writers
+    lost one's rows, or mixed them).
+
+    Raises:
+        FileExistsError: ``exclusive`` and ``path`` is there (another writer's, left as it is).
+    """
+    staged = path.with_name(f"{path.name}.{uuid.uuid4().hex}.tmp")  # (mkstemp's mode is 0600)
+    try:
+        write(staged)
+        (os.link if exclusive else os.replace)(staged, path)
+    finally:
+        staged.unlink(missing_ok=True)
 
 
 def read_table(out: Path, keys: set[str] | None = None) -> pd.DataFrame:
@@ -474,7 +491,8 @@ def _write_results(table: pd.DataFrame, path: Path, spec: SweepSpec) -> None:
         "vdcpin.spec": json.dumps(spec.runs_spec(), sort_keys=True),
         "vdcpin.spec_sha256": spec.sha256(),
     }
-    pq.write_table(arrow.replace_schema_metadata({**(arrow.schema.metadata or {}), **made}), path)
+    arrow = arrow.replace_schema_metadata({**(arrow.schema.metadata or {}), **made})
+    _write_whole(path, lambda staged: pq.write_table(arrow, staged))
 
 
 #: The spec a sweep's output directory holds (:func:`sweep`).
@@ -486,19 +504,21 @@ def _claim(out: Path, spec: SweepSpec) -> None:
     same (:meth:`SweepSpec.runs_spec`): a directory holds the rows of one spec."""
     path = out / SPEC_FILE
     mine = json.loads(json.dumps(spec.runs_spec()))
-    if path.is_file():
-        theirs = json.loads(path.read_text())
-        if theirs != mine:
-            differ = sorted(k for k in {*theirs, *mine} if theirs.get(k) != mine.get(k))
-            raise ConfigError(
-                f"{out} holds the rows of another spec (it differs in {', '.join(differ)}): "
-                "give another --out, or remove that directory",
-                file=spec.file,
-                key="out",
-            )
-        return
     out.mkdir(parents=True, exist_ok=True)
-    path.write_text(json.dumps(mine, indent=2, sort_keys=True))
+    text = json.dumps(mine, indent=2, sort_keys=True)
+    try:  # of two sweeps started at once, one claims the directory, the other checks it
+        _write_whole(path, lambda staged: staged.write_text(text), exclusive=True)
+        return
+    except FileExistsError:
+        theirs = json.loads(path.read_text())
+    if theirs != mine:
+        differ = sorted(k for k in {*theirs, *mine} if theirs.get(k) != mine.get(k))
+        raise ConfigError(
+            f"{out} holds the rows of another spec (it differs in {', '.join(differ)}): "
+            "give another --out, or remove that directory",
+            file=spec.file,
+            key="out",
+        )
 
 
 def summarise(table: pd.DataFrame, reference: str | None = None) -> pd.DataFrame:
