@@ -108,7 +108,7 @@ def test_two_sweeps_into_one_out_at_once_and_one_killed_leave_every_row_once(
     tmp_path, monkeypatch
 ):
     """Two ``vdcpin sweep`` processes on one spec and ``--out`` at the same time, running the
-    same rows; one killed (SIGKILL) once rows are written: the other ends well with every
+    same rows; one killed (SIGKILL) half-way: the other ends well with every
     row once, each readable, and a sweep started again has nothing left to run."""
     from vdcpin.studies import sweep as module
 
@@ -125,7 +125,7 @@ def test_two_sweeps_into_one_out_at_once_and_one_killed_leave_every_row_once(
     killed, other = started
     try:
         end = time.monotonic() + 240.0
-        while len(list((out / "rows").glob("*.parquet"))) < 5:
+        while len(list((out / "rows").glob("*.parquet"))) < 30:
             assert killed.poll() is None and time.monotonic() < end
             time.sleep(0.05)
         killed.kill()
