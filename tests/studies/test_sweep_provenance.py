@@ -171,3 +171,21 @@ def test_the_new_rows_of_an_edited_robot_file_run_the_edited_robot(tmp_path, rol
     tasks._load.cache_clear()  # what a fresh process knows
     fresh = sweep(spec, tmp_path / "fresh", progress=False)
     np.testing.assert_array_equal(second["rms_after"], fresh["rms_after"])
+
+
+def test_of_two_sweeps_claiming_one_directory_at_once_the_second_is_refused(tmp_path, monkeypatch):
+    """Another spec's sweep writes ``spec.json`` while this one is writing its own (both found
+    none): this one is refused, theirs is kept."""
+    ours, theirs = SweepSpec.parse(SPEC), SweepSpec.parse({**SPEC, "seed": 4})
+    link = module.os.link
+
+    def meanwhile(staged, path):
+        monkeypatch.setattr(module.os, "link", link)
+        module._claim(tmp_path, theirs)
+        link(staged, path)
+
+    monkeypatch.setattr(module.os, "link", meanwhile)
+    with pytest.raises(vdcpin.ConfigError, match="holds the rows of another spec .* seed"):
+        module._claim(tmp_path, ours)
+    assert json.loads((tmp_path / "spec.json").read_text())["seed"] == 4
+    assert [p.name for p in tmp_path.iterdir()] == ["spec.json"]
