@@ -169,9 +169,9 @@ def arm(folder, name: str, stiffness: float, limits: tuple[float, float] | None)
         side["joints"][joint]["stiffness"] = stiffness
         if limits is not None:
             side["joints"][joint]["torque_limit"] = limits[j]
-    (folder / f"{name}.elastic.yaml").write_text(yaml.safe_dump(side))
-    shutil.copy(bundled_robots_dir() / "paper_2dof.urdf", folder / f"{name}.urdf")
     urdf, sidecar = folder / f"{name}.urdf", folder / f"{name}.elastic.yaml"
+    sidecar.write_text(yaml.safe_dump(side))
+    shutil.copy(bundled_robots_dir() / "paper_2dof.urdf", urdf)
     return {"source": str(urdf), "elastic": str(sidecar)}
 
 
@@ -192,7 +192,8 @@ def test_failures_saturation_and_the_order_of_scores_are_those_of_the_runs(tmp_p
     monkeypatch.setattr(objective, "simulate", spy)
     robots = [arm(tmp_path, "soft", 30.0, None), arm(tmp_path, "limited", 100.0, (60.0, 20.0))]
     spec = {"robots": robots, "controllers": ["ct", "fl"], "cases": 1, "duration": 0.4}
-    table = sweep(SweepSpec.parse({**spec, "motion": "training"}), tmp_path / "out")
+    spec = SweepSpec.parse({**spec, "motion": "training"})
+    table = sweep(spec, tmp_path / "out", progress=False)
     table = table.assign(arm=[Path(robot).stem for robot in table["robot"]])
     row = table.set_index(["arm", "controller"]).to_dict("index")
     assert [stem for stem, _ in runs] == ["limited"] * 2 and table["error"].isna().all()

@@ -32,7 +32,9 @@ refused); a row's key covers the robot's place in the spec and the contents of t
 run reads, so a sweep started again runs only the rows that are missing (and, with
 ``retry_failed``, those that raised), a gains file re-tuned since gets new rows, and the table
 (``results.parquet``, at the end or when interrupted) holds only the rows of the spec and
-files as they are now.
+files as they are now. Every file is written whole, through a temporary file of its writer's
+own: two sweeps of one spec may run into one directory at once, and one killed leaves no half
+row.
 """
 
 from __future__ import annotations
