@@ -108,8 +108,10 @@ def test_two_sweeps_into_one_out_at_once_and_one_killed_leave_every_row_once(
     tmp_path, monkeypatch
 ):
     """Two ``vdcpin sweep`` processes on one spec and ``--out`` at the same time, running the
-    same rows; one killed (SIGKILL) half-way: the other ends well with every
-    row once, each readable, and a sweep started again has nothing left to run."""
+    same rows; one killed (SIGKILL) half-way: the other ends well with every row once, each
+    readable, and a sweep started again has nothing left to run. (Before each writer had a
+    temporary file of its own, 1 of 4 runs of this test failed: the second process lost the
+    file the first had renamed.)"""
     from vdcpin.studies import sweep as module
 
     spec = {"robots": ["paper_2dof"], "controllers": ["pd-gravity"], "cases": 60, "duration": 0.02}

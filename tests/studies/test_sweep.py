@@ -284,8 +284,8 @@ def test_a_sweep_whose_every_run_raised_counts_them_and_still_writes_its_report(
 
 def test_two_writers_of_one_row_at_once_leave_it_whole(tmp_path, monkeypatch):
     """Another process writes the same row while this one is writing it (both ran its case):
-    each writes a file of its own, and the row is one of theirs, whole. (With one temporary
-    file for both, the first to rename it took the other's, which then failed.)"""
+    each writes a file of its own, and the row is whole, the one renamed last. (With one
+    temporary file for both, the first to rename it took the other's, which then failed.)"""
     row = {"key": "paper_2dof-vdc-00000-0123456789ab", "robot": "paper_2dof", "case": 0}
     rows = tmp_path / "rows"
     rows.mkdir()
