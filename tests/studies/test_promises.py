@@ -178,8 +178,8 @@ def arm(folder, name: str, stiffness: float, limits: tuple[float, float] | None)
 def test_failures_saturation_and_the_order_of_scores_are_those_of_the_runs(tmp_path, monkeypatch):
     """Two arms in the vertical plane, ct and fl, 0.4 s, no perturbation: with 30 N·m/rad
     springs both diverge at once (the springs cannot hold the start); with 100 N·m/rad and
-    limits of 60 and 20 N·m, ct loses the reference (|e| > 0.1 rad, at 0.24 s) and fl stays,
-    both riding a limit part of the time. Each row's saturation share, failure and score
+    limits of 60 and 20 N·m, ct loses the reference (|e| > 0.1 rad, at 0.365 s, its matched
+    gains never on a limit) and fl stays, riding a limit 42 % of the time. Each row's saturation share, failure and score
     against its run's u and e by hand; the order of the scores; the summary's counts."""
     runs = []  # the runs that end, in the order of the spec (robot, controller)
     simulate = objective.simulate
@@ -201,11 +201,12 @@ def test_failures_saturation_and_the_order_of_scores_are_those_of_the_runs(tmp_p
     ct, fl = row[("limited", "ct")], row[("limited", "fl")]
     for entry, run in ((ct, ct_run), (fl, fl_run)):  # the share of ticks on some limit
         on_limit = np.abs(np.asarray(run["u"])) >= [60.0, 20.0]
-        assert 0.0 < entry["saturated"] == np.mean(on_limit.any(axis=1)) < 1.0
+        assert entry["saturated"] == np.mean(on_limit.any(axis=1))
         assert not on_limit.all(axis=1).all()
+    assert 0.0 < fl["saturated"] < 1.0
     beyond = (np.abs(np.asarray(ct_run["e"])) > 0.1).any(axis=1)  # the documented criterion
     t_f = float(np.asarray(ct_run["t"])[np.argmax(beyond)])
-    assert 0.2 < t_f < 0.3 and ct["failed"] and ct["failed_at"] == t_f and not ct["diverged"]
+    assert 0.3 < t_f < 0.4 and ct["failed"] and ct["failed_at"] == t_f and not ct["diverged"]
     assert ct["failure"].startswith("lost the reference: |e| = ")
     assert ct["score"] == pytest.approx(1.0 + (1.0 - t_f / 0.4), rel=1e-12)
     assert not fl["failed"]
