@@ -1,4 +1,12 @@
-"""``vdcpin tune --robot R --controller C --trials N``: tune one controller with Optuna."""
+"""``vdcpin tune --robot R --controller C``: tune one controller (and its observer) with Optuna.
+
+The budget is per search dimension: ``--trials-per-gain K`` (default
+:data:`~vdcpin.studies.tuning.TRIALS_PER_DIMENSION`, 10) gives K trials per factor of the
+search space (its gains, and the EKF's Q and R on an observer), so every controller gets the
+same effort per dimension; ``--trials N`` a flat budget instead. Each trial is scored on
+``--plants`` perturbed plants (default 4) with the objective's sensor noise
+(:mod:`vdcpin.studies.objective`).
+"""
 
 from __future__ import annotations
 
@@ -12,27 +20,61 @@ import pandas as pd
 from vdcpin.comparison import controller_names
 from vdcpin.report import write_tuning_report
 from vdcpin.studies.cluster import dask_client
-from vdcpin.studies.objective import Objective
+from vdcpin.studies.objective import Objective, Robustness
 from vdcpin.studies.space import search_space
 from vdcpin.studies.tasks import RobotSpec
-from vdcpin.studies.tuning import default_storage, open_storage, tune
+from vdcpin.studies.tuning import (
+    TRIALS_PER_DIMENSION,
+    budget,
+    default_storage,
+    open_storage,
+    tune,
+)
 
 from .help import DefaultsShown
 
 
 def register(commands: argparse._SubParsersAction) -> None:
     """Add the ``tune`` sub-command."""
-    defaults = Objective()
+    defaults, robust = Objective(), Robustness()
     parser = commands.add_parser(
         "tune",
         formatter_class=DefaultsShown,
-        help="tune a controller's gains with Optuna (the same budget for every one)",
+        help="tune a controller's gains (and its observer's Q, R) with Optuna, on perturbed "
+        "plants (the same budget per search dimension for every one)",
     )
     parser.add_argument("--robot", required=True, help="robot name or path to a .urdf")
     parser.add_argument("--elastic", help="elasticity sidecar (default: found, or defaults)")
     parser.add_argument("--tip", help="end link of the chain, for branching trees")
     parser.add_argument("--controller", required=True, help=controller_names())
-    parser.add_argument("--trials", type=int, default=50, help="the budget (default 50)")
+    trials = parser.add_mutually_exclusive_group()
+    trials.add_argument(
+        "--trials-per-gain",
+        type=int,
+        default=TRIALS_PER_DIMENSION,
+        help="the budget per search dimension: trials = this times the number of factors "
+        f"(gains, and the EKF's Q and R on an observer) (default {TRIALS_PER_DIMENSION})",
+    )
+    trials.add_argument("--trials", type=int, help="a flat budget instead, in trials")
+    parser.add_argument(
+        "--plants",
+        type=int,
+        default=robust.plants,
+        help="perturbed plants each trial is scored on (mean J over them; default "
+        f"{robust.plants}); the held-out score uses as many others",
+    )
+    parser.add_argument(
+        "--plants-seed",
+        type=int,
+        default=robust.plants_seed,
+        help=f"seed of the training plants (default {robust.plants_seed})",
+    )
+    parser.add_argument(
+        "--held-out-seed",
+        type=int,
+        default=robust.held_out_seed,
+        help=f"seed of the held-out plants (default {robust.held_out_seed})",
+    )
     parser.add_argument(
         "--start", help="gains file to start from (default: the files found, or the defaults)"
     )
@@ -74,7 +116,12 @@ def run(args: argparse.Namespace) -> int:
     spec = RobotSpec(args.robot, args.elastic, args.tip)
     robot = spec.load()
     space = search_space(robot, args.controller, start=args.start, low=args.low, high=args.high)
-    print(f"{robot.name}, {args.controller}: {args.trials} trials over")
+    robustness = Robustness(args.plants, args.plants_seed, args.held_out_seed)
+    trials = args.trials if args.trials is not None else budget(space, args.trials_per_gain)
+    print(
+        f"{robot.name}, {args.controller}: {trials} trials ({trials / len(space.factors):.3g} "
+        f"per factor), each on {robustness.plants} perturbed plants, over"
+    )
     for entry in space.describe():
         print(f"  {entry['gain']:<12} x [{entry['low']:g}, {entry['high']:g}] (log-uniform)")
     objective = Objective(
@@ -91,11 +138,12 @@ def run(args: argparse.Namespace) -> int:
             report = tune(
                 spec,
                 args.controller,
-                args.trials,
+                trials,
                 out=out,
                 storage=storage,
                 study_name=args.study_name,
                 objective=objective,
+                robustness=robustness,
                 space=space,
                 client=client,
                 seed=args.seed,
@@ -106,12 +154,17 @@ def run(args: argparse.Namespace) -> int:
         raise
     print(report.summary())
     print(f"wrote {report.gains_file}")
-    for name in ("tune.json", "trials.csv", "history.png"):
+    if report.observer_file is not None:
+        print(f"wrote {report.observer_file}")
+    figures = [out / "history.png", out / "convergence.png"]
+    for name in ("tune.json", "trials.csv"):
         print(f"wrote {out / name}")
+    for figure in figures:
+        print(f"wrote {figure}")
     page = write_tuning_report(
         json.loads((out / "tune.json").read_text()),
         pd.read_csv(out / "trials.csv"),
-        [out / "history.png"],
+        figures,
         out / "report.html",
     )
     print(f"wrote {page}")

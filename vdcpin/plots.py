@@ -258,3 +258,37 @@ def plot_tuning_history(study, path: str | Path, formats: Sequence[str] = ("png"
     axes.set_ylabel("J (< 1: stayed, 1-2: failed)")
     axes.set_title(f"{study.study_name}: {len(study.trials)} trials")
     return _save(axes.figure, path, formats)
+
+
+def plot_tuning_convergence(
+    values: Sequence[float],
+    window: int,
+    path: str | Path,
+    *,
+    title: str,
+    formats: Sequence[str] = ("png",),
+):
+    """The best J so far against the trial number (J on a log axis), the last ``window``
+    trials shaded: the convergence check of :func:`vdcpin.studies.tuning.convergence` looks
+    there.
+
+    Args:
+        values: Each finished trial's J in order, NaN for a failed trial.
+        window: Trials at the end the check looks at.
+        path: File name, without the suffix.
+        title: The figure's title (the study's name).
+        formats: File formats.
+    """
+    finished = np.asarray(values, dtype=float)
+    best = np.fmin.accumulate(np.where(np.isnan(finished), np.inf, finished))
+    figure, axes = plt.subplots(figsize=(6.4, 4.0))
+    trials = np.arange(len(best))
+    axes.step(trials, best, where="post", label="best J so far")
+    axes.plot(trials, finished, ".", color="0.6", label="trial's J")
+    axes.axvspan(len(best) - window - 0.5, len(best) - 0.5, color="0.9", label="checked")
+    axes.set_yscale("log")
+    axes.set_xlabel("trial")
+    axes.set_ylabel("J (< 1: stayed, 1-2: failed)")
+    axes.set_title(f"{title}: {len(best)} trials")
+    axes.legend()
+    return _save(figure, path, formats)

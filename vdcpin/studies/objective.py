@@ -25,6 +25,18 @@ reports it on a held-out run: another excitation inside the joint limits (a diff
 fundamental frequency, four components instead of three), so that gains fitted to one curve
 show it.
 
+**Robust tuning** scores a trial on :attr:`Robustness.plants` perturbed plants (4 by default)
+with the objective's sensor noise (:attr:`Objective.phi_noise`, :attr:`Objective.dphi_noise`):
+plant :math:`i` is drawn with :func:`~vdcpin.studies.perturbation.draw_case` from
+:attr:`Robustness.perturbation` (by default :data:`TUNING_PERTURBATION`, the sweeps' ranges of
+``docs/studies/robustness.yaml``) and the random generator seeded ``(seed, i)``, which then
+seeds that plant's sensor noise: the same plants for every controller and every trial, the
+controller and its observer always knowing the nominal robot. The trial's value is the **mean
+of** :math:`J` over the plants; its 90th percentile (linear interpolation,
+:func:`numpy.percentile`) and the number of failed runs are recorded beside it
+(:class:`PlantsScore`). The held-out score is the same statistic on as many other plants
+(seed :attr:`Robustness.held_out_seed`) on the held-out motion.
+
 Every run is bounded in wall time (:attr:`Objective.wall_time_limit`): by default
 :data:`WALL_TIME_BASE` plus :data:`WALL_TIME_PER_SECOND` per simulated second, far above what a
 run takes, so that only a run that cannot make progress meets it (it raises
@@ -51,6 +63,7 @@ from ..robot import Robot
 from ..sensors import Sensors
 from ..simulation import simulate
 from ..trajectories import Trajectory, default_excitation
+from .perturbation import Perturbation, draw_case, perturbed_robot
 
 #: The default failure criterion: a run whose link error exceeds this on some joint at some tick
 #: has lost the reference, rad.
@@ -61,6 +74,16 @@ WALL_TIME_BASE = 60.0
 #: and panda with vdc-ekf and fl+ekf, measured on 2 cores at a load of 6): 50 times that, for a
 #: loaded machine and a first run that loads its compiled kernels.
 WALL_TIME_PER_SECOND = 10.0
+#: The plants robust tuning draws from by default: the sweeps' ranges
+#: (``docs/studies/robustness.yaml``), without their noise (the objective's is used).
+TUNING_PERTURBATION = Perturbation(
+    mass=0.3,
+    inertia=0.3,
+    payload=(0.0, 2.0),
+    stiffness=0.3,
+    motor_inertia=0.3,
+    motor_friction=(0.5, 2.0),
+)
 
 
 @dataclass(frozen=True)
@@ -162,6 +185,7 @@ def score_run(
     *,
     plant: Robot | None = None,
     seed: int = 0,
+    observer_options: dict | None = None,
 ) -> Score:
     """Run ``controller`` with ``gains`` on ``motion`` and score it.
 
@@ -173,6 +197,8 @@ def score_run(
         objective: How the run is scored.
         plant: The robot simulated, if not ``robot`` (a perturbed plant).
         seed: Seed of the sensors' noise.
+        observer_options: Passed to the observer (the EKF's ``Q`` and ``R``), if the
+            controller has one.
 
     Raises:
         RunTimeLimitExceeded: The run took longer than ``objective.run_time_limit()``.
@@ -180,7 +206,13 @@ def score_run(
     trajectory, start = motion
     baseline = controller.partition("+")[0] in BASELINE_CLASSES
     options = {} if gains is None else {"baseline_gains" if baseline else "gains": gains}
-    setup = make_controller(controller, robot, dt=objective.control_dt, **options)
+    setup = make_controller(
+        controller,
+        robot,
+        dt=objective.control_dt,
+        observer_options=observer_options,
+        **options,
+    )
     truth = plant if plant is not None else robot
     sensors = Sensors(
         phi_noise=objective.phi_noise,
@@ -247,4 +279,93 @@ def lost_reference(result: Result, bound: float, joints: list[str]) -> tuple[flo
     return at, (
         f"lost the reference: |e| = {e[tick, joint]:.3g} rad on joint {joints[joint]!r} at "
         f"t = {at:.3g} s (the criterion: {bound:g} rad)"
+    )
+
+
+@dataclass(frozen=True)
+class Robustness:
+    """The perturbed plants a tuning trial is scored on (see the module docstring).
+
+    Attributes:
+        plants: How many plants, N (at least 1).
+        plants_seed: Seed of the training plants: plant ``i`` from ``(plants_seed, i)``.
+        held_out_seed: Seed of the held-out plants (another than ``plants_seed``).
+        perturbation: The ranges they are drawn from.
+    """
+
+    plants: int = 4
+    plants_seed: int = 0
+    held_out_seed: int = 1
+    perturbation: Perturbation = TUNING_PERTURBATION
+
+    def __post_init__(self) -> None:
+        if not (isinstance(self.plants, int) and self.plants >= 1):
+            raise ConfigError(f"must be a whole number from 1, got {self.plants}", key="plants")
+        if self.plants_seed == self.held_out_seed:
+            raise ConfigError(
+                f"the held-out plants need another seed than the training ones "
+                f"({self.plants_seed})",
+                key="held_out_seed",
+            )
+
+    def draw(self, robot: Robot, *, held_out: bool = False) -> list[tuple[Robot, int]]:
+        """The plants and the seeds of their sensor noise: the training plants, or the
+        held-out ones."""
+        seed = self.held_out_seed if held_out else self.plants_seed
+        plants = []
+        for i in range(self.plants):
+            rng = np.random.default_rng([seed, i])
+            case = draw_case(self.perturbation, robot.nv, rng)
+            plants.append((perturbed_robot(robot, case), int(rng.integers(2**31))))
+        return plants
+
+
+@dataclass(frozen=True)
+class PlantsScore:
+    """A trial's score over its plants.
+
+    Attributes:
+        value: The mean of :math:`J` over the plants.
+        p90: Their 90th percentile.
+        failures: How many runs failed (diverged or lost the reference).
+        scores: Each plant's :class:`Score`, in the plants' order.
+    """
+
+    value: float
+    p90: float
+    failures: int
+    scores: tuple[Score, ...]
+
+
+def score_plants(
+    robot: Robot,
+    controller: str,
+    gains: object | None,
+    motion: tuple[Trajectory, np.ndarray],
+    objective: Objective,
+    plants: list[tuple[Robot, int]],
+    *,
+    observer_options: dict | None = None,
+) -> PlantsScore:
+    """:func:`score_run` on each of ``plants`` (from :meth:`Robustness.draw`), the controller
+    knowing ``robot``, and the statistics of the module docstring."""
+    scores = tuple(
+        score_run(
+            robot,
+            controller,
+            gains,
+            motion,
+            objective,
+            plant=plant,
+            seed=seed,
+            observer_options=observer_options,
+        )
+        for plant, seed in plants
+    )
+    values = np.array([score.value for score in scores])
+    return PlantsScore(
+        float(np.mean(values)),
+        float(np.percentile(values, 90)),
+        sum(score.failed_at is not None for score in scores),
+        scores,
     )

@@ -7,18 +7,29 @@ else the defaults) and :math:`c` drawn log-uniformly from ``[low, high]``, by de
 VDC's tunable gains are the paper's design knobs (:math:`\lambda`, :math:`k_p`, :math:`k_I`
 with the integral's bounds :math:`t_s^\pm` scaled alike, :math:`\lambda_\phi`,
 :math:`\lambda_\tau`, :math:`k_\phi`, :math:`K_B`, :math:`\rho`); a baseline's are the fields
-of its gains (:mod:`vdcpin.baselines`). The observers are not tuned: every controller that
-uses the EKF uses the same one.
+of its gains (:mod:`vdcpin.baselines`).
+
+A controller on an observer (``vdc-ekf``, ``vdc-direct-ekf`` and every ``+ekf``) tunes the
+observer with it: two more factors, ``ekf_Q`` and ``ekf_R``, on the EKF's default process and
+measurement noise (:class:`~vdcpin.observers.ekf.FlexibleJointEKF`: the paper's
+:math:`Q = 4 I`, :math:`R = 0.1 I`), log-uniform in ``[EKF_LOW, EKF_HIGH]`` (10⁻² to 10², the
+same for every controller: Q = 400 halved vdc-ekf's error on perturbed ur5 cases, issue 23).
+A full-state controller has no observer factors.
 """
 
 from __future__ import annotations
 
+import inspect
 from dataclasses import dataclass, fields, replace
 from pathlib import Path
 
+import yaml
+
 from ..baselines import BASELINE_CLASSES, baselines_template, read_baseline_gains
+from ..config_file import check_keys, number, read_yaml
 from ..controllers import require_known
 from ..exceptions import ConfigError
+from ..observers.ekf import FlexibleJointEKF
 from ..robot import Robot
 from ..vdc.controller import find_gains
 from ..vdc.gains import VDCGains, gains_template, load_gains
@@ -35,6 +46,21 @@ VDC_GAINS = {
     "k_B": ("k_B",),
     "rho": ("rho",),
 }
+
+#: The observer's factors: the name a study shows, and the EKF's option it scales.
+EKF_FACTORS = {"ekf_Q": "Q", "ekf_R": "R"}
+#: The range of the observer's factors, the same for every controller.
+EKF_LOW, EKF_HIGH = 1e-2, 1e2
+#: The EKF's default ``Q`` and ``R`` (the paper's), which the factors scale.
+EKF_DEFAULTS = {
+    option: inspect.signature(FlexibleJointEKF).parameters[option].default
+    for option in EKF_FACTORS.values()
+}
+
+
+def uses_observer(controller: str) -> bool:
+    """Whether ``controller`` (a known name) runs on the EKF."""
+    return controller.partition("+")[2] == "ekf" or controller in ("vdc-ekf", "vdc-direct-ekf")
 
 
 @dataclass(frozen=True)
@@ -72,10 +98,12 @@ class SearchSpace:
         return self.controller.partition("+")[0] not in BASELINE_CLASSES
 
     def gains(self, point: dict[str, float]) -> object:
-        """The gains at ``point`` (a factor per gain name; a missing name: factor 1)."""
+        """The gains at ``point`` (a factor per gain name; a missing name: factor 1; the
+        observer's factors are :meth:`observer`'s)."""
         unknown = set(point) - {factor.name for factor in self.factors}
         if unknown:
             raise ConfigError(f"unknown gains {sorted(unknown)} for {self.controller}")
+        point = {name: c for name, c in point.items() if name not in EKF_FACTORS}
         if not self.is_vdc:
             return replace(
                 self.start,
@@ -90,6 +118,17 @@ class SearchSpace:
                     joints[key] = c * getattr(gains.joints, key)
         return replace(gains, joints=replace(gains.joints, **joints))
 
+    def observer(self, point: dict[str, float]) -> dict | None:
+        """The observer's options at ``point`` (``Q`` and ``R``, what
+        :func:`~vdcpin.controllers.make_controller` takes as ``observer_options``); ``None``
+        for a full-state controller."""
+        if not uses_observer(self.controller):
+            return None
+        return {
+            option: point.get(name, 1.0) * EKF_DEFAULTS[option]
+            for name, option in EKF_FACTORS.items()
+        }
+
     def describe(self) -> list[dict]:
         """The space as plain data (printed, and stored with a study)."""
         return [
@@ -101,6 +140,36 @@ class SearchSpace:
         if isinstance(gains, VDCGains):
             return gains_template(robot, gains)
         return baselines_template(robot, {self.controller.partition("+")[0]: gains})
+
+
+def observer_template(robot: Robot, controller: str, options: dict) -> str:
+    """The observer's options (``Q``, ``R``: :meth:`SearchSpace.observer`) as a file that
+    :func:`read_observer` reads back."""
+    header = (
+        f"# The EKF's noise for {controller} on {robot.name}, tuned by vdcpin tune: scalars "
+        "times the identity (the paper's Q = 4, R = 0.1; vdcpin/observers/ekf.py)\n"
+    )
+    return header + yaml.safe_dump({key: float(value) for key, value in options.items()})
+
+
+def read_observer(path: str | Path) -> dict:
+    """The observer's options of a file :func:`observer_template` wrote: ``Q`` and ``R``,
+    positive numbers.
+
+    Raises:
+        ConfigError: A missing or unreadable file, an unknown or missing key, a value that is
+            not a positive number (naming the file and key).
+    """
+    file = str(path)
+    entry = check_keys(read_yaml(path, "observer file"), file, None, tuple(EKF_DEFAULTS))
+    options = {}
+    for key in EKF_DEFAULTS:
+        if key not in entry:
+            raise ConfigError("missing", file=file, key=key)
+        options[key] = number(entry[key], file, None, key)
+        if not options[key] > 0.0:
+            raise ConfigError(f"must be positive, got {options[key]}", file=file, key=key)
+    return options
 
 
 def search_space(
@@ -137,4 +206,7 @@ def search_space(
     else:
         gains = load_gains(start, robot) if start is not None else find_gains(robot)
         names = list(VDC_GAINS)
-    return SearchSpace(controller, tuple(Factor(name, low, high) for name in names), gains)
+    factors = [Factor(name, low, high) for name in names]
+    if uses_observer(controller):
+        factors += [Factor(name, EKF_LOW, EKF_HIGH) for name in EKF_FACTORS]
+    return SearchSpace(controller, tuple(factors), gains)

@@ -2,7 +2,8 @@
 
 A task carries the robot's description (:class:`RobotSpec`), never a Pinocchio model: a worker
 on another machine loads the robot from the same name or files, and keeps it for the tasks
-that follow.
+that follow. A tuning trial is one task: its gains (and observer) on every plant of its
+:class:`~vdcpin.studies.objective.Robustness`, drawn once per worker.
 """
 
 from __future__ import annotations
@@ -14,7 +15,14 @@ from functools import lru_cache
 from ..exceptions import DefaultElasticityWarning
 from ..failures import error_text
 from ..robot import Robot, load_robot
-from .objective import Objective, Score, held_out_motion, score_run, training_motion
+from .objective import (
+    Objective,
+    PlantsScore,
+    Robustness,
+    held_out_motion,
+    score_plants,
+    training_motion,
+)
 
 #: The runs a tuning trial can be scored on.
 MOTIONS = {"training": training_motion, "held-out": held_out_motion}
@@ -46,22 +54,39 @@ def _load(spec: RobotSpec) -> Robot:
         return load_robot(spec.source, elastic=spec.elastic, tip=spec.tip)
 
 
+@lru_cache(maxsize=16)
+def _plants(spec: RobotSpec, robustness: Robustness, held_out: bool) -> list[tuple[Robot, int]]:
+    return robustness.draw(spec.load(), held_out=held_out)
+
+
 def score_gains(
-    spec: RobotSpec, controller: str, gains: object, objective: Objective, motion: str
-) -> Score:
-    """A tuning trial: ``controller`` with ``gains`` on the ``motion`` run of :data:`MOTIONS`."""
+    spec: RobotSpec,
+    controller: str,
+    gains: object,
+    objective: Objective,
+    motion: str,
+    robustness: Robustness,
+    observer_options: dict | None = None,
+) -> PlantsScore:
+    """A tuning trial: ``controller`` with ``gains`` (and its observer with
+    ``observer_options``) on the ``motion`` run of :data:`MOTIONS`, on each training plant of
+    ``robustness`` (the held-out plants for the held-out motion)."""
     robot = spec.load()
-    return score_run(
-        robot, controller, gains, MOTIONS[motion](robot, objective.duration), objective
+    return score_plants(
+        robot,
+        controller,
+        gains,
+        MOTIONS[motion](robot, objective.duration),
+        objective,
+        _plants(spec, robustness, motion == "held-out"),
+        observer_options=observer_options,
     )
 
 
-def try_score_gains(
-    spec: RobotSpec, controller: str, gains: object, objective: Objective, motion: str
-) -> Score | str:
+def try_score_gains(*args) -> PlantsScore | str:
     """:func:`score_gains`, or the :func:`error_text` of what it raised: a task's failure
     comes back as data, whatever its exception's class (not every one survives pickling)."""
     try:
-        return score_gains(spec, controller, gains, objective, motion)
+        return score_gains(*args)
     except Exception as error:  # noqa: BLE001 - a failed trial is data
         return error_text(error)

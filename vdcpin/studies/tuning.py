@@ -1,12 +1,27 @@
-"""``vdcpin tune``: one controller tuned with Optuna on the same budget as any other.
+"""``vdcpin tune``: one controller tuned with Optuna on the same budget per search dimension.
 
-Each trial draws a point of the controller's search space (:mod:`~vdcpin.studies.space`;
-Optuna's TPE sampler, seeded), runs it on the training motion and scores it
-(:mod:`~vdcpin.studies.objective`); the first trial of a new study is the start itself (every
-factor 1), so the tuned gains are never worse on the training run than the start. Trials are
-Dask tasks (:mod:`~vdcpin.studies.cluster`), as many in flight as there are workers, Optuna
-asked and told as they finish (``study.ask`` / ``study.tell``); without a client they run
-in this process.
+Each trial draws a point of the controller's search space (:mod:`~vdcpin.studies.space`: its
+gains and, on an observer, the EKF's Q and R; Optuna's TPE sampler, seeded), runs it on the
+training motion on each of the robust objective's perturbed plants with sensor noise and
+scores it by the mean of J over them (:mod:`~vdcpin.studies.objective`: the plants, the same
+for every controller, from :class:`~vdcpin.studies.objective.Robustness`; the trial's 90th
+percentile, failure count and per-plant scores are its ``p90``, ``failures`` and ``scores``
+user attributes); the first trial of a new study is the start itself (every factor 1), so the
+tuned gains are never worse on the training plants than the start. Trials are Dask tasks
+(:mod:`~vdcpin.studies.cluster`), as many in flight as there are workers, Optuna asked and
+told as they finish (``study.ask`` / ``study.tell``); without a client they run in this
+process.
+
+**The budget** is given per search dimension: ``K`` trials per factor
+(:data:`TRIALS_PER_DIMENSION` by default, :func:`budget`), so that VDC's ten factors on the
+EKF get as many trials per dimension as ct's two; a flat count may be given instead.
+``tune.json`` records the dimensions and the trials per dimension.
+
+**Convergence**: ``convergence.png`` shows the best J so far against the trial number, and
+:func:`convergence` judges it: the tuning has *levelled off* when the best J improved by less
+than :data:`LEVEL_TOLERANCE` (1 %) relative over the last :data:`LEVEL_WINDOW` (a quarter) of
+the trials, else it is *still improving* and wants more trials (resume it with a larger
+budget); the verdict is in ``tune.json`` and the printed summary.
 
 The study lives in an Optuna storage: SQLite under the output directory by default (one file,
 nothing to start), or any RDB URL several machines share. Started again with the same storage
@@ -20,21 +35,23 @@ the seed ``(seed, n)``, so a resumed study draws what one uninterrupted run woul
 processes side by side never draw the same point. A run interrupted (Ctrl-C) tells the trials
 it had in flight failed before it stops, and writes the best gains so far and ``trials.csv``.
 
-The objective (every :class:`~vdcpin.studies.objective.Objective` field, the motion, the
-controller, the robot: its spec, URDF and elasticity, the search space and its start, and the
-vdcpin version: :func:`study_objective`) is recorded in the study's ``objective`` user
-attribute when it is made; a study resumed with another is refused, the differences named. The
-code that ran (:func:`~vdcpin.studies.provenance.provenance`) is in its ``provenance``
-attribute and ``tune.json``; each trial records the vdcpin version, commit and process
-(``host:pid``) that ran it, columns of ``trials.csv``.
+The objective (every :class:`~vdcpin.studies.objective.Objective` and
+:class:`~vdcpin.studies.objective.Robustness` field: the plants' number, seeds and ranges, the
+motion, the controller, the robot: its spec, URDF and elasticity, the search space and its
+start, and the vdcpin version: :func:`study_objective`) is recorded in the study's
+``objective`` user attribute when it is made; a study resumed with another is refused, the
+differences named. The code that ran (:func:`~vdcpin.studies.provenance.provenance`) is in its
+``provenance`` attribute and ``tune.json``; each trial records the vdcpin version, commit and
+process (``host:pid``) that ran it, columns of ``trials.csv``.
 
 A trial whose run raised (past its wall-time limit too:
 :class:`~vdcpin.studies.objective.Objective`) is a failed trial with its error, the first line
-of it, in its ``error`` attribute. The best gains are
-written as a file that ``vdcpin compare`` takes (``--gains`` for VDC, ``--baseline-gains`` for
-a baseline), and scored on the held-out motion. Beside them: ``tune.json`` (the start and the
-best), ``trials.csv`` (every trial, Optuna's table) and ``history.png`` (Optuna's optimisation
-history).
+of it, in its ``error`` attribute. The best gains are written as a file that ``vdcpin compare``
+takes (``--gains`` for VDC, ``--baseline-gains`` for a baseline), the best observer's Q and R
+beside them as ``ROBOT.observer.yaml`` (:func:`~vdcpin.studies.space.read_observer` reads it
+back), and both are scored on the held-out plants and motion. Beside them: ``tune.json`` (the
+start and the best), ``trials.csv`` (every trial, Optuna's table), ``history.png`` (Optuna's
+optimisation history) and ``convergence.png``.
 """
 
 from __future__ import annotations
@@ -42,6 +59,7 @@ from __future__ import annotations
 import contextlib
 import hashlib
 import json
+import math
 import os
 import signal
 import socket
@@ -57,10 +75,10 @@ from tqdm.auto import tqdm
 
 from ..exceptions import ConfigError, VdcpinError
 from ..failures import error_text
-from ..plots import plot_tuning_history
-from .objective import Objective, Score
+from ..plots import plot_tuning_convergence, plot_tuning_history
+from .objective import Objective, PlantsScore, Robustness
 from .provenance import provenance
-from .space import SearchSpace, search_space
+from .space import SearchSpace, observer_template, search_space
 from .tasks import RobotSpec, try_score_gains
 
 
@@ -74,6 +92,8 @@ class TuneReport:
         start: The starting gains' score on the training and held-out motions.
         best: The best gains' score on both, and their factors.
         gains_file: Where the best gains were written.
+        observer_file: Where the best observer's Q and R were written (``None``: full state).
+        convergence: :func:`convergence`'s verdict.
     """
 
     controller: str
@@ -81,15 +101,82 @@ class TuneReport:
     start: dict
     best: dict
     gains_file: Path
+    observer_file: Path | None
+    convergence: dict
 
     def summary(self) -> str:
-        """Two lines: the start and the best, on both motions."""
+        """Three lines: the start and the best on both motions and plants (mean J, its 90th
+        percentile and the failures), and whether the tuning levelled off."""
         rows = [("start", self.start), ("tuned", self.best)]
         return "\n".join(
-            f"{label:>6}: training J = {entry['training']:.4g}, "
-            f"held-out J = {entry['held-out']:.4g}"
-            for label, entry in rows
+            [
+                f"{label:>6}: "
+                + ", ".join(
+                    f"{m} J = {entry[m]:.4g} (p90 {entry[f'{m} p90']:.4g}, "
+                    f"{entry[f'{m} failures']} failed)"
+                    for m in ("training", "held-out")
+                )
+                for label, entry in rows
+            ]
+            + [self.convergence["verdict"]]
         )
+
+
+#: The default budget: trials per search dimension (factor).
+TRIALS_PER_DIMENSION = 10
+
+#: The convergence check: the share of the last trials it looks at...
+LEVEL_WINDOW = 0.25
+#: ... and the relative improvement of the best J over them below which it has levelled off.
+LEVEL_TOLERANCE = 0.01
+
+
+def budget(space: SearchSpace, per_dimension: int = TRIALS_PER_DIMENSION) -> int:
+    """The trials of a budget of ``per_dimension`` trials per factor of ``space``.
+
+    Raises:
+        ConfigError: ``per_dimension`` below 1 (key ``trials_per_gain``).
+    """
+    if not int(per_dimension) >= 1:
+        raise ConfigError(f"must be at least 1, got {per_dimension}", key="trials_per_gain")
+    return int(per_dimension) * len(space.factors)
+
+
+def convergence(values: list[float]) -> dict:
+    """Whether a tuning has levelled off (module docstring): the best J so far improved by
+    less than :data:`LEVEL_TOLERANCE` relative over the last :data:`LEVEL_WINDOW` of the
+    trials (at least one), against the best before them.
+
+    Args:
+        values: Each finished trial's J in the order of the trials, NaN for a failed one.
+
+    Returns:
+        ``levelled_off``, the relative ``improvement`` (``None`` with no best before the
+        window), the ``window`` (trials) and the ``verdict``, one line.
+    """
+    finished = np.asarray(values, dtype=float)
+    best = np.fmin.accumulate(np.where(np.isnan(finished), np.inf, finished))
+    window = max(1, math.ceil(LEVEL_WINDOW * len(best)))
+    before = best[-window - 1] if len(best) > window else np.inf
+    improvement = None
+    if np.isfinite(before):
+        improvement = float((before - best[-1]) / before) if before > 0.0 else 0.0
+    levelled = improvement is not None and improvement < LEVEL_TOLERANCE
+    shown = "no best before them" if improvement is None else f"{100 * improvement:.3g} %"
+    verdict = (
+        f"levelled off: the best J improved by {shown} over the last {window} of "
+        f"{len(best)} trials"
+        if levelled
+        else f"still improving: the best J improved by {shown} over the last {window} of "
+        f"{len(best)} trials (levelled off: under {100 * LEVEL_TOLERANCE:g} %): "
+        "give it more trials"
+    )
+    return {
+        "levelled_off": levelled,
+        "improvement": improvement,
+        "window": window,
+        "verdict": verdict,
+    }
 
 
 #: The states of trials that count against the budget.
@@ -155,11 +242,16 @@ def default_storage(out: Path) -> str:
 
 
 def study_objective(
-    spec: RobotSpec, controller: str, space: SearchSpace, objective: Objective
+    spec: RobotSpec,
+    controller: str,
+    space: SearchSpace,
+    objective: Objective,
+    robustness: Robustness,
 ) -> dict:
     """What a study's trials are scored on, as recorded in its ``objective`` user attribute
     (JSON-ready): a study resumed with another is refused. The robot is its spec, the SHA-256
-    of its URDF and its elasticity; the start, the SHA-256 of its gains as a file."""
+    of its URDF and its elasticity; the start, the SHA-256 of its gains as a file; the
+    plants, their number, seeds and ranges."""
     robot = spec.load()
     start = space.gains_file(robot, space.gains({})).encode()
     return json.loads(
@@ -177,6 +269,7 @@ def study_objective(
                 "space": space.describe(),
                 "start_sha256": hashlib.sha256(start).hexdigest(),
                 **asdict(objective),
+                **asdict(robustness),
                 "vdcpin": provenance(libraries=())["vdcpin"],
             }
         )
@@ -205,6 +298,7 @@ def tune(
     storage: str | optuna.storages.RDBStorage | None = None,
     study_name: str | None = None,
     objective: Objective | None = None,
+    robustness: Robustness | None = None,
     space: SearchSpace | None = None,
     client=None,
     seed: int = 0,
@@ -215,12 +309,14 @@ def tune(
     Args:
         spec: The robot.
         controller: A controller name.
-        trials: The budget: trials the study holds when this ends (at least 1).
+        trials: The budget: trials the study holds when this ends (at least 1; per
+            dimension: :func:`budget`).
         out: Output directory (the SQLite study by default, the gains file, the report).
         storage: An Optuna storage URL or an opened storage (:func:`open_storage`, with its
             heartbeat); by default :func:`default_storage`.
         study_name: The study's name; by default ``<robot>-<controller>``.
         objective: How runs are scored; :class:`Objective` by default.
+        robustness: The plants each trial runs on; :class:`Robustness` by default.
         space: The search space; by default :func:`search_space` from the found gains.
         client: A ``distributed.Client``; ``None``: in this process.
         seed: The sampler's seed: trial ``n`` draws from ``(seed, n)``.
@@ -235,6 +331,7 @@ def tune(
     if not int(trials) >= 1:
         raise ConfigError(f"must be at least 1, got {trials}", key="trials")
     objective = objective or Objective()
+    robustness = robustness or Robustness()
     robot = spec.load()
     space = space or search_space(robot, controller)
     out.mkdir(parents=True, exist_ok=True)
@@ -249,7 +346,7 @@ def tune(
         sampler=_sampler(seed, 0),
         load_if_exists=True,
     )
-    described = study_objective(spec, controller, space, objective)
+    described = study_objective(spec, controller, space, objective, robustness)
     recorded = study.user_attrs.get("objective")
     if recorded is None:  # a new study
         study.set_user_attr("objective", described)
@@ -275,32 +372,52 @@ def tune(
     )
     try:
         _run_trials(
-            study, storage, space, spec, controller, objective, int(trials), seed, client, bar
+            study,
+            storage,
+            space,
+            (spec, controller, objective, robustness),
+            int(trials),
+            seed,
+            client,
+            bar,
         )
     except KeyboardInterrupt:
         _write_best(study, space, robot, out)  # what was finished, readable
         raise
     finally:
         bar.close()
-    best_gains, path = _write_best(study, space, robot, out)
+    best_gains, path, observer_path = _write_best(study, space, robot, out)
     if best_gains is None:
         last = study.trials[-1].user_attrs.get("error", "")
         raise VdcpinError(
             f"no trial of study {name!r} completed (the last: {last}); "
             f"{out / 'trials.csv'} has every trial"
         )
+    task = (spec, controller, objective, robustness)
+    finished = study.get_trials(deepcopy=False, states=_FINISHED)
+    values = [t.value if t.state == optuna.trial.TrialState.COMPLETE else np.nan for t in finished]
+    best_observer = space.observer(study.best_params)
     report = TuneReport(
         controller,
-        len(study.get_trials(deepcopy=False, states=_FINISHED)),
-        _both(spec, controller, space.gains({}), objective, client),
-        {**_both(spec, controller, best_gains, objective, client), "factors": study.best_params},
+        len(finished),
+        _both(task, space.gains({}), space.observer({}), client),
+        {
+            **_both(task, best_gains, best_observer, client),
+            "factors": study.best_params,
+            "observer": best_observer,
+        },
         path,
+        observer_path,
+        convergence(values),
     )
     (out / "tune.json").write_text(
         json.dumps(
             {
                 **asdict(report),
                 "gains_file": str(path),
+                "observer_file": None if observer_path is None else str(observer_path),
+                "dimensions": len(space.factors),
+                "trials_per_dimension": len(finished) / len(space.factors),
                 **described,
                 "provenance": provenance(),
             },
@@ -308,19 +425,25 @@ def tune(
         )
     )
     plot_tuning_history(study, out / "history")
+    plot_tuning_convergence(values, report.convergence["window"], out / "convergence", title=name)
     return report
 
 
-def _write_best(study, space: SearchSpace, robot, out: Path) -> tuple[object, Path]:
-    """Write ``trials.csv`` and the best gains so far (if a trial completed); return them
-    and their file."""
+def _write_best(study, space: SearchSpace, robot, out: Path) -> tuple[object, Path, Path | None]:
+    """Write ``trials.csv`` and the best gains and observer so far (if a trial completed);
+    return the gains, their file and the observer's (``None``: full state)."""
     study.trials_dataframe().to_csv(out / "trials.csv", index=False)
     path = out / (f"{robot.name}.gains.yaml" if space.is_vdc else f"{robot.name}.baselines.yaml")
+    observer = space.observer({})
+    observer_path = None if observer is None else out / f"{robot.name}.observer.yaml"
     if not study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.COMPLETE,)):
-        return None, path
+        return None, path, observer_path
     gains = space.gains(study.best_params)
     path.write_text(space.gains_file(robot, gains))
-    return gains, path
+    if observer_path is not None:
+        observer = space.observer(study.best_params)
+        observer_path.write_text(observer_template(robot, space.controller, observer))
+    return gains, path, observer_path
 
 
 @contextlib.contextmanager
@@ -340,8 +463,10 @@ def _interrupt_held():
         raise KeyboardInterrupt
 
 
-def _run_trials(study, storage, space, spec, controller, objective, budget, seed, client, bar):
-    """Ask, run and tell trials until the study holds ``budget`` (:func:`_wanted`): as many
+def _run_trials(study, storage, space, task, budget, seed, client, bar):
+    """Ask, run and tell trials until the study holds ``budget`` (:func:`_wanted`), each
+    scored by :func:`~vdcpin.studies.tasks.try_score_gains` on ``task`` (the spec,
+    controller, objective and robustness) with its point's gains and observer: as many
     in flight as the client has workers, each beating its heartbeat. A trial whose run raises
     is told failed (its error kept), and the study goes on; interrupted, the trials in flight
     are told failed (error ``interrupted``)."""
@@ -354,13 +479,15 @@ def _run_trials(study, storage, space, spec, controller, objective, budget, seed
             trial = in_flight[number] = study.ask()  # known as in flight before it is drawn
             heartbeat.beat(trial)
         study.sampler = _sampler(seed, trial.number)
-        gains = space.gains(_factors(space, trial))
+        point = _factors(space, trial)
         for key, value in (("vdcpin", code["vdcpin"]), ("commit", code["commit"])):
             trial.set_user_attr(key, value)
         trial.set_user_attr("worker", worker)
-        return spec, controller, gains, objective, "training"
+        spec, controller, objective, robustness = task
+        gains, observer = space.gains(point), space.observer(point)
+        return spec, controller, gains, objective, "training", robustness, observer
 
-    def tell(number: int, result: Score | str) -> None:
+    def tell(number: int, result: PlantsScore | str) -> None:
         _tell(study, in_flight[number], result, bar)
         heartbeat.stop(in_flight.pop(number))  # after the tell: an interrupted tell is told
         # again, failed
@@ -472,49 +599,53 @@ class _Heartbeat:
             self.thread.join()
 
 
-def _tell(study, trial, result: Score | str, bar) -> None:
-    """Tell ``trial``'s score, or that it failed (``result``: its error). A trial another
-    process already failed as stale (its heartbeat late) is left to its retry."""
+def _tell(study, trial, result: PlantsScore | str, bar) -> None:
+    """Tell ``trial``'s score (the mean J over its plants, the rest in its user attributes),
+    or that it failed (``result``: its error). A trial another process already failed as
+    stale (its heartbeat late) is left to its retry."""
     try:
         if isinstance(result, str):
             trial.set_user_attr("error", result)
             study.tell(trial, state=optuna.trial.TrialState.FAIL)
         else:
-            trial.set_user_attr("score", asdict(result))
+            trial.set_user_attr("p90", result.p90)
+            trial.set_user_attr("failures", result.failures)
+            trial.set_user_attr("scores", [asdict(score) for score in result.scores])
             study.tell(trial, result.value)
     except optuna.exceptions.UpdateFinishedTrialError:
         return
-    bar.done(diverged=not isinstance(result, str) and result.diverged_at is not None)
+    bar.done(failures=0 if isinstance(result, str) else result.failures)
 
 
-def _both(spec, controller, gains, objective, client) -> dict:
-    """The score of ``gains`` on the training and the held-out motion."""
+def _both(task: tuple, gains, observer: dict | None, client) -> dict:
+    """The score of ``gains`` and ``observer`` on the training plants and motion and on the
+    held-out ones: the mean J, its 90th percentile and the failures of each."""
+    spec, controller, objective, robustness = task
     motions = ("training", "held-out")
+    runs = [(spec, controller, gains, objective, m, robustness, observer) for m in motions]
     if client is None:
-        scores = [try_score_gains(spec, controller, gains, objective, m) for m in motions]
+        scores = [try_score_gains(*run) for run in runs]
     else:
-        futures = [
-            client.submit(try_score_gains, spec, controller, gains, objective, m, pure=False)
-            for m in motions
-        ]
+        futures = [client.submit(try_score_gains, *run, pure=False) for run in runs]
         scores = [future.result() for future in futures]
+    both = {}
     for motion, score in zip(motions, scores, strict=True):
         if isinstance(score, str):
-            raise VdcpinError(f"the {motion} run of {controller} raised: {score}")
-    return {m: s.value for m, s in zip(motions, scores, strict=True)} | {
-        f"{m} rms_after": s.rms_after for m, s in zip(motions, scores, strict=True)
-    }
+            raise VdcpinError(f"the {motion} runs of {controller} raised: {score}")
+        both |= {motion: score.value, f"{motion} p90": score.p90}
+        both[f"{motion} failures"] = score.failures
+    return both
 
 
 class _Progress:
-    """A tqdm bar that also counts the trials that diverged."""
+    """A tqdm bar that also counts the runs that failed."""
 
     def __init__(self, bar) -> None:
-        self.bar, self.diverged = bar, 0
+        self.bar, self.failed = bar, 0
 
-    def done(self, *, diverged: bool) -> None:
-        self.diverged += diverged
-        self.bar.set_postfix(diverged=self.diverged, refresh=False)
+    def done(self, *, failures: int) -> None:
+        self.failed += failures
+        self.bar.set_postfix(failed_runs=self.failed, refresh=False)
         self.bar.update(1)
 
     def close(self) -> None:
