@@ -11,12 +11,14 @@ from vdcpin.result import Result
 from vdcpin.studies import objective as module
 from vdcpin.studies.objective import (
     Objective,
+    Robustness,
     held_out_motion,
     lost_reference,
     score_run,
     training_motion,
 )
 from vdcpin.studies.space import search_space
+from vdcpin.studies.tasks import RobotSpec, score_gains
 
 
 @pytest.fixture(scope="module")
@@ -135,3 +137,71 @@ def test_the_reference_is_lost_at_the_first_tick_beyond_the_criterion():
         "lost the reference: |e| = 0.2 rad on joint 'elbow' at t = 0.2 s (the criterion: 0.1 rad)"
     )
     assert lost_reference(result, 0.3, ["shoulder", "elbow"]) is None
+
+
+def spy_runs(monkeypatch) -> list[dict]:
+    """Each run's controller: the robot it was built for, its setup, the plant simulated and
+    the sensors."""
+    runs, make, simulate = [], module.make_controller, module.simulate
+
+    def made(name, robot, **options):
+        runs.append({"knows": robot, "setup": make(name, robot, **options)})
+        return runs[-1]["setup"]
+
+    def simulated(truth, controller, *args, **options):
+        runs[-1] |= {"plant": truth, "noise": options["noise"]}
+        return simulate(truth, controller, *args, **options)
+
+    monkeypatch.setattr(module, "make_controller", made)
+    monkeypatch.setattr(module, "simulate", simulated)
+    return runs
+
+
+def drawn(run: dict) -> tuple:
+    """What identifies a run's plant: its link masses, springs, motor friction, noise seed."""
+    plant = run["plant"]
+    masses = tuple(inertia.mass for inertia in plant.model.inertias[1:])
+    return masses, tuple(plant.stiffness), tuple(plant.motor_friction), run["noise"].seed
+
+
+def test_every_controller_runs_on_the_same_perturbed_plants_knowing_the_nominal(monkeypatch):
+    """Plants drawn per controller, or a controller built on its plant, would pass unseen."""
+    spec, robustness = RobotSpec("paper_2dof"), Robustness(plants=2)
+    nominal, objective = spec.load(), Objective(duration=0.05, phi_noise=1e-4)
+    runs = spy_runs(monkeypatch)
+    for controller in ("fl", "vdc-ekf"):
+        for motion in ("training", "held-out"):
+            score_gains(spec, controller, None, objective, motion, robustness)
+    fl, vdc = runs[:4], runs[4:]
+    assert [drawn(run) for run in fl] == [drawn(run) for run in vdc]
+    training, held_out = {drawn(run) for run in fl[:2]}, {drawn(run) for run in fl[2:]}
+    assert len(training) == len(held_out) == 2 and not training & held_out
+    for run in runs:
+        assert run["knows"] is nominal and run["plant"] is not nominal
+        assert run["noise"].phi_noise == 1e-4  # the objective's noise reaches the sensors
+        assert drawn(run)[:3] != drawn({**run, "plant": nominal})[:3]
+    for run in vdc:
+        assert run["setup"].observer.model.robot is nominal
+
+
+@pytest.mark.parametrize("controller", ["vdc-ekf", "fl+ekf"])
+def test_the_observer_factors_set_the_ekf_that_runs(monkeypatch, controller):
+    """Q_d = Q dt, R_d = R / dt (vdcpin/observers/ekf.py): Q = 4 x 10, R = 0.1 x 0.5 at 1 ms."""
+    spec = RobotSpec("paper_2dof")
+    space = search_space(spec.load(), controller)
+    runs = spy_runs(monkeypatch)
+    observer = space.observer({"ekf_Q": 10.0, "ekf_R": 0.5})
+    score_gains(
+        spec, controller, None, Objective(duration=0.01), "training", Robustness(1), observer
+    )
+    ekf = runs[0]["setup"].observer
+    np.testing.assert_allclose(ekf.Q_d, 0.04 * np.eye(len(ekf.Q_d)), rtol=1e-12)
+    np.testing.assert_allclose(ekf.R_d, 50.0 * np.eye(len(ekf.R_d)), rtol=1e-12)
+
+
+@pytest.mark.parametrize(
+    ("changed", "key"), [({"plants": 0}, "plants"), ({"held_out_seed": 0}, "held_out_seed")]
+)
+def test_bad_robustness_is_one_clear_error(changed, key):
+    with pytest.raises(vdcpin.ConfigError, match=f"key '{key}'"):
+        Robustness(**changed)

@@ -14,12 +14,14 @@ import optuna
 import pandas as pd
 
 from vdcpin.studies import provenance as provenance_module
-from vdcpin.studies.objective import Objective
+from vdcpin.studies.objective import Objective, Robustness
 from vdcpin.studies.tasks import RobotSpec
 from vdcpin.studies.tuning import _Heartbeat, open_storage, tune
 
 STATE = optuna.trial.TrialState
-ARGV = ["tune", "--robot", "paper_2dof", "--controller", "fl", "--workers", "0"]
+#: One plant per trial: these tests are about processes, not robustness.
+ONE = Robustness(plants=1)
+ARGV = ["tune", "--robot", "paper_2dof", "--controller", "fl", "--workers", "0", "--plants", "1"]
 
 
 def start(out, trials: int, duration: float) -> subprocess.Popen:
@@ -41,7 +43,14 @@ def test_two_processes_on_one_storage_share_the_budget_and_both_finish(tmp_path)
     """The second process marked the first's running trial failed; the first then crashed
     (UpdateFinishedTrialError)."""
     out = tmp_path / "out"
-    tune(RobotSpec("paper_2dof"), "fl", 1, out=out, objective=Objective(duration=1.0))  # made
+    tune(
+        RobotSpec("paper_2dof"),
+        "fl",
+        1,
+        out=out,
+        objective=Objective(duration=1.0),
+        robustness=ONE,
+    )  # made
     processes = [start(out, 16, 1.0) for _ in range(2)]
     for process in processes:
         _, stderr = process.communicate(timeout=120)
@@ -59,7 +68,9 @@ def test_a_killed_process_trial_is_failed_once_silent_and_run_again(tmp_path):
     """Every trial found RUNNING was failed as stale, a live process's too, and none was run
     again."""
     out, objective = tmp_path / "out", Objective(duration=3.0)
-    tune(RobotSpec("paper_2dof"), "fl", 1, out=out, objective=objective)  # made, not in a race
+    tune(
+        RobotSpec("paper_2dof"), "fl", 1, out=out, objective=objective, robustness=ONE
+    )  # made, not in a race
     process = start(out, 500, 3.0)
     try:
         end = time.monotonic() + 120
@@ -74,7 +85,15 @@ def test_a_killed_process_trial_is_failed_once_silent_and_run_again(tmp_path):
     time.sleep(2.5)  # silent for longer than the grace period (SQLite: whole seconds)
     storage = open_storage(f"sqlite:///{out / 'study.db'}", heartbeat_interval=1, grace_period=1)
     asked = len(study_of(out).trials) + 1
-    tune(RobotSpec("paper_2dof"), "fl", asked, out=out, storage=storage, objective=objective)
+    tune(
+        RobotSpec("paper_2dof"),
+        "fl",
+        asked,
+        out=out,
+        storage=storage,
+        objective=objective,
+        robustness=ONE,
+    )
     trials = study_of(out).trials
     killed = trials[running[0].number]
     assert killed.state == STATE.FAIL
@@ -92,7 +111,14 @@ def _running(out) -> list:
 
 def test_the_study_trials_and_tune_json_record_the_code_that_ran(tmp_path):
     out = tmp_path / "out"
-    tune(RobotSpec("paper_2dof"), "fl", 2, out=out, objective=Objective(duration=0.2))
+    tune(
+        RobotSpec("paper_2dof"),
+        "fl",
+        2,
+        out=out,
+        objective=Objective(duration=0.2),
+        robustness=ONE,
+    )
     study, code = study_of(out), provenance_module.provenance()
     head = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True)
     assert code["commit"].startswith(head.stdout.strip()) and len(head.stdout.strip()) == 40
