@@ -42,6 +42,14 @@ def register(commands: argparse._SubParsersAction) -> None:
         formatter_class=DefaultsShown,
         help="tune a controller's gains (and its observer's Q, R) with Optuna, on perturbed "
         "plants (the same budget per search dimension for every one)",
+        description="Each trial runs the controller (knowing the nominal robot) on --plants "
+        "perturbed plants (the sweeps' ranges, drawn from --plants-seed: the same for every "
+        "controller) with the objective's sensor noise; its value is the mean J over them, its "
+        "90th percentile and failed runs recorded beside it. The tuned gains (and, on an "
+        "observer, the EKF's Q and R, ROBOT.observer.yaml) are scored on as many other plants "
+        "(--held-out-seed) on the held-out motion. convergence.png shows the best J against "
+        "the trials; the tuning has levelled off when the best J improved by less than 1 % "
+        "over the last quarter of the trials, else it wants more trials.",
     )
     parser.add_argument("--robot", required=True, help="robot name or path to a .urdf")
     parser.add_argument("--elastic", help="elasticity sidecar (default: found, or defaults)")

@@ -220,7 +220,8 @@ def test_a_study_resumed_with_other_plants_is_refused(tmp_path):
         (Robustness(plants=1, plants_seed=5), "plants_seed 0 (here: 5)"),
         (Robustness(plants=1, perturbation=Perturbation(mass=0.1)), "perturbation {'mass': 0.3"),
     ]:
-        with pytest.raises(vdcpin.ConfigError, match=re.escape(f"another objective: {difference}")):
+        refused = re.escape(f"another objective: {difference}")
+        with pytest.raises(vdcpin.ConfigError, match=refused):
             tune(spec, "fl", 2, out=tmp_path, objective=quick, robustness=other)
 
 
@@ -249,7 +250,7 @@ def test_the_budget_is_per_factor_and_the_tuned_observer_is_written_for_reuse(tm
         ([1.5, 0.5, 0.4, 0.399, 0.3985, 0.398, 0.3979, 0.3978], True, 0.0002 / 0.398),
         ([1.5, 0.5, 0.4, 0.39, 0.38, 0.37, 0.36, 0.35], False, 0.02 / 0.37),
         ([1.0, 1.0, 1.0, 0.991], True, 0.009),  # the last quarter: one trial
-        ([1.0, 1.0, 1.0, 0.99], False, 0.01),  # 1 %: not under it
+        ([100.0, 100.0, 100.0, 99.0], False, 0.01),  # 1 % exactly: not under it
         ([0.5, 0.4, 0.4, float("nan")], True, 0.0),  # a failed trial improves nothing
         ([float("nan")] * 3 + [0.5], False, None),  # no best before the last quarter
     ],
