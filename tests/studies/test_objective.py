@@ -17,6 +17,7 @@ from vdcpin.studies.objective import (
     score_run,
     training_motion,
 )
+from vdcpin.studies.perturbation import Perturbation
 from vdcpin.studies.space import search_space
 from vdcpin.studies.tasks import RobotSpec, score_gains
 
@@ -200,7 +201,12 @@ def test_the_observer_factors_set_the_ekf_that_runs(monkeypatch, controller):
 
 
 @pytest.mark.parametrize(
-    ("changed", "key"), [({"plants": 0}, "plants"), ({"held_out_seed": 0}, "held_out_seed")]
+    ("changed", "key"),
+    [
+        ({"plants": 0}, "plants"),
+        ({"held_out_seed": 0}, "held_out_seed"),
+        ({"perturbation": Perturbation(phi_noise=1e-4)}, "perturbation"),
+    ],
 )
 def test_bad_robustness_is_one_clear_error(changed, key):
     with pytest.raises(vdcpin.ConfigError, match=f"key '{key}'"):

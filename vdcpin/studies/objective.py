@@ -286,6 +286,10 @@ def lost_reference(result: Result, bound: float, joints: list[str]) -> tuple[flo
 class Robustness:
     """The perturbed plants a tuning trial is scored on (see the module docstring).
 
+    Four plants by default: one trial of four 3 s runs took 0.6 s (vdc-ekf), 1.1 s
+    (torque-pd) and 2.2 s (fl+ekf) of CPU on paper_2dof, 1.1 s, 1.6 s and 3.4 s on ur5
+    (measured on the 2-core machine, default gains).
+
     Attributes:
         plants: How many plants, N (at least 1).
         plants_seed: Seed of the training plants: plant ``i`` from ``(plants_seed, i)``.
@@ -301,6 +305,12 @@ class Robustness:
     def __post_init__(self) -> None:
         if not (isinstance(self.plants, int) and self.plants >= 1):
             raise ConfigError(f"must be a whole number from 1, got {self.plants}", key="plants")
+        if self.perturbation.phi_noise or self.perturbation.dphi_noise:
+            raise ConfigError(
+                "the sensor noise of robust tuning is the objective's (phi_noise, dphi_noise), "
+                "not the perturbation's",
+                key="perturbation",
+            )
         if self.plants_seed == self.held_out_seed:
             raise ConfigError(
                 f"the held-out plants need another seed than the training ones "
