@@ -234,7 +234,7 @@ def test_the_budget_is_per_factor_and_the_tuned_observer_is_written_for_reuse(tm
     printed = capsys.readouterr().out
     assert "fl+ekf: 6 trials (2 per factor), each on 1 perturbed plants" in printed
     saved = json.loads((out / "tune.json").read_text())
-    assert saved["trials"] == 6 and saved["dimensions"] == 3
+    assert saved["trials"] == saved["budget"] == 6 and saved["dimensions"] == 3
     assert saved["trials_per_dimension"] == 2.0
     assert saved["convergence"]["verdict"] in printed
     factors = saved["best"]["factors"]

@@ -361,6 +361,7 @@ def tune(
     if not study.trials:  # the start; a process beside this one may have enqueued it
         study.enqueue_trial({f.name: 1.0 for f in space.factors}, skip_if_exists=True)
     finished = len(study.get_trials(deepcopy=False, states=_FINISHED))
+    task = (spec, controller, objective, robustness)
     bar = _Progress(
         tqdm(
             total=int(trials),
@@ -371,16 +372,7 @@ def tune(
         )
     )
     try:
-        _run_trials(
-            study,
-            storage,
-            space,
-            (spec, controller, objective, robustness),
-            int(trials),
-            seed,
-            client,
-            bar,
-        )
+        _run_trials(study, storage, space, task, int(trials), seed, client, bar)
     except KeyboardInterrupt:
         _write_best(study, space, robot, out)  # what was finished, readable
         raise
@@ -393,7 +385,6 @@ def tune(
             f"no trial of study {name!r} completed (the last: {last}); "
             f"{out / 'trials.csv'} has every trial"
         )
-    task = (spec, controller, objective, robustness)
     finished = study.get_trials(deepcopy=False, states=_FINISHED)
     values = [t.value if t.state == optuna.trial.TrialState.COMPLETE else np.nan for t in finished]
     best_observer = space.observer(study.best_params)
@@ -416,6 +407,7 @@ def tune(
                 **asdict(report),
                 "gains_file": str(path),
                 "observer_file": None if observer_path is None else str(observer_path),
+                "budget": int(trials),
                 "dimensions": len(space.factors),
                 "trials_per_dimension": len(finished) / len(space.factors),
                 **described,
