@@ -285,7 +285,8 @@ def plot_tuning_convergence(
     trials = np.arange(len(best))
     axes.step(trials, best, where="post", label="best J so far")
     axes.plot(trials, finished, ".", color="0.6", label="trial's J")
-    axes.axvspan(len(best) - window - 0.5, len(best) - 0.5, color="0.9", label="checked")
+    end = len(best) - 0.5
+    axes.axvspan(end - window, end, color="C1", alpha=0.15, label="the trials checked")
     axes.set_yscale("log")
     axes.set_xlabel("trial")
     axes.set_ylabel("J (< 1: stayed, 1-2: failed)")
