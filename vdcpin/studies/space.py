@@ -12,9 +12,11 @@ of its gains (:mod:`vdcpin.baselines`).
 A controller on an observer (``vdc-ekf``, ``vdc-direct-ekf`` and every ``+ekf``) tunes the
 observer with it: two more factors, ``ekf_Q`` and ``ekf_R``, on the EKF's default process and
 measurement noise (:class:`~vdcpin.observers.ekf.FlexibleJointEKF`: the paper's
-:math:`Q = 4 I`, :math:`R = 0.1 I`), log-uniform in ``[EKF_LOW, EKF_HIGH]`` (10⁻² to 10², the
-same for every controller: Q = 400 halved vdc-ekf's error on perturbed ur5 cases, issue 23).
-A full-state controller has no observer factors.
+:math:`Q = 4 I`, :math:`R = 0.1 I`), log-uniform in ``[EKF_LOW, EKF_HIGH]``: two decades
+either side of the paper's (wider than the gains' range: fl+ekf tuned on perturbed paper_2dof
+plants took R at 0.028 times the paper's), the same for every controller. The tuned Q and R
+are scalars times the identity, as the paper's. A full-state controller has no observer
+factors.
 """
 
 from __future__ import annotations
