@@ -49,7 +49,8 @@ def register(commands: argparse._SubParsersAction) -> None:
         "observer, the EKF's Q and R, ROBOT.observer.yaml) are scored on as many other plants "
         "(--held-out-seed) on the held-out motion. convergence.png shows the best J against "
         "the trials; the tuning has levelled off when the best J improved by less than 1 % "
-        "over the last quarter of the trials, else it wants more trials.",
+        "over the last quarter of the trials and those are at least as many as the factors, "
+        "else it wants more trials.",
     )
     parser.add_argument("--robot", required=True, help="robot name or path to a .urdf")
     parser.add_argument("--elastic", help="elasticity sidecar (default: found, or defaults)")

@@ -261,3 +261,11 @@ def test_the_convergence_check_on_hand_made_histories(values, levelled, improvem
     assert verdict["improvement"] == (None if improvement is None else pytest.approx(improvement))
     assert verdict["verdict"].startswith("levelled off" if levelled else "still improving")
     assert verdict["window"] == len(values) // 4
+
+
+def test_a_last_quarter_with_fewer_trials_than_dimensions_is_too_few_to_judge():
+    flat = [1.0, 0.5, 0.4] + [0.4] * 5  # the last quarter: two trials, no improvement
+    assert convergence(flat, dimensions=2)["levelled_off"]
+    verdict = convergence(flat, dimensions=3)
+    assert not verdict["levelled_off"] and verdict["improvement"] == 0.0
+    assert verdict["verdict"].startswith("too few trials to judge: the best J improved by 0 %")

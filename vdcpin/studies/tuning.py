@@ -20,7 +20,8 @@ EKF get as many trials per dimension as ct's two; a flat count may be given inst
 **Convergence**: ``convergence.png`` shows the best J so far against the trial number, and
 :func:`convergence` judges it: the tuning has *levelled off* when the best J improved by less
 than :data:`LEVEL_TOLERANCE` (1 %) relative over the last :data:`LEVEL_WINDOW` (a quarter) of
-the trials, else it is *still improving* and wants more trials (resume it with a larger
+the trials, and those trials are at least as many as the search dimensions; else it is *still
+improving* (or has too few trials to judge) and wants more trials (resume it with a larger
 budget); the verdict is in ``tune.json`` and the printed summary.
 
 The study lives in an Optuna storage: SQLite under the output directory by default (one file,
@@ -142,13 +143,15 @@ def budget(space: SearchSpace, per_dimension: int = TRIALS_PER_DIMENSION) -> int
     return int(per_dimension) * len(space.factors)
 
 
-def convergence(values: list[float]) -> dict:
+def convergence(values: list[float], dimensions: int = 1) -> dict:
     """Whether a tuning has levelled off (module docstring): the best J so far improved by
     less than :data:`LEVEL_TOLERANCE` relative over the last :data:`LEVEL_WINDOW` of the
-    trials (at least one), against the best before them.
+    trials (at least one), against the best before them, and those last trials are at least
+    as many as the search dimensions (fewer are too few to judge).
 
     Args:
         values: Each finished trial's J in the order of the trials, NaN for a failed one.
+        dimensions: The factors of the search space.
 
     Returns:
         ``levelled_off``, the relative ``improvement`` (``None`` with no best before the
@@ -161,18 +164,23 @@ def convergence(values: list[float]) -> dict:
     improvement = None
     if np.isfinite(before):
         improvement = float((before - best[-1]) / before) if before > 0.0 else 0.0
-    levelled = improvement is not None and improvement < LEVEL_TOLERANCE
+    flat = improvement is not None and improvement < LEVEL_TOLERANCE
     shown = "no best before them" if improvement is None else f"{100 * improvement:.3g} %"
-    verdict = (
-        f"levelled off: the best J improved by {shown} over the last {window} of "
-        f"{len(best)} trials"
-        if levelled
-        else f"still improving: the best J improved by {shown} over the last {window} of "
-        f"{len(best)} trials (levelled off: under {100 * LEVEL_TOLERANCE:g} %): "
-        "give it more trials"
-    )
+    seen = f"the best J improved by {shown} over the last {window} of {len(best)} trials"
+    if window < dimensions:
+        verdict = (
+            f"too few trials to judge: {seen}, fewer than the {dimensions} search dimensions: "
+            "give it more trials"
+        )
+    elif flat:
+        verdict = f"levelled off: {seen}"
+    else:
+        verdict = (
+            f"still improving: {seen} (levelled off: under {100 * LEVEL_TOLERANCE:g} %): "
+            "give it more trials"
+        )
     return {
-        "levelled_off": levelled,
+        "levelled_off": flat and window >= dimensions,
         "improvement": improvement,
         "window": window,
         "verdict": verdict,
@@ -399,7 +407,7 @@ def tune(
         },
         path,
         observer_path,
-        convergence(values),
+        convergence(values, len(space.factors)),
     )
     (out / "tune.json").write_text(
         json.dumps(
