@@ -179,8 +179,9 @@ def test_failures_saturation_and_the_order_of_scores_are_those_of_the_runs(tmp_p
     """Two arms in the vertical plane, ct and fl, 0.4 s, no perturbation: with 30 N·m/rad
     springs both diverge at once (the springs cannot hold the start); with 100 N·m/rad and
     limits of 60 and 20 N·m, ct loses the reference (|e| > 0.1 rad, at 0.365 s, its matched
-    gains never on a limit) and fl stays, riding a limit 42 % of the time. Each row's saturation share, failure and score
-    against its run's u and e by hand; the order of the scores; the summary's counts."""
+    gains never on a limit) and fl stays, riding a limit 42 % of the time. Each row's
+    saturation share, failure and score against its run's u and e by hand; the order of the
+    scores; the summary's counts."""
     runs = []  # the runs that end, in the order of the spec (robot, controller)
     simulate = objective.simulate
 
