@@ -152,12 +152,6 @@ def test_a_robot_file_whose_contents_change_gets_new_rows_and_the_stale_ones_lef
     assert len(list((out / "rows").glob("*.parquet"))) == 4
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="issue 23: a process keeps the robots it loaded (vdcpin.studies.tasks.RobotSpec.load "
-    "is cached by spec, not by the files' contents): a Dask worker or a session that ran a "
-    "sweep runs the next on the robot as its files were, under the new files' hashes",
-)
 @pytest.mark.parametrize("role", EDITS)
 def test_the_new_rows_of_an_edited_robot_file_run_the_edited_robot(tmp_path, role):
     """The same process sweeps, the file is edited, it sweeps again: the new rows' figures
@@ -169,7 +163,7 @@ def test_the_new_rows_of_an_edited_robot_file_run_the_edited_robot(tmp_path, rol
     path = tmp_path / name
     path.write_text(path.read_text().replace(old, new))
     second = sweep(spec, tmp_path / "out", progress=False)
-    tasks._load.cache_clear()  # what a fresh process knows
+    tasks._LOADED.clear()  # what a fresh process knows
     fresh = sweep(spec, tmp_path / "fresh", progress=False)
     np.testing.assert_array_equal(second["rms_after"], fresh["rms_after"])
 

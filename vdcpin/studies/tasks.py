@@ -2,15 +2,17 @@
 
 A task carries the robot's description (:class:`RobotSpec`), never a Pinocchio model: a worker
 on another machine loads the robot from the same name or files, and keeps it for the tasks
-that follow. A tuning trial is one task: its gains (and observer) on every plant of its
+that follow as long as the files it was read from (its URDF, its sidecar) hold the same bytes. A tuning trial is one task: its gains (and observer) on every plant of its
 :class:`~vdcpin.studies.objective.Robustness`, drawn once per worker.
 """
 
 from __future__ import annotations
 
+import hashlib
 import warnings
 from dataclasses import dataclass
 from functools import lru_cache
+from pathlib import Path
 
 from ..exceptions import DefaultElasticityWarning
 from ..failures import error_text
@@ -43,20 +45,38 @@ class RobotSpec:
     tip: str | None = None
 
     def load(self) -> Robot:
-        """The robot, loaded once per process."""
-        return _load(self)
+        """The robot, loaded once per process, and again when a file it was read from has
+        changed since (a worker that outlives an edit runs the edited robot)."""
+        kept = _LOADED.get(self)
+        if kept is not None and _contents(kept.robot) == kept.contents:
+            return kept.robot
+        with warnings.catch_warnings():  # the study's start said it already
+            warnings.simplefilter("ignore", DefaultElasticityWarning)
+            robot = load_robot(self.source, elastic=self.elastic, tip=self.tip)
+        _LOADED[self] = _Loaded(robot, _contents(robot))
+        return robot
+
+
+@dataclass(frozen=True)
+class _Loaded:
+    robot: Robot
+    contents: tuple[bytes, ...]  # the SHA-256 of each file the robot was read from
+
+
+#: The robots this process loaded, by spec.
+_LOADED: dict[RobotSpec, _Loaded] = {}
+
+
+def _contents(robot: Robot) -> tuple[bytes, ...]:
+    files = [robot.urdf_path]
+    if robot.elasticity.source != "defaults":
+        files.append(Path(robot.elasticity.source))
+    return tuple(hashlib.sha256(Path(f).read_bytes()).digest() for f in files)
 
 
 @lru_cache(maxsize=16)
-def _load(spec: RobotSpec) -> Robot:
-    with warnings.catch_warnings():  # the study's start said it already
-        warnings.simplefilter("ignore", DefaultElasticityWarning)
-        return load_robot(spec.source, elastic=spec.elastic, tip=spec.tip)
-
-
-@lru_cache(maxsize=16)
-def _plants(spec: RobotSpec, robustness: Robustness, held_out: bool) -> list[tuple[Robot, int]]:
-    return robustness.draw(spec.load(), held_out=held_out)
+def _plants(robot: Robot, robustness: Robustness, held_out: bool) -> list[tuple[Robot, int]]:
+    return robustness.draw(robot, held_out=held_out)
 
 
 def score_gains(
@@ -78,7 +98,7 @@ def score_gains(
         gains,
         MOTIONS[motion](robot, objective.duration),
         objective,
-        _plants(spec, robustness, motion == "held-out"),
+        _plants(robot, robustness, motion == "held-out"),
         observer_options=observer_options,
     )
 
