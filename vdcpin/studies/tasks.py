@@ -2,7 +2,8 @@
 
 A task carries the robot's description (:class:`RobotSpec`), never a Pinocchio model: a worker
 on another machine loads the robot from the same name or files, and keeps it for the tasks
-that follow as long as the files it was read from (its URDF, its sidecar) hold the same bytes. A tuning trial is one task: its gains (and observer) on every plant of its
+that follow as long as the files it was read from (its URDF, its sidecar) hold the same
+bytes. A tuning trial is one task: its gains (and observer) on every plant of its
 :class:`~vdcpin.studies.objective.Robustness`, drawn once per worker.
 """
 
