@@ -67,3 +67,32 @@ def test_absent_channels_are_shared_read_only_nan(plant):
     assert first.q is second.q and first.tau is second.dtau
     with pytest.raises(ValueError):
         first.v[0] = 0.0  # no consumer can turn a missing channel into a reading
+
+
+def test_compare_and_the_studies_read_real_encoders_by_default(monkeypatch):
+    """18 bits per turn, and the velocity noise of a 1 kHz difference of two such readings
+    (Δ/(√6 · 1 ms) = 9.8e-3 rad/s, rounded to 0.01): compare's, the objective's and the sweeps'
+    defaults, and what a compare run's sensors get."""
+    from vdcpin import comparison
+    from vdcpin.comparison import ComparisonSettings, compare
+    from vdcpin.sensors import ENCODER_RESOLUTION, VELOCITY_NOISE
+    from vdcpin.studies.objective import Objective
+    from vdcpin.studies.perturbation import Perturbation
+
+    assert ENCODER_RESOLUTION == 2 * np.pi / 2**18
+    assert VELOCITY_NOISE == pytest.approx(ENCODER_RESOLUTION / (np.sqrt(6) * 1e-3), rel=0.03)
+    for defaults in (ComparisonSettings(), Objective(), Perturbation()):
+        assert (defaults.phi_noise, defaults.dphi_noise, defaults.phi_resolution) == (
+            0.0,
+            VELOCITY_NOISE,
+            ENCODER_RESOLUTION,
+        )
+    seen = []
+    simulate = comparison.simulate
+    monkeypatch.setattr(
+        comparison, "simulate", lambda *a, **k: seen.append(k["noise"]) or simulate(*a, **k)
+    )
+    robot = vdcpin.load_robot("paper_2dof")
+    compare(robot, ComparisonSettings(controllers=("vdc-ekf",), duration=0.01))
+    (sensors,) = seen
+    assert sensors.phi_resolution == ENCODER_RESOLUTION and sensors.dphi_noise == VELOCITY_NOISE

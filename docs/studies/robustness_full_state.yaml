@@ -2,7 +2,7 @@
 # without the observer (docs/studies/run.sh).
 robots: [paper_2dof, ur5, panda]
 controllers: [vdc, fl, sp, torque-pd, ct-pd-stable, ct, pd-gravity]
-cases: 100
+cases: 50
 seed: 0
 duration: 3.0
 perturbation:
@@ -12,3 +12,4 @@ perturbation:
   stiffness: 0.3
   motor_inertia: 0.3
   motor_friction: [0.5, 2.0]
+# encoders: the real ones by default (vdcpin.sensors: 2π/2¹⁸ rad, 0.01 rad/s)

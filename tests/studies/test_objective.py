@@ -205,9 +205,16 @@ def test_the_observer_factors_set_the_ekf_that_runs(monkeypatch, controller):
     [
         ({"plants": 0}, "plants"),
         ({"held_out_seed": 0}, "held_out_seed"),
-        ({"perturbation": Perturbation(phi_noise=1e-4)}, "perturbation"),
     ],
 )
 def test_bad_robustness_is_one_clear_error(changed, key):
     with pytest.raises(vdcpin.ConfigError, match=f"key '{key}'"):
         Robustness(**changed)
+
+
+def test_the_encoders_of_robust_tuning_are_the_objectives():
+    """A perturbation's encoders are set aside (the runs read the objective's), so the study
+    records what its runs use."""
+    robustness = Robustness(perturbation=Perturbation(mass=0.1, phi_noise=1e-4))
+    p = robustness.perturbation
+    assert (p.mass, p.phi_noise, p.dphi_noise, p.phi_resolution) == (0.1, 0.0, 0.0, 0.0)

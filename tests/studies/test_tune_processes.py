@@ -81,7 +81,10 @@ def test_a_killed_process_trial_is_failed_once_silent_and_run_again(tmp_path):
         process.wait(timeout=30)
     finally:
         process.kill()
-    assert [t.number for t in study_of(out).get_trials(states=(STATE.RUNNING,))] == [1]
+    # the trial it was running, alone (an earlier one may have ended fast: a drawn pole whose
+    # run diverges at once)
+    running_now = study_of(out).get_trials(states=(STATE.RUNNING,))
+    assert [t.number for t in running_now] == [running[0].number]
     time.sleep(2.5)  # silent for longer than the grace period (SQLite: whole seconds)
     storage = open_storage(f"sqlite:///{out / 'study.db'}", heartbeat_interval=1, grace_period=1)
     asked = len(study_of(out).trials) + 1

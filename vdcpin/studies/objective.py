@@ -46,7 +46,7 @@ run takes, so that only a run that cannot make progress meets it (it raises
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import pinocchio as pin
@@ -60,7 +60,7 @@ from ..failures import first_line
 from ..metrics import compute_metrics
 from ..result import Result
 from ..robot import Robot
-from ..sensors import Sensors
+from ..sensors import ENCODER_RESOLUTION, VELOCITY_NOISE, Sensors
 from ..simulation import simulate
 from ..trajectories import Trajectory, default_excitation
 from .perturbation import Perturbation, draw_case, perturbed_robot
@@ -75,7 +75,7 @@ WALL_TIME_BASE = 60.0
 #: loaded machine and a first run that loads its compiled kernels.
 WALL_TIME_PER_SECOND = 10.0
 #: The plants robust tuning draws from by default: the sweeps' ranges
-#: (``docs/studies/robustness.yaml``), without their noise (the objective's is used).
+#: (``docs/studies/robustness.yaml``), without their encoders (the objective's are used).
 TUNING_PERTURBATION = Perturbation(
     mass=0.3,
     inertia=0.3,
@@ -99,8 +99,10 @@ class Objective:
         failure_penalty: :math:`p_{fail}`, how much an early failure scores above a late one.
         lost_error: The failure criterion, rad (:data:`LOST_ERROR`).
         control_dt: Control period, s.
-        phi_noise: Motor encoder noise, rad (standard deviation).
-        dphi_noise: Motor velocity noise, rad/s.
+        phi_noise: Motor encoder noise, rad (standard deviation), before quantisation.
+        dphi_noise: Motor velocity noise, rad/s (:data:`~vdcpin.sensors.VELOCITY_NOISE`).
+        phi_resolution: Encoder quantisation step, rad
+            (:data:`~vdcpin.sensors.ENCODER_RESOLUTION`): real encoders by default.
         wall_time_limit: Largest wall time of a run, s; ``None``: :data:`WALL_TIME_BASE` plus
             :data:`WALL_TIME_PER_SECOND` times ``duration``.
     """
@@ -113,7 +115,8 @@ class Objective:
     lost_error: float = LOST_ERROR
     control_dt: float = 1e-3
     phi_noise: float = 0.0
-    dphi_noise: float = 0.0
+    dphi_noise: float = VELOCITY_NOISE
+    phi_resolution: float = ENCODER_RESOLUTION
     wall_time_limit: float | None = None
 
     def __post_init__(self) -> None:
@@ -217,6 +220,7 @@ def score_run(
     sensors = Sensors(
         phi_noise=objective.phi_noise,
         dphi_noise=objective.dphi_noise,
+        phi_resolution=objective.phi_resolution,
         seed=seed,
     )
     began = time.perf_counter()
@@ -294,7 +298,8 @@ class Robustness:
         plants: How many plants, N (at least 1).
         plants_seed: Seed of the training plants: plant ``i`` from ``(plants_seed, i)``.
         held_out_seed: Seed of the held-out plants (another than ``plants_seed``).
-        perturbation: The ranges they are drawn from.
+        perturbation: The ranges they are drawn from; its encoders are set aside (kept as
+            ideal), as a trial's runs read the objective's.
     """
 
     plants: int = 4
@@ -305,12 +310,8 @@ class Robustness:
     def __post_init__(self) -> None:
         if not (isinstance(self.plants, int) and self.plants >= 1):
             raise ConfigError(f"must be a whole number from 1, got {self.plants}", key="plants")
-        if self.perturbation.phi_noise or self.perturbation.dphi_noise:
-            raise ConfigError(
-                "the sensor noise of robust tuning is the objective's (phi_noise, dphi_noise), "
-                "not the perturbation's",
-                key="perturbation",
-            )
+        ideal = replace(self.perturbation, phi_noise=0.0, dphi_noise=0.0, phi_resolution=0.0)
+        object.__setattr__(self, "perturbation", ideal)  # what is recorded is what is used
         if self.plants_seed == self.held_out_seed:
             raise ConfigError(
                 f"the held-out plants need another seed than the training ones "

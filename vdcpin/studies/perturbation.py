@@ -15,7 +15,9 @@ stiffness          :math:`K (1 + \delta_K)`                      ``stiffness``
 motor inertia      :math:`J (1 + \delta_J)`                      ``motor_inertia``
 motor friction     :math:`f c`, :math:`c` log-uniform in         ``motor_friction: [low, high]``
                    ``[low, high]``
-encoder noise      standard deviations, rad and rad/s           ``phi_noise``, ``dphi_noise``
+encoder noise      standard deviations, rad and rad/s, and      ``phi_noise``, ``dphi_noise``,
+                   the quantisation step, rad (default: real    ``phi_resolution``
+                   encoders, :mod:`vdcpin.sensors`)
 =================  ==========================================  ================================
 
 Only the plant changes: the controllers and their observers keep the nominal robot (its model,
@@ -32,12 +34,13 @@ import pinocchio as pin
 from ..config_file import check_keys, number
 from ..exceptions import ConfigError
 from ..robot import Robot
+from ..sensors import ENCODER_RESOLUTION, VELOCITY_NOISE
 
 #: Symmetric relative ranges: ``±x`` of the nominal value.
 RELATIVE = ("mass", "inertia", "stiffness", "motor_inertia")
 #: Ranges given as ``[low, high]``.
 INTERVALS = ("payload", "motor_friction")
-NOISE = ("phi_noise", "dphi_noise")
+NOISE = ("phi_noise", "dphi_noise", "phi_resolution")
 
 
 @dataclass(frozen=True)
@@ -51,8 +54,10 @@ class Perturbation:
         stiffness: Largest relative change of each spring.
         motor_inertia: Largest relative change of each motor's inertia.
         motor_friction: Range of the factor on each motor's friction (log-uniform).
-        phi_noise: Motor encoder noise, rad.
-        dphi_noise: Motor velocity noise, rad/s.
+        phi_noise: Motor encoder noise, rad, before quantisation.
+        dphi_noise: Motor velocity noise, rad/s (:data:`~vdcpin.sensors.VELOCITY_NOISE`).
+        phi_resolution: Encoder quantisation step, rad
+            (:data:`~vdcpin.sensors.ENCODER_RESOLUTION`).
     """
 
     mass: float = 0.0
@@ -62,7 +67,8 @@ class Perturbation:
     motor_inertia: float = 0.0
     motor_friction: tuple[float, float] = (1.0, 1.0)
     phi_noise: float = 0.0
-    dphi_noise: float = 0.0
+    dphi_noise: float = VELOCITY_NOISE
+    phi_resolution: float = ENCODER_RESOLUTION
 
     @classmethod
     def parse(cls, data: object, file: str) -> Perturbation:
@@ -116,7 +122,7 @@ class Perturbation:
 @dataclass(frozen=True)
 class Case:
     """One drawn plant: factors per link or joint, the payload as a multiple of the last
-    link's mass, and the encoder noise."""
+    link's mass, and the encoders' noise and quantisation."""
 
     mass: np.ndarray
     inertia: np.ndarray
@@ -126,6 +132,7 @@ class Case:
     motor_friction: np.ndarray
     phi_noise: float
     dphi_noise: float
+    phi_resolution: float
 
     def error_size(self, robot: Robot) -> float:
         """The size of the model error: the RMS of every relative deviation (the factors' from
@@ -162,6 +169,7 @@ def draw_case(perturbation: Perturbation, nv: int, rng: np.random.Generator) -> 
         motor_friction=np.exp(rng.uniform(np.log(low), np.log(high), nv)),
         phi_noise=p.phi_noise,
         dphi_noise=p.dphi_noise,
+        phi_resolution=p.phi_resolution,
     )
 
 

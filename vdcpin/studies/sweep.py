@@ -4,7 +4,9 @@ A spec (YAML, validated like the sidecars: a typo is a ``ConfigError`` naming th
 key)::
 
     robots: [paper_2dof, {source: my_arm.urdf, elastic: my_arm.elastic.yaml, tip: tool0}]
-    controllers: [vdc-ekf, ct-pd-stable+ekf, {name: fl, gains: "tuned/{robot}-fl.yaml"}]
+    controllers: [vdc-ekf, ct-pd-stable+ekf, {name: fl, gains: "tuned/{robot}-fl.yaml"},
+                  {name: sp+ekf, gains: "t/{robot}.baselines.yaml",
+                   observer: "t/{robot}.observer.yaml"}]
     cases: 100          # per robot; every controller runs the same cases
     seed: 0
     duration: 3.0       # s per run
@@ -19,9 +21,10 @@ key)::
       motor_friction: [0.5, 2.0]
       phi_noise: 1.0e-4
 
-A controller's ``gains`` file may name its robot as ``{robot}`` (one file per robot); every
-robot and every gains file is loaded before the first run, so a missing or wrong one is refused
-naming the spec and its key. A sweep holds at most :data:`MAX_RUNS` runs. Case
+A controller's ``gains`` file, and the ``observer`` file of one on the EKF (the EKF's Q and R
+``vdcpin tune`` wrote beside its gains), may name its robot as ``{robot}`` (one file per robot);
+every robot and every such file is loaded before the first run, so a missing or wrong one is
+refused naming the spec and its key. A sweep holds at most :data:`MAX_RUNS` runs. Case
 ``c`` of robot ``r`` is drawn from the seed sequence ``(seed, r, c)``: the same case for
 every controller, reproducible alone. Each run is a Dask task; its row (the case, the metrics
 of ``vdcpin compare``, diverged, failed (and why) or not, the error of a run that raised (its
@@ -66,6 +69,7 @@ from ..vdc.gains import load_gains
 from .objective import Objective, score_run
 from .perturbation import Perturbation, draw_case, perturbed_robot
 from .provenance import provenance
+from .space import read_observer, uses_observer
 from .tasks import MOTIONS, RobotSpec
 
 TOP_KEYS = (
@@ -86,10 +90,11 @@ MAX_RUNS = 100_000
 @dataclass(frozen=True)
 class ControllerSpec:
     """A controller of a sweep: its name and, optionally, a gains file (VDC's, or a baselines
-    file)."""
+    file) and an observer file (:func:`~vdcpin.studies.space.read_observer`)."""
 
     name: str
     gains: str | None = None
+    observer: str | None = None
 
 
 @dataclass(frozen=True)
@@ -170,11 +175,13 @@ class SweepSpec:
                 reason = first_line(str(error))
                 raise ConfigError(reason, file=self.file, key=f"robots[{r}]") from error
             for c, controller_spec in enumerate(self.controllers):
-                try:
-                    _gains(controller_spec, robot)
-                except VdcpinError as error:
-                    key = f"controllers[{c}].gains"
-                    raise ConfigError(first_line(str(error)), file=self.file, key=key) from error
+                for key, read in (("gains", _gains), ("observer", _observer)):
+                    try:
+                        read(controller_spec, robot)
+                    except VdcpinError as error:
+                        where = f"controllers[{c}].{key}"
+                        reason = first_line(str(error))
+                        raise ConfigError(reason, file=self.file, key=where) from error
 
     def runs(self) -> list[tuple[int, int, int]]:
         """Every run: (robot, controller, case) indices."""
@@ -229,7 +236,11 @@ def _inputs(robot_spec: RobotSpec, controller_spec: ControllerSpec) -> dict[str,
     if gains is None:
         found = find_baselines_file if _baseline(controller_spec) else find_gains_file
         gains = found(robot)
-    files = {"urdf": robot.urdf_path, "gains": gains}
+    files = {
+        "urdf": robot.urdf_path,
+        "gains": gains,
+        "observer": _observer_path(controller_spec, robot),
+    }
     if robot.elasticity.source != "defaults":
         files["sidecar"] = robot.elasticity.source
     return {
@@ -257,11 +268,17 @@ def _robot(entry: object, file: str) -> RobotSpec:
 def _controller(entry: object, file: str) -> ControllerSpec:
     spec = ControllerSpec(entry) if isinstance(entry, str) else None
     if spec is None:
-        fields_ = check_keys(entry, file, None, ("name", "gains"))
+        fields_ = check_keys(entry, file, None, ("name", "gains", "observer"))
         if "name" not in fields_:
             raise ConfigError("a controller needs its name", file=file, key="controllers")
         spec = ControllerSpec(**{k: str(v) for k, v in fields_.items()})
     require_known(spec.name, file=file, key="controllers")
+    if spec.observer is not None and not uses_observer(spec.name):
+        raise ConfigError(
+            f"{spec.name} reads the full state: it has no observer to set",
+            file=file,
+            key="controllers.observer",
+        )
     return spec
 
 
@@ -295,6 +312,7 @@ def run_case(spec: SweepSpec, robot: int, controller: int, case: int) -> dict:
                 "motor_friction": drawn.motor_friction.tolist(),
                 "phi_noise": drawn.phi_noise,
                 "dphi_noise": drawn.dphi_noise,
+                "phi_resolution": drawn.phi_resolution,
                 "error_size": drawn.error_size(nominal),
             }
         )
@@ -302,6 +320,7 @@ def run_case(spec: SweepSpec, robot: int, controller: int, case: int) -> dict:
             duration=spec.duration,
             phi_noise=drawn.phi_noise,
             dphi_noise=drawn.dphi_noise,
+            phi_resolution=drawn.phi_resolution,
             wall_time_limit=spec.wall_time_limit,
         )
         score = score_run(
@@ -312,6 +331,7 @@ def run_case(spec: SweepSpec, robot: int, controller: int, case: int) -> dict:
             objective,
             plant=perturbed_robot(nominal, drawn),
             seed=int(rng.integers(2**31)),
+            observer_options=_observer(controller_spec, nominal),
         )
         row.update(
             {
@@ -349,6 +369,17 @@ def _gains_path(spec: ControllerSpec, robot) -> str | None:
     return None if spec.gains is None else spec.gains.replace("{robot}", robot.name)
 
 
+def _observer_path(spec: ControllerSpec, robot) -> str | None:
+    """``spec``'s observer file for ``robot`` (``{robot}`` replaced), ``None`` if none."""
+    return None if spec.observer is None else spec.observer.replace("{robot}", robot.name)
+
+
+def _observer(spec: ControllerSpec, robot) -> dict | None:
+    """The observer's options of ``spec``'s observer file; ``None``: the EKF's defaults."""
+    path = _observer_path(spec, robot)
+    return None if path is None else read_observer(path)
+
+
 def _baseline(spec: ControllerSpec) -> str | None:
     """The baseline ``spec`` runs (its name without ``+ekf``), ``None`` for VDC."""
     base = spec.name.partition("+")[0]
@@ -376,6 +407,7 @@ SCHEMA = pa.schema(
         ("motor_friction", _FACTORS),
         ("phi_noise", pa.float64()),
         ("dphi_noise", pa.float64()),
+        ("phi_resolution", pa.float64()),
         ("error_size", pa.float64()),
         ("score", pa.float64()),
         ("rms_after", pa.float64()),
