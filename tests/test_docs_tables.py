@@ -5,11 +5,13 @@ import json
 from dataclasses import asdict
 from pathlib import Path
 
+import pyarrow.parquet as pq
 import pytest
 
 from vdcpin.bandwidth import bandwidth
 from vdcpin.result import strict_json
 from vdcpin.robot import load_robot
+from vdcpin.studies.sweep import SweepSpec
 
 DOCS = Path(__file__).resolve().parents[1] / "docs"
 
@@ -36,3 +38,26 @@ def test_the_baselines_data_were_made_with_the_defaults_of_today(baselines_table
         assert data["settings"][hold] == today
     for name in baselines_table.ROBOTS:
         assert data["columns"][f"{name} bandwidth"] == bandwidth(load_robot(name))
+
+
+@pytest.fixture(scope="module")
+def studies_tables():
+    spec = importlib.util.spec_from_file_location("studies_tables", DOCS / "studies_tables.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_the_studys_tables_are_the_rendering_of_its_data(studies_tables):
+    assert studies_tables.render(studies_tables.load()) in (DOCS / "studies.md").read_text()
+
+
+def test_the_studys_data_were_made_with_its_specs_of_today(studies_tables):
+    """Each sweep's table was made from the spec in docs/studies/ as it is (its SHA-256 in the
+    Parquet metadata), every row of it, once."""
+    for sweep, table in studies_tables.load()["sweeps"].items():
+        spec = SweepSpec.load(DOCS / "studies" / f"{sweep}.yaml")
+        made = pq.read_schema(studies_tables.DATA / f"{sweep}.parquet").metadata
+        assert made[b"vdcpin.spec_sha256"].decode() == spec.sha256()
+        assert len(table) == len(spec.runs()) and table["key"].is_unique
+        assert set(table["spec_sha256"]) == {spec.sha256()}

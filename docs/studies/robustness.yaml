@@ -10,7 +10,7 @@ controllers:
   - {name: ct-pd-stable+ekf, gains: "out/study/tune/{robot}-ct-pd-stable+ekf/{robot}.baselines.yaml", observer: "out/study/tune/{robot}-ct-pd-stable+ekf/{robot}.observer.yaml"}
   - {name: ct+ekf, gains: "out/study/tune/{robot}-ct+ekf/{robot}.baselines.yaml", observer: "out/study/tune/{robot}-ct+ekf/{robot}.observer.yaml"}
   - {name: pd-gravity+ekf, gains: "out/study/tune/{robot}-pd-gravity+ekf/{robot}.baselines.yaml", observer: "out/study/tune/{robot}-pd-gravity+ekf/{robot}.observer.yaml"}
-cases: 50
+cases: 40
 seed: 0
 duration: 3.0
 perturbation:

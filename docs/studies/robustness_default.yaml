@@ -2,7 +2,7 @@
 # robot's bandwidth (vdcpin/bandwidth.py), and the EKF's defaults (docs/studies/run.sh).
 robots: [paper_2dof, ur5, panda]
 controllers: [vdc-ekf, fl+ekf, sp+ekf, torque-pd+ekf, ct-pd-stable+ekf, ct+ekf, pd-gravity+ekf]
-cases: 50
+cases: 40
 seed: 0
 duration: 3.0
 perturbation:

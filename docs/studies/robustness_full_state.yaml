@@ -2,7 +2,7 @@
 # without the observer (docs/studies/run.sh).
 robots: [paper_2dof, ur5, panda]
 controllers: [vdc, fl, sp, torque-pd, ct-pd-stable, ct, pd-gravity]
-cases: 50
+cases: 40
 seed: 0
 duration: 3.0
 perturbation:

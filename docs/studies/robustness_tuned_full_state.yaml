@@ -9,7 +9,7 @@ controllers:
   - {name: ct-pd-stable, gains: "out/study/tune/{robot}-ct-pd-stable/{robot}.baselines.yaml"}
   - {name: ct, gains: "out/study/tune/{robot}-ct/{robot}.baselines.yaml"}
   - {name: pd-gravity, gains: "out/study/tune/{robot}-pd-gravity/{robot}.baselines.yaml"}
-cases: 50
+cases: 40
 seed: 0
 duration: 3.0
 perturbation:

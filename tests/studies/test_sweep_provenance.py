@@ -184,3 +184,25 @@ def test_of_two_sweeps_claiming_one_directory_at_once_the_second_is_refused(tmp_
         module._claim(tmp_path, ours)
     assert json.loads((tmp_path / "spec.json").read_text())["seed"] == 4
     assert [p.name for p in tmp_path.iterdir()] == ["spec.json"]
+
+
+def test_each_row_holds_the_settings_of_its_run_and_its_per_joint_errors(tmp_path, monkeypatch):
+    """Run length, motion, control period, after-window, the robot's place, the noise seed (the
+    one the run's sensors got) and the per-joint RMS whose norm is the row's."""
+    seeds = []
+    score_run = module.score_run
+    monkeypatch.setattr(
+        module, "score_run", lambda *a, **k: seeds.append(k["seed"]) or score_run(*a, **k)
+    )
+    spec = {**SPEC, "robots": ["ur5", "paper_2dof"], "cases": 1}
+    table = sweep(SweepSpec.parse(spec), tmp_path / "out", progress=False)
+    assert dict(zip(table["robot"], table["robot_index"], strict=True)) == {
+        "ur5": 0,
+        "paper_2dof": 1,
+    }
+    assert (table["motion"] == "held-out").all() and (table["duration"] == 0.1).all()
+    assert (table["control_dt"] == 1e-3).all() and (table["after"] == 0.05).all()
+    assert sorted(table["noise_seed"]) == sorted(seeds) and len(set(seeds)) == 2
+    for _, row in table.iterrows():
+        assert np.linalg.norm(row["rms_joints"]) == pytest.approx(row["rms_after"], rel=1e-12)
+        assert len(row["rms_joints"]) == {"ur5": 6, "paper_2dof": 2}[row["robot"]]

@@ -167,6 +167,8 @@ class Score:
         wall_time: Wall-clock time of the run, s.
         failed_at: When the run failed (diverged, or lost the reference), s, or ``None``.
         failure: Why it failed, one line, or ``None``.
+        rms_joints: The after-transient RMS of each joint's error, rad (``None`` if
+            diverged).
     """
 
     value: float
@@ -177,6 +179,7 @@ class Score:
     wall_time: float
     failed_at: float | None = None
     failure: str | None = None
+    rms_joints: tuple[float, ...] | None = None
 
 
 def score_run(
@@ -249,13 +252,16 @@ def score_run(
     u = np.asarray(result["u"])
     saturated = float(np.mean(np.any(np.abs(u) >= limit * (1 - 1e-9), axis=1)))
     rms = float(np.linalg.norm(metrics.rms_after))
+    joints = tuple(float(x) for x in metrics.rms_after)
     energy = metrics.control_energy / objective.duration
     j = rms + objective.energy_weight * energy + objective.saturation_penalty * saturated
     lost = lost_reference(result, objective.lost_error, truth.joint_names)
     if lost is not None:
         at, reason = lost
-        return Score(_failed(objective, at), rms, energy, saturated, None, wall, at, reason)
-    return Score(j / (1.0 + j), rms, energy, saturated, None, wall)
+        return Score(
+            _failed(objective, at), rms, energy, saturated, None, wall, at, reason, joints
+        )
+    return Score(j / (1.0 + j), rms, energy, saturated, None, wall, rms_joints=joints)
 
 
 def _failed(objective: Objective, at: float) -> float:

@@ -64,6 +64,7 @@ from ..config_file import check_keys, number, positive_time, read_yaml
 from ..controllers import require_known
 from ..exceptions import ConfigError, VdcpinError
 from ..failures import error_text, first_line
+from ..metrics import transient_end
 from ..vdc.controller import find_gains_file
 from ..vdc.gains import load_gains
 from .objective import Objective, score_run
@@ -290,8 +291,11 @@ def run_case(spec: SweepSpec, robot: int, controller: int, case: int) -> dict:
         "key": spec.key(robot, controller, case),
         "robot": robot_spec.source,
         "controller": controller_spec.name,
+        "robot_index": robot,
         "case": case,
         "seed": spec.seed,
+        "motion": spec.motion,
+        "duration": spec.duration,
         "spec_sha256": spec.sha256(),
         "inputs": json.dumps(inputs, sort_keys=True),
         "vdcpin_version": code["vdcpin"],
@@ -323,6 +327,14 @@ def run_case(spec: SweepSpec, robot: int, controller: int, case: int) -> dict:
             phi_resolution=drawn.phi_resolution,
             wall_time_limit=spec.wall_time_limit,
         )
+        noise_seed = int(rng.integers(2**31))
+        row.update(
+            {
+                "control_dt": objective.control_dt,
+                "after": transient_end(spec.duration, objective.after),
+                "noise_seed": noise_seed,
+            }
+        )
         score = score_run(
             nominal,
             controller_spec.name,
@@ -330,13 +342,14 @@ def run_case(spec: SweepSpec, robot: int, controller: int, case: int) -> dict:
             MOTIONS[spec.motion](nominal, spec.duration),
             objective,
             plant=perturbed_robot(nominal, drawn),
-            seed=int(rng.integers(2**31)),
+            seed=noise_seed,
             observer_options=_observer(controller_spec, nominal),
         )
         row.update(
             {
                 "score": score.value,
                 "rms_after": score.rms_after,
+                "rms_joints": None if score.rms_joints is None else list(score.rms_joints),
                 "energy": score.energy,
                 "saturated": score.saturated,
                 "diverged": score.diverged_at is not None,
@@ -393,8 +406,11 @@ SCHEMA = pa.schema(
         ("key", pa.string()),
         ("robot", pa.string()),
         ("controller", pa.string()),
+        ("robot_index", pa.int64()),  # the robot's place in the spec
         ("case", pa.int64()),
         ("seed", pa.int64()),
+        ("motion", pa.string()),
+        ("duration", pa.float64()),
         ("spec_sha256", pa.string()),
         ("inputs", pa.string()),  # JSON: each file read, its path and SHA-256
         ("vdcpin_version", pa.string()),
@@ -409,8 +425,12 @@ SCHEMA = pa.schema(
         ("dphi_noise", pa.float64()),
         ("phi_resolution", pa.float64()),
         ("error_size", pa.float64()),
+        ("control_dt", pa.float64()),
+        ("after", pa.float64()),  # the start of the after-transient window, s
+        ("noise_seed", pa.int64()),
         ("score", pa.float64()),
         ("rms_after", pa.float64()),
+        ("rms_joints", _FACTORS),  # per joint, rad
         ("energy", pa.float64()),
         ("saturated", pa.float64()),
         ("diverged", pa.bool_()),
