@@ -16,12 +16,17 @@ from vdcpin.studies.sweep import SweepSpec
 DOCS = Path(__file__).resolve().parents[1] / "docs"
 
 
-@pytest.fixture(scope="module")
-def baselines_table():
-    spec = importlib.util.spec_from_file_location("baselines_table", DOCS / "baselines_table.py")
+def script(name: str):
+    """A script of docs/, imported as a module."""
+    spec = importlib.util.spec_from_file_location(name, DOCS / f"{name}.py")
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     return module
+
+
+@pytest.fixture(scope="module")
+def baselines_table():
+    return script("baselines_table")
 
 
 def test_the_baselines_comparison_is_the_rendering_of_its_data(baselines_table):
@@ -42,10 +47,7 @@ def test_the_baselines_data_were_made_with_the_defaults_of_today(baselines_table
 
 @pytest.fixture(scope="module")
 def studies_tables():
-    spec = importlib.util.spec_from_file_location("studies_tables", DOCS / "studies_tables.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return script("studies_tables")
 
 
 def test_the_studys_tables_are_the_rendering_of_its_data(studies_tables):
