@@ -20,7 +20,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from vdcpin.studies.sweep import summarise
+from vdcpin.studies.sweep import SweepSpec, summarise
 
 ROOT = Path(__file__).resolve().parents[1]
 DATA = ROOT / "docs" / "data" / "studies"
@@ -88,7 +88,8 @@ def tuning_table(tuning: list[dict]) -> str:
         "|---" * (len(ROBOTS) + 1) + "|",
     ]
     by = {(t["robot"], t["controller"]): t for t in tuning}
-    for controller in dict.fromkeys(t["controller"] for t in tuning):
+    order = [*_controllers("robustness"), *_controllers("robustness_tuned_full_state")]
+    for controller in (name for name in order if any(name == c for _, c in by)):
         cells = []
         for robot in ROBOTS:
             t = by.get((robot, controller))
@@ -114,7 +115,7 @@ def _cell(row: pd.Series) -> str:
         f"{_number(row['median_high'] * 1e3)}]"
     )
     return (
-        f"{row['failed']}/{row['runs']} [{low:.0%}, {high:.0%}] · {median} · "
+        f"{int(row['failed'])}/{int(row['runs'])} [{low:.0%}, {high:.0%}] · {median} · "
         f"{_number(row['p95'] * 1e3)}"
     )
 
@@ -125,6 +126,12 @@ def _paired(row: pd.Series) -> str:
     return f"{int(row['wins'])}–{int(row['losses'])} (p = {row['sign_p']:.2g})"
 
 
+def _controllers(sweep: str) -> list[str]:
+    """The controllers of a sweep, in its spec's order (the same laws in every sweep)."""
+    spec = SweepSpec.load(ROOT / "docs" / "studies" / f"{sweep}.yaml")
+    return [controller.name for controller in spec.controllers]
+
+
 def sweep_tables(sweeps: dict[str, pd.DataFrame]) -> str:
     """Per robot, a row per controller and a column per sweep; then the paired comparisons
     against VDC (VDC+EKF on the EKF), per sweep."""
@@ -133,32 +140,33 @@ def sweep_tables(sweeps: dict[str, pd.DataFrame]) -> str:
         side = "full" if "full_state" in sweep else "ekf"
         summary = summarise(table, REFERENCE[side])
         summaries[sweep] = summary.rename(index=lambda name: Path(name).stem, level=0)
+    names = {sweep: _controllers(sweep) for sweep in SWEEPS}
+    laws = [name.removesuffix("+ekf") for name in names["robustness"]]
+    header = ["| controller | " + " | ".join(SWEEPS.values()) + " |", "|---" * 5 + "|"]
     blocks = []
     for robot in ROBOTS:
-        lines = [
-            f"{robot}: failed / runs [95 % interval] · median [95 % interval] · 95th percentile "
-            "of the after-transient RMS of |e|, ×10⁻³ rad (a failed run counts as ∞)",
-            "",
-            "| controller | " + " | ".join(SWEEPS.values()) + " |",
-            "|---" * (len(SWEEPS) + 1) + "|",
-        ]
-        for k in range(len(next(iter(summaries.values())).loc[robot])):
-            names = [summaries[sweep].loc[robot].index[k] for sweep in SWEEPS]
-            cells = [_cell(summaries[sweep].loc[robot].iloc[k]) for sweep in SWEEPS]
-            label = names[0].removesuffix("+ekf")
-            lines.append(f"| {label} | " + " | ".join(cells) + " |")
-        lines += [
-            "",
-            f"{robot}, run by run against VDC on the same plants: wins–losses (sign test)",
-            "",
-            "| controller | " + " | ".join(SWEEPS.values()) + " |",
-            "|---" * (len(SWEEPS) + 1) + "|",
-        ]
-        for k in range(len(next(iter(summaries.values())).loc[robot])):
-            names = [summaries[sweep].loc[robot].index[k] for sweep in SWEEPS]
-            cells = [_paired(summaries[sweep].loc[robot].iloc[k]) for sweep in SWEEPS]
-            lines.append(f"| {names[0].removesuffix('+ekf')} | " + " | ".join(cells) + " |")
-        blocks.append("\n".join(lines))
+
+        def row(k: int, cell, robot: str = robot) -> str:
+            cells = [cell(summaries[sweep].loc[(robot, names[sweep][k])]) for sweep in SWEEPS]
+            return f"| {laws[k]} | " + " | ".join(cells) + " |"
+
+        blocks.append(
+            "\n".join(
+                [
+                    f"{robot}: failed / runs [95 % interval] · median [95 % interval] · 95th "
+                    "percentile of the after-transient RMS of |e|, ×10⁻³ rad (a failed run "
+                    "counts as ∞)",
+                    "",
+                    *header,
+                    *(row(k, _cell) for k in range(len(laws))),
+                    "",
+                    f"{robot}, run by run against VDC on the same plants: wins–losses (sign test)",
+                    "",
+                    *header,
+                    *(row(k, _paired) for k in range(len(laws))),
+                ]
+            )
+        )
     return "\n\n".join(blocks)
 
 
