@@ -141,7 +141,7 @@ def sweep_tables(sweeps: dict[str, pd.DataFrame]) -> str:
         summary = summarise(table, REFERENCE[side])
         summaries[sweep] = summary.rename(index=lambda name: Path(name).stem, level=0)
     names = {sweep: _controllers(sweep) for sweep in SWEEPS}
-    laws = [name.removesuffix("+ekf") for name in names["robustness"]]
+    laws = [name.removesuffix("+ekf").removesuffix("-ekf") for name in names["robustness"]]
     header = ["| controller | " + " | ".join(SWEEPS.values()) + " |", "|---" * 5 + "|"]
     blocks = []
     for robot in ROBOTS:
