@@ -50,6 +50,11 @@ def register(commands: argparse._SubParsersAction) -> None:
         "the URDF, or ours, or the defaults)",
     )
     parser.add_argument(
+        "--observer",
+        help="observer file, the EKF's Q and R for every controller on the EKF (vdcpin tune's "
+        "ROBOT.observer.yaml; default: the paper's)",
+    )
+    parser.add_argument(
         "--controllers", default=",".join(defaults.controllers), help=controller_names()
     )
     parser.add_argument(
@@ -210,6 +215,7 @@ def run(args: argparse.Namespace) -> int:
         after=args.after,
         gains=args.gains,
         baseline_gains=args.baseline_gains,
+        observer=args.observer,
         phi_noise=args.phi_noise,
         dphi_noise=args.dphi_noise,
         phi_resolution=args.phi_resolution,

@@ -276,3 +276,30 @@ def test_a_run_that_starts_on_the_reference_reports_no_settling_time(tmp_path):
     entries = strict(tmp_path / "off" / "metrics.json")["controllers"]
     for entry in entries.values():
         assert len(entry["settling_time"]) == 2 and "settling_time_reason" not in entry
+
+
+def test_an_observer_file_sets_the_ekf_of_every_controller_on_it(tmp_path, monkeypatch):
+    """The tuned Q and R reach each EKF (discretised: Q dt, R / dt), the full-state runs
+    have none; a comparison without an EKF, or a bad file, is one error naming it."""
+    from vdcpin import comparison
+
+    path = tmp_path / "paper_2dof.observer.yaml"
+    path.write_text("Q: 40.0\nR: 0.5\n")
+    built = []
+    make = comparison.make_controller
+    monkeypatch.setattr(
+        comparison, "make_controller", lambda *a, **k: built.append(make(*a, **k)) or built[-1]
+    )
+    robot = vdcpin.load_robot("paper_2dof")
+    names = ("vdc-ekf", "fl+ekf", "vdc")
+    compare(robot, ComparisonSettings(controllers=names, duration=0.01, observer=str(path)))
+    ekfs = {setup.name: setup.observer for setup in built[len(names) :]}  # the runs' own
+    assert ekfs["vdc"] is None
+    for name in ("vdc-ekf", "fl+ekf"):
+        np.testing.assert_allclose(ekfs[name].Q_d, 40.0 * 1e-3 * np.eye(len(ekfs[name].Q_d)))
+        np.testing.assert_allclose(ekfs[name].R_d, 0.5 / 1e-3 * np.eye(4))
+    with pytest.raises(vdcpin.ConfigError, match="key 'observer'.*none of the controllers"):
+        compare(robot, ComparisonSettings(controllers=("vdc",), observer=str(path)))
+    path.write_text("Q: 40.0\nR: -1\n")
+    with pytest.raises(vdcpin.ConfigError, match=r"observer\.yaml.*key 'R'.*positive"):
+        compare(robot, ComparisonSettings(controllers=("vdc-ekf",), observer=str(path)))

@@ -16,9 +16,10 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-from .controllers import CONTROLLER_NAMES, make_controller, require_distinct
+from .controllers import CONTROLLER_NAMES, make_controller, require_distinct, uses_observer
 from .exceptions import ConfigError, SimulationDiverged
 from .metrics import STARTS_ON_REFERENCE, report_entry, transient_end
+from .observers.noise_file import read_observer
 from .plots import plot_topic
 from .result import Result, strict_json
 from .robot import Robot
@@ -68,6 +69,9 @@ class ComparisonSettings:
             has none) is written ``null`` in the JSON.
         gains: A VDC gains file for the VDC controllers; by default
             :func:`~vdcpin.vdc.controller.find_gains`.
+        observer: An observer file (``vdcpin tune``'s ``ROBOT.observer.yaml``,
+            :mod:`vdcpin.observers.noise_file`): the EKF's Q and R for every controller on the
+            EKF; by default the EKF's own (the paper's).
         baseline_gains: A baselines file for the baselines (a block each); by default
             :func:`~vdcpin.baselines.gains.find_baselines_file`.
         log_every: Keep every k-th tick of each run (the metrics still take every tick).
@@ -103,6 +107,7 @@ class ComparisonSettings:
     torque_limit: float | tuple[float, ...] | None = None
     gains: str | None = None
     baseline_gains: str | None = None
+    observer: str | None = None
     log_every: int = 1
     sensor_faults: tuple = ()
     motor_faults: tuple = ()
@@ -162,6 +167,13 @@ def compare(
     require_distinct(settings.controllers)
     options = {} if settings.gains is None else {"gains": load_gains(settings.gains, robot)}
     options["baseline_gains"] = settings.baseline_gains
+    if settings.observer is not None:
+        if not any(uses_observer(name) for name in settings.controllers):
+            raise ConfigError(
+                "none of the controllers runs on the EKF: an observer file has nothing to set",
+                key="observer",
+            )
+        options["observer_options"] = read_observer(settings.observer)
     for name in settings.controllers:  # every name checked before the runs
         make_controller(name, robot, dt=settings.control_dt, **options)
     kind, trajectory, start = desired_motion(robot, settings.trajectory, settings.duration)

@@ -61,6 +61,11 @@ def require_known(name: str, *, file: str | None = None, key: str | None = None)
         )
 
 
+def uses_observer(controller: str) -> bool:
+    """Whether ``controller`` (a known name) runs on the EKF."""
+    return controller.partition("+")[2] == "ekf" or controller in ("vdc-ekf", "vdc-direct-ekf")
+
+
 def make_controller(
     name: str,
     robot: Robot,

@@ -7,7 +7,8 @@ import pytest
 
 import vdcpin
 from vdcpin.baselines import TorqueFeedbackPD
-from vdcpin.studies.space import VDC_GAINS, observer_template, read_observer, search_space
+from vdcpin.observers.noise_file import observer_template, read_observer
+from vdcpin.studies.space import VDC_GAINS, search_space
 from vdcpin.vdc.controller import find_gains
 
 

@@ -16,6 +16,7 @@ from page_reading import read_page
 import vdcpin
 from vdcpin.apps.cli import main
 from vdcpin.baselines import TorqueFeedbackPD, baselines_template, read_baseline_gains
+from vdcpin.observers.noise_file import read_observer
 from vdcpin.studies.objective import (
     TUNING_PERTURBATION,
     Objective,
@@ -24,7 +25,7 @@ from vdcpin.studies.objective import (
     training_motion,
 )
 from vdcpin.studies.perturbation import Perturbation, draw_case, perturbed_robot
-from vdcpin.studies.space import read_observer, search_space
+from vdcpin.studies.space import search_space
 from vdcpin.studies.tasks import RobotSpec
 from vdcpin.studies.tuning import convergence, tune
 

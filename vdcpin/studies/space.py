@@ -21,17 +21,13 @@ factors.
 
 from __future__ import annotations
 
-import inspect
 from dataclasses import dataclass, fields, replace
 from pathlib import Path
 
-import yaml
-
 from ..baselines import BASELINE_CLASSES, baselines_template, read_baseline_gains
-from ..config_file import check_keys, number, read_yaml
-from ..controllers import require_known
+from ..controllers import require_known, uses_observer
 from ..exceptions import ConfigError
-from ..observers.ekf import FlexibleJointEKF
+from ..observers.noise_file import EKF_DEFAULTS
 from ..robot import Robot
 from ..vdc.controller import find_gains
 from ..vdc.gains import VDCGains, gains_template, load_gains
@@ -53,16 +49,6 @@ VDC_GAINS = {
 EKF_FACTORS = {"ekf_Q": "Q", "ekf_R": "R"}
 #: The range of the observer's factors, the same for every controller.
 EKF_LOW, EKF_HIGH = 1e-2, 1e2
-#: The EKF's default ``Q`` and ``R`` (the paper's), which the factors scale.
-EKF_DEFAULTS = {
-    option: inspect.signature(FlexibleJointEKF).parameters[option].default
-    for option in EKF_FACTORS.values()
-}
-
-
-def uses_observer(controller: str) -> bool:
-    """Whether ``controller`` (a known name) runs on the EKF."""
-    return controller.partition("+")[2] == "ekf" or controller in ("vdc-ekf", "vdc-direct-ekf")
 
 
 @dataclass(frozen=True)
@@ -142,36 +128,6 @@ class SearchSpace:
         if isinstance(gains, VDCGains):
             return gains_template(robot, gains)
         return baselines_template(robot, {self.controller.partition("+")[0]: gains})
-
-
-def observer_template(robot: Robot, controller: str, options: dict) -> str:
-    """The observer's options (``Q``, ``R``: :meth:`SearchSpace.observer`) as a file that
-    :func:`read_observer` reads back."""
-    header = (
-        f"# The EKF's noise for {controller} on {robot.name}, tuned by vdcpin tune: scalars "
-        "times the identity (the paper's Q = 4, R = 0.1; vdcpin/observers/ekf.py)\n"
-    )
-    return header + yaml.safe_dump({key: float(value) for key, value in options.items()})
-
-
-def read_observer(path: str | Path) -> dict:
-    """The observer's options of a file :func:`observer_template` wrote: ``Q`` and ``R``,
-    positive numbers.
-
-    Raises:
-        ConfigError: A missing or unreadable file, an unknown or missing key, a value that is
-            not a positive number (naming the file and key).
-    """
-    file = str(path)
-    entry = check_keys(read_yaml(path, "observer file"), file, None, tuple(EKF_DEFAULTS))
-    options = {}
-    for key in EKF_DEFAULTS:
-        if key not in entry:
-            raise ConfigError("missing", file=file, key=key)
-        options[key] = number(entry[key], file, None, key)
-        if not options[key] > 0.0:
-            raise ConfigError(f"must be positive, got {options[key]}", file=file, key=key)
-    return options
 
 
 def search_space(

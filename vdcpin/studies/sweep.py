@@ -61,16 +61,16 @@ from tqdm.auto import tqdm
 from ..baselines import BASELINE_CLASSES, read_baseline_gains
 from ..baselines.gains import find_baselines_file
 from ..config_file import check_keys, number, positive_time, read_yaml
-from ..controllers import require_known
+from ..controllers import require_known, uses_observer
 from ..exceptions import ConfigError, VdcpinError
 from ..failures import error_text, first_line
 from ..metrics import transient_end
+from ..observers.noise_file import read_observer
 from ..vdc.controller import find_gains_file
 from ..vdc.gains import load_gains
 from .objective import Objective, score_run
 from .perturbation import Perturbation, draw_case, perturbed_robot
 from .provenance import provenance
-from .space import read_observer, uses_observer
 from .tasks import MOTIONS, RobotSpec
 
 TOP_KEYS = (
@@ -91,7 +91,7 @@ MAX_RUNS = 100_000
 @dataclass(frozen=True)
 class ControllerSpec:
     """A controller of a sweep: its name and, optionally, a gains file (VDC's, or a baselines
-    file) and an observer file (:func:`~vdcpin.studies.space.read_observer`)."""
+    file) and an observer file (:func:`~vdcpin.observers.noise_file.read_observer`)."""
 
     name: str
     gains: str | None = None

@@ -49,7 +49,7 @@ A trial whose run raised (past its wall-time limit too:
 :class:`~vdcpin.studies.objective.Objective`) is a failed trial with its error, the first line
 of it, in its ``error`` attribute. The best gains are written as a file that ``vdcpin compare``
 takes (``--gains`` for VDC, ``--baseline-gains`` for a baseline), the best observer's Q and R
-beside them as ``ROBOT.observer.yaml`` (:func:`~vdcpin.studies.space.read_observer` reads it
+beside them as ``ROBOT.observer.yaml`` (:func:`~vdcpin.observers.noise_file.read_observer` reads it
 back), and both are scored on the held-out plants and motion. Beside them: ``tune.json`` (the
 start and the best), ``trials.csv`` (every trial, Optuna's table), ``history.png`` (Optuna's
 optimisation history) and ``convergence.png``.
@@ -76,10 +76,11 @@ from tqdm.auto import tqdm
 
 from ..exceptions import ConfigError, VdcpinError
 from ..failures import error_text
+from ..observers.noise_file import observer_template
 from ..plots import plot_tuning_convergence, plot_tuning_history
 from .objective import Objective, PlantsScore, Robustness
 from .provenance import provenance
-from .space import SearchSpace, observer_template, search_space
+from .space import SearchSpace, search_space
 from .tasks import RobotSpec, try_score_gains
 
 
