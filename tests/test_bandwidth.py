@@ -26,6 +26,12 @@ def test_the_bandwidth_is_three_tenths_of_the_lowest_locked_motor_resonance(ur5)
     assert bandwidth(load_robot("paper_2dof")) == pytest.approx(20.0, abs=0.05)  # Table 3's λ
 
 
+def test_stiff_springs_leave_the_bandwidth_at_its_ceiling(ur5):
+    # 100 times stiffer: 0.3 sqrt(K/I) would be 181 rad/s, the ceiling is 40
+    stiff = replace(ur5, elasticity=replace(ur5.elasticity, stiffness=100.0 * ur5.stiffness))
+    assert bandwidth(stiff) == 40.0
+
+
 @pytest.mark.parametrize("order", [1, 2, 4])
 def test_a_matched_pole_leaves_a_tenth_of_an_initial_error_after_ln10_over_omega(order):
     # (d/dt + p)^n e = 0 from e(0) = 1 at rest: e = exp(-pt) sum_{k<n} (pt)^k / k!
@@ -56,6 +62,13 @@ def test_every_default_follows_the_bandwidth(ur5):
     total = effective_inertia(ur5.model) + ur5.motor_inertia
     p = matched_pole(bandwidth(ur5), 2)
     assert ct.K_p == pytest.approx(p**2 * total) and ct.K_v == pytest.approx(2 * p * total)
+    # fl's four-fold pole and torque-pd's outer loop, from their closed forms
+    omega_b = bandwidth(ur5)
+    assert fl.default_gains(ur5).poles == pytest.approx(np.full(6, 2.901 * omega_b), rel=1e-3)
+    torque_pd = BASELINE_CLASSES["torque-pd"].default_gains(ur5)
+    scaled = effective_inertia(ur5.model) + 0.5 * ur5.motor_inertia
+    assert torque_pd.K_p == pytest.approx(p**2 * scaled)
+    assert torque_pd.K_v == pytest.approx(2 * p * scaled)
     soft, hard = default_gains(ur5).joints, default_gains(stiff).joints
     assert soft.lam == pytest.approx(np.full(6, bandwidth(ur5)))
     assert hard.lam == pytest.approx(2.0 * soft.lam)

@@ -206,3 +206,25 @@ def test_each_row_holds_the_settings_of_its_run_and_its_per_joint_errors(tmp_pat
     for _, row in table.iterrows():
         assert np.linalg.norm(row["rms_joints"]) == pytest.approx(row["rms_after"], rel=1e-12)
         assert len(row["rms_joints"]) == {"ur5": 6, "paper_2dof": 2}[row["robot"]]
+
+
+def test_a_controllers_observer_file_reaches_its_ekf_and_is_a_row_input(tmp_path, monkeypatch):
+    """The spec's observer file is what the run's EKF gets (its hash in the row's inputs); a
+    full-state controller with one is refused, naming the key."""
+    path = tmp_path / "paper_2dof.observer.yaml"
+    path.write_text("Q: 40.0\nR: 0.5\n")
+    seen = []
+    score_run = module.score_run
+    monkeypatch.setattr(
+        module,
+        "score_run",
+        lambda *a, **k: seen.append(k["observer_options"]) or score_run(*a, **k),
+    )
+    observer = str(tmp_path / "{robot}.observer.yaml")
+    controllers = [{"name": "pd-gravity+ekf", "observer": observer}]
+    table = sweep(SweepSpec.parse({**SPEC, "controllers": controllers}), tmp_path / "out")
+    assert seen == [{"Q": 40.0, "R": 0.5}] * 2
+    digest = hashlib.sha256(path.read_bytes()).hexdigest()
+    assert all(json.loads(i)["observer"]["sha256"] == digest for i in table["inputs"])
+    with pytest.raises(vdcpin.ConfigError, match="key 'controllers.observer'.*full state"):
+        SweepSpec.parse({**SPEC, "controllers": [{"name": "pd-gravity", "observer": observer}]})
