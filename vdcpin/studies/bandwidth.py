@@ -49,13 +49,7 @@ class Recovery:
     controller: str
     omega_b: float
     omega: np.ndarray
-
     peak: float
-
-    @property
-    def slowest(self) -> float:
-        """The achieved bandwidth of the slowest joint, rad/s (NaN if one did not recover)."""
-        return float(np.min(self.omega))
 
 
 def recovery(robot: Robot, controller: str, *, control_dt: float = 1e-3) -> Recovery:

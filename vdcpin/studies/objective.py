@@ -26,7 +26,8 @@ fundamental frequency, four components instead of three), so that gains fitted t
 show it.
 
 **Robust tuning** scores a trial on :attr:`Robustness.plants` perturbed plants (4 by default)
-with the objective's sensor noise (:attr:`Objective.phi_noise`, :attr:`Objective.dphi_noise`):
+with the objective's encoders (:attr:`Objective.phi_noise`, :attr:`Objective.dphi_noise`,
+:attr:`Objective.phi_resolution`: real ones by default):
 plant :math:`i` is drawn with :func:`~vdcpin.studies.perturbation.draw_case` from
 :attr:`Robustness.perturbation` (by default :data:`TUNING_PERTURBATION`, the sweeps' ranges of
 ``docs/studies/robustness.yaml``) and the random generator seeded ``(seed, i)``, which then
